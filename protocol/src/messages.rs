@@ -1,0 +1,265 @@
+//! Client and server messages, and decoding of client frames with precise errors.
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use crate::command::Command;
+use crate::state::{Mode, Motion, StateMessage};
+
+/// The role a client asks for in its `hello`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Role {
+    /// Controls the robot; one at a time; needs the operator token.
+    Operator,
+    /// Watches; may send only `ESTOP`.
+    Viewer,
+}
+
+/// A message from a client.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum ClientMessage {
+    /// First message of every connection.
+    Hello {
+        /// Requested role.
+        role: Role,
+        /// Operator (or, off loopback, viewer) token.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        token: Option<String>,
+    },
+    /// A robot command; answered by an `ack` with the same id.
+    Command {
+        /// Client-chosen id echoed in the ack.
+        id: u64,
+        /// The command.
+        command: Command,
+    },
+}
+
+/// Outcome of a command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AckStatus {
+    /// The arbiter took the command.
+    Accepted,
+    /// The arbiter refused it; `reason` says why.
+    Rejected,
+}
+
+/// What an `event` reports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EventKind {
+    /// A motion began.
+    MotionStarted,
+    /// A motion reached its goal (or a walk timed out and stopped).
+    MotionFinished,
+    /// A motion was ended by another command, an E-stop, a fault or the operator leaving.
+    MotionInterrupted,
+    /// The E-stop latched.
+    EstopLatched,
+    /// The E-stop or fault was cleared by RESET.
+    EstopCleared,
+    /// The robot reported a fault; it is damped.
+    Fault,
+    /// The walking speed changed.
+    SpeedChanged,
+    /// An operator took control.
+    OperatorConnected,
+    /// The operator left; the robot stopped.
+    OperatorDisconnected,
+}
+
+/// A machine-readable error code.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ErrorCode {
+    /// The frame is not JSON (or not a JSON object).
+    BadJson,
+    /// The JSON lacks a field or has one of the wrong type.
+    BadMessage,
+    /// `type` names no client message.
+    UnknownType,
+    /// `command` names no command.
+    UnknownCommand,
+    /// The first message must be `hello`.
+    HelloRequired,
+    /// `hello` was already sent on this connection.
+    AlreadyGreeted,
+    /// The client's role may not do this (viewers may send only ESTOP).
+    NotAllowed,
+    /// Binary frames are not part of the protocol.
+    BinaryNotSupported,
+}
+
+/// A message from the server.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum ServerMessage {
+    /// Answer to a valid `hello`.
+    Welcome(Welcome),
+    /// Answer to every `command`.
+    Ack {
+        /// The command's id.
+        id: u64,
+        /// Accepted or rejected.
+        status: AckStatus,
+        /// Why it was rejected (or a note on an accepted one), for people.
+        reason: Option<String>,
+    },
+    /// Robot state, 50 Hz.
+    State(StateMessage),
+    /// Something happened.
+    Event(Event),
+    /// The client sent something the server cannot take; nothing changed.
+    Error {
+        /// What kind of error.
+        code: ErrorCode,
+        /// For people.
+        message: String,
+    },
+}
+
+/// Contents of `welcome`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Welcome {
+    /// Protocol version ([`crate::PROTOCOL_VERSION`]).
+    pub protocol: u32,
+    /// This connection's id.
+    pub client_id: u64,
+    /// Granted role.
+    pub role: Role,
+    /// Robot backend (`sim` or `go1`).
+    pub robot: String,
+    /// Speed levels the operator can choose, m/s.
+    pub speed_levels: Vec<f64>,
+    /// Seconds after which a walk without a renewed command stops by itself.
+    pub walk_timeout_s: f64,
+}
+
+/// Contents of `event`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// Robot time, s.
+    pub t: f64,
+    /// What happened.
+    pub event: EventKind,
+    /// The motion concerned, if any.
+    pub motion: Option<Motion>,
+    /// The mode after the event.
+    pub mode: Mode,
+    /// Detail for people.
+    pub detail: Option<String>,
+}
+
+/// Why a client frame could not be decoded.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DecodeError {
+    /// Error code to send back.
+    pub code: ErrorCode,
+    /// For people.
+    pub message: String,
+    /// The command id, when the frame was a command with a readable id (it still gets an ack).
+    pub command_id: Option<u64>,
+}
+
+impl DecodeError {
+    fn new(code: ErrorCode, message: impl Into<String>) -> Self {
+        DecodeError { code, message: message.into(), command_id: None }
+    }
+
+    /// The `error` message for this failure.
+    pub fn to_message(&self) -> ServerMessage {
+        ServerMessage::Error { code: self.code, message: self.message.clone() }
+    }
+}
+
+impl std::fmt::Display for DecodeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:?}: {}", self.code, self.message)
+    }
+}
+
+impl std::error::Error for DecodeError {}
+
+/// Decode one client text frame.
+pub fn decode_client(text: &str) -> Result<ClientMessage, DecodeError> {
+    let value: Value =
+        serde_json::from_str(text).map_err(|e| DecodeError::new(ErrorCode::BadJson, format!("not valid JSON: {e}")))?;
+    let object = value.as_object().ok_or_else(|| DecodeError::new(ErrorCode::BadJson, "expected a JSON object"))?;
+    let kind = match object.get("type") {
+        Some(Value::String(kind)) => kind.as_str(),
+        Some(_) => return Err(DecodeError::new(ErrorCode::BadMessage, "\"type\" must be a string")),
+        None => return Err(DecodeError::new(ErrorCode::BadMessage, "missing \"type\"")),
+    };
+    match kind {
+        "hello" => serde_json::from_value(value.clone())
+            .map_err(|e| DecodeError::new(ErrorCode::BadMessage, format!("bad hello: {e}"))),
+        "command" => decode_command(object),
+        other => Err(DecodeError::new(ErrorCode::UnknownType, format!("unknown message type {other:?}"))),
+    }
+}
+
+fn decode_command(object: &serde_json::Map<String, Value>) -> Result<ClientMessage, DecodeError> {
+    let id = object
+        .get("id")
+        .and_then(Value::as_u64)
+        .ok_or_else(|| DecodeError::new(ErrorCode::BadMessage, "command needs an unsigned integer \"id\""))?;
+    let name = object.get("command").and_then(Value::as_str).ok_or_else(|| DecodeError {
+        command_id: Some(id),
+        ..DecodeError::new(ErrorCode::BadMessage, "command needs a string \"command\"")
+    })?;
+    let command = name.parse::<Command>().map_err(|e| DecodeError {
+        command_id: Some(id),
+        ..DecodeError::new(ErrorCode::UnknownCommand, e.to_string())
+    })?;
+    Ok(ClientMessage::Command { id, command })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decodes_hello_and_command() {
+        assert_eq!(
+            decode_client(r#"{"type":"hello","role":"operator","token":"abc"}"#).unwrap(),
+            ClientMessage::Hello { role: Role::Operator, token: Some("abc".into()) }
+        );
+        assert_eq!(
+            decode_client(r#"{"type":"hello","role":"viewer"}"#).unwrap(),
+            ClientMessage::Hello { role: Role::Viewer, token: None }
+        );
+        assert_eq!(
+            decode_client(r#"{"type":"command","id":7,"command":"STAND"}"#).unwrap(),
+            ClientMessage::Command { id: 7, command: Command::Stand }
+        );
+    }
+
+    #[test]
+    fn each_malformation_has_its_code() {
+        let code = |s: &str| decode_client(s).unwrap_err().code;
+        assert_eq!(code("{"), ErrorCode::BadJson);
+        assert_eq!(code("[1,2]"), ErrorCode::BadJson);
+        assert_eq!(code(r#"{"role":"viewer"}"#), ErrorCode::BadMessage);
+        assert_eq!(code(r#"{"type":5}"#), ErrorCode::BadMessage);
+        assert_eq!(code(r#"{"type":"dance"}"#), ErrorCode::UnknownType);
+        assert_eq!(code(r#"{"type":"hello","role":"admin"}"#), ErrorCode::BadMessage);
+        assert_eq!(code(r#"{"type":"command","command":"STAND"}"#), ErrorCode::BadMessage);
+        assert_eq!(code(r#"{"type":"command","id":-1,"command":"STAND"}"#), ErrorCode::BadMessage);
+        let unknown = decode_client(r#"{"type":"command","id":3,"command":"FLY"}"#).unwrap_err();
+        assert_eq!(unknown.code, ErrorCode::UnknownCommand);
+        assert_eq!(unknown.command_id, Some(3));
+    }
+
+    #[test]
+    fn server_messages_carry_their_type_tag() {
+        let ack = ServerMessage::Ack { id: 1, status: AckStatus::Rejected, reason: Some("no".into()) };
+        let json: Value = serde_json::to_value(&ack).unwrap();
+        assert_eq!(json["type"], "ack");
+        assert_eq!(json["status"], "rejected");
+        let error = ServerMessage::Error { code: ErrorCode::UnknownType, message: "x".into() };
+        assert_eq!(serde_json::to_value(&error).unwrap()["code"], "unknown_type");
+    }
+}

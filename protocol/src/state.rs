@@ -1,0 +1,97 @@
+//! The robot state streamed to every client, and the names of modes and motions.
+
+use serde::{Deserialize, Serialize};
+
+/// Base pose and velocity in the world frame (z up; metres, radians, m/s).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BaseState {
+    /// Position of the base frame, m.
+    pub pos: [f64; 3],
+    /// Orientation, quaternion w, x, y, z.
+    pub quat: [f64; 4],
+    /// Roll, pitch, yaw (z-y-x convention), rad.
+    pub rpy: [f64; 3],
+    /// Linear velocity, world frame, m/s.
+    pub vel: [f64; 3],
+    /// Angular velocity, body frame (what the IMU's gyroscope reads), rad/s.
+    pub gyro: [f64; 3],
+}
+
+impl Default for BaseState {
+    fn default() -> Self {
+        BaseState { pos: [0.0; 3], quat: [1.0, 0.0, 0.0, 0.0], rpy: [0.0; 3], vel: [0.0; 3], gyro: [0.0; 3] }
+    }
+}
+
+/// Joint positions (rad), velocities (rad/s) and torques (N·m) in the Unitree SDK order:
+/// FR, FL, RR, RL legs × hip, thigh, calf.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct JointState {
+    /// Positions.
+    pub q: [f64; 12],
+    /// Velocities.
+    pub dq: [f64; 12],
+    /// Torques.
+    pub tau: [f64; 12],
+}
+
+/// The control mode of the robot as the arbiter sees it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// Motors passive (damping only), e.g. after power-on or after an E-stop is cleared.
+    Damped,
+    /// Lying on the ground under position control.
+    Lying,
+    /// Between postures (standing up, sitting down) or stopped midway.
+    Transition,
+    /// Balanced four-leg stand.
+    Standing,
+    /// Walking or turning.
+    Walking,
+    /// Emergency stop latched: damped, motion refused until RESET.
+    Estop,
+    /// A fault (fall, lost robot) latched: damped, motion refused until RESET.
+    Fault,
+}
+
+/// A motion the arbiter runs; at most one at a time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Motion {
+    /// Rising to the stand.
+    StandUp,
+    /// Lowering to the ground.
+    SitDown,
+    /// Walking forward.
+    WalkForward,
+    /// Walking backward.
+    WalkBackward,
+    /// Turning left in place.
+    TurnLeft,
+    /// Turning right in place.
+    TurnRight,
+}
+
+/// The `state` message, streamed at 50 Hz.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StateMessage {
+    /// Robot time, s (simulation time for the simulated robot).
+    pub t: f64,
+    /// Control mode.
+    pub mode: Mode,
+    /// The running motion, if any.
+    pub motion: Option<Motion>,
+    /// Selected walking speed, m/s.
+    pub speed: f64,
+    /// Base pose and velocity.
+    pub base: BaseState,
+    /// Joint states.
+    pub joints: JointState,
+    /// Vertical foot contact forces, N, in leg order FR, FL, RR, RL.
+    pub foot_force: [f64; 4],
+    /// Whether an operator is connected.
+    pub operator_connected: bool,
+    /// Which robot backend drives this state (`sim` or `go1`).
+    pub robot: String,
+}

@@ -1,0 +1,116 @@
+//! The robot backend interface: what the server asks of a robot, real or simulated, and what
+//! it hears back. A backend runs on its own thread (it owns the hardware link or the physics)
+//! and is reached through a [`RobotLink`].
+
+use std::sync::mpsc;
+use std::sync::{Arc, Mutex};
+
+use pawlink_protocol::{BaseState, JointState};
+
+/// A high-level behaviour request, the vocabulary shared by the simulated and the real Go1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RobotCommand {
+    /// Rise from wherever the legs are to the balanced four-leg stand.
+    StandUp,
+    /// Lower the body to lie on the ground (the Go1's "stand down"), legs folded.
+    LieDown,
+    /// Hold the balanced stand (stops walking).
+    BalanceStand,
+    /// Freeze the joints where they are now (stops a posture transition midway).
+    HoldPose,
+    /// Walk with a body-frame velocity command.
+    Walk {
+        /// Forward speed, m/s (negative: backwards).
+        vx: f64,
+        /// Yaw rate, rad/s (positive: left).
+        yaw_rate: f64,
+    },
+    /// Motors passive with joint damping only: the robot folds down softly.
+    Damp,
+}
+
+/// What the robot is doing, as the backend reports it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Activity {
+    /// Damped (passive) motors.
+    #[default]
+    Damped,
+    /// Moving to a posture.
+    Transition,
+    /// Holding a posture after a finished transition.
+    Holding,
+    /// Walking.
+    Walking,
+}
+
+/// A consistent sample of the robot's state.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RobotSnapshot {
+    /// Robot time, seconds (simulation time for the simulated Go1).
+    pub t: f64,
+    /// Base pose and velocity, world frame.
+    pub base: BaseState,
+    /// Joint positions, velocities and torques, SDK order.
+    pub joints: JointState,
+    /// Vertical foot contact forces, N, SDK leg order.
+    pub foot_force: [f64; 4],
+    /// The command the backend is executing.
+    pub command: Option<RobotCommand>,
+    /// What that command has reached.
+    pub activity: Activity,
+    /// A fault the backend detected (fall, lost link); the backend damps the robot itself.
+    pub fault: Option<String>,
+}
+
+/// The server's end of a running backend.
+#[derive(Debug, Clone)]
+pub struct RobotLink {
+    commands: mpsc::Sender<RobotCommand>,
+    latest: Arc<Mutex<RobotSnapshot>>,
+}
+
+/// The backend's end: it receives commands and publishes snapshots.
+#[derive(Debug)]
+pub struct BackendEnd {
+    /// Incoming commands, to be drained every control cycle.
+    pub commands: mpsc::Receiver<RobotCommand>,
+    latest: Arc<Mutex<RobotSnapshot>>,
+}
+
+/// A connected pair of ends.
+pub fn link() -> (RobotLink, BackendEnd) {
+    let (tx, rx) = mpsc::channel();
+    let latest = Arc::new(Mutex::new(RobotSnapshot::default()));
+    (RobotLink { commands: tx, latest: latest.clone() }, BackendEnd { commands: rx, latest })
+}
+
+/// The backend has stopped (its thread ended).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BackendGone;
+
+impl std::fmt::Display for BackendGone {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("the robot backend is not running")
+    }
+}
+
+impl std::error::Error for BackendGone {}
+
+impl RobotLink {
+    /// Send a command; it is applied at the backend's next control cycle.
+    pub fn send(&self, command: RobotCommand) -> Result<(), BackendGone> {
+        self.commands.send(command).map_err(|_| BackendGone)
+    }
+
+    /// The most recent snapshot.
+    pub fn snapshot(&self) -> RobotSnapshot {
+        self.latest.lock().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+}
+
+impl BackendEnd {
+    /// Publish a new snapshot.
+    pub fn publish(&self, snapshot: &RobotSnapshot) {
+        self.latest.lock().unwrap_or_else(|e| e.into_inner()).clone_from(snapshot);
+    }
+}

@@ -1,0 +1,19 @@
+//! The Go1 as the rest of pawlink knows it: one description of its body (from which the MJCF
+//! for the simulation and the URDF for the viewer are rendered), its joint order and limits,
+//! and the interface every robot backend offers the server.
+
+pub mod backend;
+pub mod description;
+pub mod geometry;
+pub mod joints;
+pub mod mjcf;
+pub mod urdf;
+
+pub use backend::{Activity, BackendEnd, BackendGone, RobotCommand, RobotLink, RobotSnapshot, link};
+pub use description::{RobotDescription, go1};
+pub use joints::{JointKind, Leg, NUM_JOINTS, NUM_LEGS};
+
+/// Path of the generated MJCF, relative to the repository root.
+pub const MJCF_PATH: &str = "sim/models/go1.xml";
+/// Path of the generated URDF, relative to the repository root.
+pub const URDF_PATH: &str = "static/robots/go1/go1.urdf";
