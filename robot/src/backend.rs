@@ -58,6 +58,9 @@ pub struct RobotSnapshot {
     pub command: Option<RobotCommand>,
     /// What that command has reached.
     pub activity: Activity,
+    /// How many commands the backend has applied since it started: lets the server tell a
+    /// report about its latest command from one about an earlier command.
+    pub commands_applied: u64,
     /// A fault the backend detected (fall, lost link); the backend damps the robot itself.
     pub fault: Option<String>,
 }

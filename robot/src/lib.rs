@@ -6,6 +6,7 @@ pub mod backend;
 pub mod description;
 pub mod geometry;
 pub mod joints;
+pub mod kinematics;
 pub mod mjcf;
 pub mod urdf;
 

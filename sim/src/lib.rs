@@ -1,1 +1,14 @@
-//! placeholder
+//! The simulated Go1: MuJoCo physics of the project's MJCF (`models/go1.xml`, generated from
+//! `pawlink-robot`'s description) and a joint-level controller for the high-level behaviours,
+//! run in real time on its own thread behind the same [`pawlink_robot::RobotLink`] as the real
+//! robot.
+//!
+//! MuJoCo's shared library comes from its PyPI wheel (`cargo xtask setup`); the build links it
+//! through `MUJOCO_DYNAMIC_LINK_DIR` and records an rpath.
+
+pub mod controller;
+pub mod physics;
+pub mod runner;
+
+pub use physics::{GO1_MJCF, Physics, PhysicsError, PhysicsParams};
+pub use runner::{SimConfig, SimHandle, SimulatedGo1, spawn};

@@ -1,0 +1,312 @@
+//! The simulated Go1's own joint-level controller: it turns high-level behaviours (stand up,
+//! lie down, balance, hold, damp) into joint torques, the way the real Go1's firmware does in
+//! high-level mode. Every behaviour is joint PD control with a feed-forward of the target
+//! velocity and gravity support on the feet; targets are clamped to the joint limits.
+
+use pawlink_robot::joints::{clamp_to_limits, uniform_pose};
+use pawlink_robot::kinematics::{inverse, torques_for_foot_force};
+use pawlink_robot::{Activity, JointKind, Leg, NUM_JOINTS, RobotCommand};
+
+/// Proportional gain of the posture PD, N·m/rad.
+pub const KP: f64 = 100.0;
+/// Derivative gain of the posture PD, N·m·s/rad.
+pub const KD: f64 = 3.0;
+/// Derivative gain in damping mode, N·m·s/rad.
+pub const KD_DAMP: f64 = 3.0;
+/// Hip-to-foot height of the balanced stand, m (the base then stands ≈ 0.29–0.30 m high).
+pub const STAND_LEG_HEIGHT: f64 = 0.28;
+/// Joint pose of the folded legs (lying), per leg (hip, thigh, calf), rad.
+pub const LYING_LEG_POSE: [f64; 3] = [0.0, 1.2, -2.7];
+/// Fastest joint speed a posture transition asks for, rad/s.
+const TRANSITION_SPEED: f64 = 1.5;
+const GRAVITY: f64 = 9.81;
+
+/// The joint pose of the balanced stand: feet straight under the thigh joints.
+pub fn stand_pose() -> [f64; NUM_JOINTS] {
+    let mut q = [0.0; NUM_JOINTS];
+    for leg in Leg::ALL {
+        let foot = [0.0, leg.side_sign() * pawlink_robot::description::THIGH_OFFSET_Y, -STAND_LEG_HEIGHT];
+        let angles = inverse(leg, foot).expect("the stand pose is reachable");
+        q[3 * leg.index()..3 * leg.index() + 3].copy_from_slice(&angles);
+    }
+    q
+}
+
+/// The joint pose of the folded legs.
+pub fn lying_pose() -> [f64; NUM_JOINTS] {
+    uniform_pose(LYING_LEG_POSE[0], LYING_LEG_POSE[1], LYING_LEG_POSE[2])
+}
+
+/// What the controller needs to know about the robot each step.
+#[derive(Debug, Clone, Copy)]
+pub struct Measured {
+    /// Simulation time, s.
+    pub t: f64,
+    /// Joint positions.
+    pub q: [f64; NUM_JOINTS],
+    /// Joint velocities.
+    pub dq: [f64; NUM_JOINTS],
+    /// Base orientation, w, x, y, z.
+    pub quat: [f64; 4],
+}
+
+/// One smooth joint-space move.
+#[derive(Debug, Clone, PartialEq)]
+struct Segment {
+    to: [f64; NUM_JOINTS],
+    duration: f64,
+    support_to: f64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Behaviour {
+    Damp,
+    /// Moving through segments; then holding the last one's pose.
+    Posture { start_t: f64, from: [f64; NUM_JOINTS], support_from: f64, segments: Vec<Segment> },
+    Hold { q: [f64; NUM_JOINTS], support: f64 },
+}
+
+/// Targets of one control step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Targets {
+    q: [f64; NUM_JOINTS],
+    dq: [f64; NUM_JOINTS],
+    kp: f64,
+    kd: f64,
+    /// Fraction of the body weight the legs are told to carry (0..1).
+    support: f64,
+}
+
+/// The behaviour controller.
+#[derive(Debug, Clone)]
+pub struct Controller {
+    behaviour: Behaviour,
+    command: Option<RobotCommand>,
+    total_mass: f64,
+}
+
+/// Quintic smoothstep and its derivative, for s in 0..1.
+fn smoothstep(s: f64) -> (f64, f64) {
+    let s = s.clamp(0.0, 1.0);
+    (s * s * s * (10.0 + s * (-15.0 + 6.0 * s)), 30.0 * s * s * (1.0 - s) * (1.0 - s))
+}
+
+fn max_distance(a: &[f64; NUM_JOINTS], b: &[f64; NUM_JOINTS]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
+/// Mean hip-to-foot height over the four legs for a joint pose.
+fn mean_leg_height(q: &[f64; NUM_JOINTS]) -> f64 {
+    Leg::ALL
+        .iter()
+        .map(|&leg| {
+            let i = 3 * leg.index();
+            -pawlink_robot::kinematics::foot_position(leg, [q[i], q[i + 1], q[i + 2]])[2]
+        })
+        .sum::<f64>()
+        / 4.0
+}
+
+impl Controller {
+    /// A controller for a robot of `total_mass` kg, starting damped.
+    pub fn new(total_mass: f64) -> Self {
+        Controller { behaviour: Behaviour::Damp, command: None, total_mass }
+    }
+
+    /// The command being executed.
+    pub fn command(&self) -> Option<RobotCommand> {
+        self.command
+    }
+
+    /// How far the current behaviour has got at time `t`.
+    pub fn activity(&self, t: f64) -> Activity {
+        match &self.behaviour {
+            Behaviour::Damp => Activity::Damped,
+            Behaviour::Posture { start_t, segments, .. } => {
+                if t - start_t < segments.iter().map(|s| s.duration).sum::<f64>() {
+                    Activity::Transition
+                } else {
+                    Activity::Holding
+                }
+            }
+            Behaviour::Hold { .. } => Activity::Holding,
+        }
+    }
+
+    /// Start executing `command` from the measured state.
+    pub fn apply(&mut self, command: RobotCommand, m: &Measured) {
+        let (q_now, support_now) = self.current_targets(m);
+        self.command = Some(command);
+        self.behaviour = match command {
+            RobotCommand::Damp => Behaviour::Damp,
+            RobotCommand::HoldPose => Behaviour::Hold { q: q_now, support: support_now },
+            RobotCommand::StandUp => {
+                let mut segments = Vec::new();
+                let lying = lying_pose();
+                if mean_leg_height(&m.q) < mean_leg_height(&lying) + 0.04 {
+                    // Fold the legs under the hips first, then rise.
+                    segments.push(Segment {
+                        duration: (max_distance(&m.q, &lying) / TRANSITION_SPEED).max(0.6),
+                        to: lying,
+                        support_to: 0.5,
+                    });
+                }
+                let from = segments.last().map_or(m.q, |s| s.to);
+                let stand = stand_pose();
+                segments.push(Segment {
+                    duration: (max_distance(&from, &stand) / TRANSITION_SPEED).max(1.5),
+                    to: stand,
+                    support_to: 1.0,
+                });
+                Behaviour::Posture { start_t: m.t, from: m.q, support_from: support_now, segments }
+            }
+            RobotCommand::LieDown => {
+                let lying = lying_pose();
+                let duration = (max_distance(&m.q, &lying) / TRANSITION_SPEED).max(1.5);
+                Behaviour::Posture {
+                    start_t: m.t,
+                    from: m.q,
+                    support_from: support_now,
+                    segments: vec![Segment { to: lying, duration, support_to: 1.0 }],
+                }
+            }
+            RobotCommand::BalanceStand | RobotCommand::Walk { .. } => {
+                let stand = stand_pose();
+                let duration = (max_distance(&m.q, &stand) / TRANSITION_SPEED).max(0.3);
+                Behaviour::Posture {
+                    start_t: m.t,
+                    from: m.q,
+                    support_from: support_now,
+                    segments: vec![Segment { to: stand, duration, support_to: 1.0 }],
+                }
+            }
+        };
+    }
+
+    /// The pose and support the controller is commanding now (measured pose when damped).
+    fn current_targets(&self, m: &Measured) -> ([f64; NUM_JOINTS], f64) {
+        match self.targets(m) {
+            Some(t) => (t.q, t.support),
+            None => (m.q, 0.0),
+        }
+    }
+
+    fn targets(&self, m: &Measured) -> Option<Targets> {
+        match &self.behaviour {
+            Behaviour::Damp => None,
+            Behaviour::Hold { q, support } => Some(Targets { q: *q, dq: [0.0; NUM_JOINTS], kp: KP, kd: KD, support: *support }),
+            Behaviour::Posture { start_t, from, support_from, segments } => {
+                let mut elapsed = m.t - start_t;
+                let mut seg_from = *from;
+                let mut support_start = *support_from;
+                for segment in segments {
+                    if elapsed < segment.duration {
+                        let (s, ds) = smoothstep(elapsed / segment.duration);
+                        let mut q = [0.0; NUM_JOINTS];
+                        let mut dq = [0.0; NUM_JOINTS];
+                        for i in 0..NUM_JOINTS {
+                            q[i] = seg_from[i] + s * (segment.to[i] - seg_from[i]);
+                            dq[i] = ds / segment.duration * (segment.to[i] - seg_from[i]);
+                        }
+                        let support = support_start + s * (segment.support_to - support_start);
+                        return Some(Targets { q, dq, kp: KP, kd: KD, support });
+                    }
+                    elapsed -= segment.duration;
+                    seg_from = segment.to;
+                    support_start = segment.support_to;
+                }
+                Some(Targets { q: seg_from, dq: [0.0; NUM_JOINTS], kp: KP, kd: KD, support: support_start })
+            }
+        }
+    }
+
+    /// Joint torques for this step.
+    pub fn torques(&self, m: &Measured) -> [f64; NUM_JOINTS] {
+        let Some(mut targets) = self.targets(m) else {
+            return std::array::from_fn(|i| -KD_DAMP * m.dq[i]);
+        };
+        clamp_to_limits(&mut targets.q);
+        // Weight carried by each foot, as a force the foot exerts on the ground, in the trunk frame.
+        let weight = targets.support * self.total_mass * GRAVITY / 4.0;
+        let down = pawlink_robot::geometry::rotate(conjugate(m.quat), [0.0, 0.0, -weight]);
+        let mut tau = [0.0; NUM_JOINTS];
+        for leg in Leg::ALL {
+            let i = 3 * leg.index();
+            let ff = torques_for_foot_force(leg, [m.q[i], m.q[i + 1], m.q[i + 2]], down);
+            for j in 0..3 {
+                let k = i + j;
+                let limit = JointKind::ALL[j].torque_limit();
+                let pd = targets.kp * (targets.q[k] - m.q[k]) + targets.kd * (targets.dq[k] - m.dq[k]);
+                // The model's own joint damping resists the commanded velocity: feed it forward.
+                let damping = JointKind::ALL[j].damping() * targets.dq[k];
+                tau[k] = (pd + ff[j] + damping).clamp(-limit, limit);
+            }
+        }
+        tau
+    }
+}
+
+fn conjugate(q: [f64; 4]) -> [f64; 4] {
+    [q[0], -q[1], -q[2], -q[3]]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at_rest(t: f64, q: [f64; NUM_JOINTS]) -> Measured {
+        Measured { t, q, dq: [0.0; NUM_JOINTS], quat: [1.0, 0.0, 0.0, 0.0] }
+    }
+
+    #[test]
+    fn stand_pose_is_within_limits_and_at_the_stand_height() {
+        let q = stand_pose();
+        let mut clamped = q;
+        clamp_to_limits(&mut clamped);
+        assert_eq!(q, clamped);
+        assert!((mean_leg_height(&q) - STAND_LEG_HEIGHT).abs() < 1e-9);
+    }
+
+    #[test]
+    fn damping_opposes_joint_velocity() {
+        let c = Controller::new(12.7);
+        let mut m = at_rest(0.0, lying_pose());
+        m.dq[4] = 2.0;
+        let tau = c.torques(&m);
+        assert!(tau[4] < 0.0 && tau[0] == 0.0);
+    }
+
+    #[test]
+    fn stand_up_from_lying_folds_then_rises_and_holds() {
+        let mut c = Controller::new(12.7);
+        c.apply(RobotCommand::StandUp, &at_rest(1.0, lying_pose()));
+        assert_eq!(c.activity(1.1), Activity::Transition);
+        let end = at_rest(10.0, stand_pose());
+        assert_eq!(c.activity(10.0), Activity::Holding);
+        let targets = c.targets(&end).unwrap();
+        assert_eq!(targets.q, stand_pose());
+        assert_eq!(targets.support, 1.0);
+    }
+
+    #[test]
+    fn targets_never_leave_the_joint_limits_and_torques_stay_within_motor_limits() {
+        let mut c = Controller::new(12.7);
+        let wild = [3.0; NUM_JOINTS];
+        c.apply(RobotCommand::HoldPose, &at_rest(0.0, wild));
+        let tau = c.torques(&at_rest(0.1, [-3.0; NUM_JOINTS]));
+        for (i, t) in tau.iter().enumerate() {
+            assert!(t.abs() <= JointKind::ALL[i % 3].torque_limit() + 1e-12);
+        }
+    }
+
+    #[test]
+    fn gravity_support_pushes_the_feet_down() {
+        let mut c = Controller::new(12.7);
+        c.apply(RobotCommand::HoldPose, &at_rest(0.0, stand_pose()));
+        // Hold of a damped robot starts without support; a finished stand carries the weight.
+        c.apply(RobotCommand::StandUp, &at_rest(0.0, stand_pose()));
+        let tau = c.torques(&at_rest(100.0, stand_pose()));
+        // The knee must extend (positive torque on a negative knee angle pushes the foot down).
+        assert!(tau[2] > 1.0, "{tau:?}");
+    }
+}

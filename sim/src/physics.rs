@@ -1,0 +1,165 @@
+//! The MuJoCo model of the Go1 and reading its state: one place that knows the MJCF's layout.
+
+use mujoco_rs::prelude::*;
+use pawlink_protocol::{BaseState, JointState};
+use pawlink_robot::NUM_JOINTS;
+
+/// The project's MJCF, embedded so that the binary needs no model file beside it.
+pub const GO1_MJCF: &str = include_str!("../models/go1.xml");
+
+/// Physical parameters that may differ from the nominal model (robustness tests).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhysicsParams {
+    /// Factor on the trunk's mass and inertia.
+    pub trunk_mass_scale: f64,
+    /// Sliding friction coefficient of the feet (and the floor).
+    pub foot_friction: f64,
+}
+
+impl Default for PhysicsParams {
+    fn default() -> Self {
+        PhysicsParams { trunk_mass_scale: 1.0, foot_friction: pawlink_robot::mjcf::FOOT_FRICTION }
+    }
+}
+
+/// Loading the model failed.
+#[derive(Debug, thiserror::Error)]
+pub enum PhysicsError {
+    /// MuJoCo rejected the MJCF.
+    #[error("MuJoCo could not load the Go1 model: {0}")]
+    Load(String),
+    /// The MJCF lacks something the simulation relies on.
+    #[error("the Go1 model lacks {0}")]
+    Layout(String),
+}
+
+/// Sensor addresses in `sensordata`.
+#[derive(Debug, Clone, Copy)]
+struct SensorLayout {
+    quat: usize,
+    gyro: usize,
+    linvel: usize,
+    touch: [usize; 4],
+}
+
+/// The Go1 in MuJoCo: model, data and the layout of its state.
+pub struct Physics {
+    data: MjData<Box<MjModel>>,
+    sensors: SensorLayout,
+    applied: [f64; NUM_JOINTS],
+}
+
+fn sensor_address(model: &MjModel, name: &str) -> Result<usize, PhysicsError> {
+    let id = model
+        .name_to_id(MjtObjBase::mjOBJ_SENSOR, name)
+        .ok_or_else(|| PhysicsError::Layout(format!("sensor {name}")))?;
+    Ok(model.sensor_adr()[id] as usize)
+}
+
+impl Physics {
+    /// Load the project's Go1 with the given parameters.
+    pub fn new(params: PhysicsParams) -> Result<Self, PhysicsError> {
+        let mut model = Box::new(MjModel::from_xml_string(GO1_MJCF).map_err(|e| PhysicsError::Load(e.to_string()))?);
+        if model.ffi().nu as usize != NUM_JOINTS || model.ffi().nq as usize != 7 + NUM_JOINTS {
+            return Err(PhysicsError::Layout("12 motors on 12 joints after a free joint".into()));
+        }
+        let sensors = SensorLayout {
+            quat: sensor_address(&model, "imu_quat")?,
+            gyro: sensor_address(&model, "imu_gyro")?,
+            linvel: sensor_address(&model, "base_linvel")?,
+            touch: [
+                sensor_address(&model, "FR_touch")?,
+                sensor_address(&model, "FL_touch")?,
+                sensor_address(&model, "RR_touch")?,
+                sensor_address(&model, "RL_touch")?,
+            ],
+        };
+        let trunk = model.name_to_id(MjtObjBase::mjOBJ_BODY, "trunk").ok_or_else(|| PhysicsError::Layout("trunk".into()))?;
+        model.body_mass_mut()[trunk] *= params.trunk_mass_scale;
+        for inertia in &mut model.body_inertia_mut()[trunk] {
+            *inertia *= params.trunk_mass_scale;
+        }
+        let floor = model.name_to_id(MjtObjBase::mjOBJ_GEOM, "floor").ok_or_else(|| PhysicsError::Layout("floor".into()))?;
+        for geom in 0..model.ffi().ngeom as usize {
+            if geom == floor || model.geom_priority()[geom] > 0 {
+                model.geom_friction_mut()[geom][0] = params.foot_friction;
+            }
+        }
+        let data = MjData::new(model);
+        Ok(Physics { data, sensors, applied: [0.0; NUM_JOINTS] })
+    }
+
+    /// Simulation time, s.
+    pub fn time(&self) -> f64 {
+        self.data.time()
+    }
+
+    /// Time step, s.
+    pub fn timestep(&self) -> f64 {
+        self.data.model().opt().timestep
+    }
+
+    /// Total mass of the model, kg.
+    pub fn total_mass(&self) -> f64 {
+        self.data.model().body_mass().iter().sum()
+    }
+
+    /// Place the base at `height` (level, at the origin) with joint angles `q`, at rest.
+    pub fn place(&mut self, height: f64, q: &[f64; NUM_JOINTS]) {
+        self.data.reset();
+        let qpos = self.data.qpos_mut();
+        qpos[..7].copy_from_slice(&[0.0, 0.0, height, 1.0, 0.0, 0.0, 0.0]);
+        qpos[7..].copy_from_slice(q);
+        self.data.forward();
+    }
+
+    /// Apply joint torques (clamped by the model's motor ranges) and advance one step.
+    pub fn step(&mut self, torques: &[f64; NUM_JOINTS]) {
+        self.applied = *torques;
+        for (i, (ctrl, &tau)) in self.data.ctrl_mut().iter_mut().zip(torques.iter()).enumerate() {
+            let limit = pawlink_robot::JointKind::ALL[i % 3].torque_limit();
+            *ctrl = tau.clamp(-limit, limit);
+            self.applied[i] = *ctrl;
+        }
+        self.data.step();
+    }
+
+    /// Joint positions, SDK order.
+    pub fn joint_positions(&self) -> [f64; NUM_JOINTS] {
+        let mut q = [0.0; NUM_JOINTS];
+        q.copy_from_slice(&self.data.qpos()[7..7 + NUM_JOINTS]);
+        q
+    }
+
+    /// Joint velocities, SDK order.
+    pub fn joint_velocities(&self) -> [f64; NUM_JOINTS] {
+        let mut dq = [0.0; NUM_JOINTS];
+        dq.copy_from_slice(&self.data.qvel()[6..6 + NUM_JOINTS]);
+        dq
+    }
+
+    /// Joint positions, velocities and the torques applied in the last step.
+    pub fn joints(&self) -> JointState {
+        JointState { q: self.joint_positions(), dq: self.joint_velocities(), tau: self.applied }
+    }
+
+    /// Base pose and velocity (world frame), as the IMU and the base frame give them.
+    pub fn base(&self) -> BaseState {
+        let qpos = self.data.qpos();
+        let s = self.data.sensordata();
+        let quat = [s[self.sensors.quat], s[self.sensors.quat + 1], s[self.sensors.quat + 2], s[self.sensors.quat + 3]];
+        BaseState {
+            pos: [qpos[0], qpos[1], qpos[2]],
+            quat,
+            rpy: pawlink_robot::geometry::quat_to_rpy(quat),
+            vel: [s[self.sensors.linvel], s[self.sensors.linvel + 1], s[self.sensors.linvel + 2]],
+            gyro: [s[self.sensors.gyro], s[self.sensors.gyro + 1], s[self.sensors.gyro + 2]],
+        }
+    }
+
+    /// Normal contact force on each foot, N, SDK leg order.
+    pub fn foot_forces(&self) -> [f64; 4] {
+        let s = self.data.sensordata();
+        self.sensors.touch.map(|adr| s[adr])
+    }
+}

@@ -1,0 +1,163 @@
+//! Runs the simulated Go1 in real time on its own thread, behind a [`RobotLink`].
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use pawlink_robot::{BackendEnd, RobotCommand, RobotLink, RobotSnapshot};
+
+use crate::controller::{Controller, Measured, lying_pose};
+use crate::physics::{Physics, PhysicsError, PhysicsParams};
+
+/// Roll or pitch beyond which the robot counts as fallen, rad.
+pub const FALL_ANGLE: f64 = 0.9;
+/// Height of the base frame when the simulation starts (legs folded, resting on the feet), m.
+const START_HEIGHT: f64 = 0.115;
+/// How far the simulation may lag the wall clock before it gives the time up, s.
+const MAX_LAG: f64 = 0.1;
+
+/// Settings of the simulated robot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimConfig {
+    /// Physical parameters.
+    pub physics: PhysicsParams,
+    /// Simulated seconds per wall-clock second (1.0: real time).
+    pub realtime_factor: f64,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        SimConfig { physics: PhysicsParams::default(), realtime_factor: 1.0 }
+    }
+}
+
+/// The simulated Go1: physics plus its controller, stepped by the caller.
+pub struct SimulatedGo1 {
+    physics: Physics,
+    controller: Controller,
+    fault: Option<String>,
+    commands_applied: u64,
+}
+
+impl SimulatedGo1 {
+    /// A Go1 lying on the floor with its motors damped.
+    pub fn new(params: PhysicsParams) -> Result<Self, PhysicsError> {
+        let mut physics = Physics::new(params)?;
+        physics.place(START_HEIGHT, &lying_pose());
+        let controller = Controller::new(physics.total_mass());
+        Ok(SimulatedGo1 { physics, controller, fault: None, commands_applied: 0 })
+    }
+
+    fn measured(&self) -> Measured {
+        Measured {
+            t: self.physics.time(),
+            q: self.physics.joint_positions(),
+            dq: self.physics.joint_velocities(),
+            quat: self.physics.base().quat,
+        }
+    }
+
+    /// Start executing a command.
+    pub fn apply(&mut self, command: RobotCommand) {
+        if command != RobotCommand::Damp {
+            self.fault = None;
+        }
+        let m = self.measured();
+        self.controller.apply(command, &m);
+        self.commands_applied += 1;
+    }
+
+    /// One physics step (2 ms) under the controller; damps the robot if it has fallen.
+    pub fn step(&mut self) {
+        let m = self.measured();
+        let tau = self.controller.torques(&m);
+        self.physics.step(&tau);
+        if self.controller.command() != Some(RobotCommand::Damp) {
+            let [roll, pitch, _] = self.physics.base().rpy;
+            if roll.abs() > FALL_ANGLE || pitch.abs() > FALL_ANGLE {
+                self.fault = Some(format!("fall detected (roll {roll:.2} rad, pitch {pitch:.2} rad): motors damped"));
+                let m = self.measured();
+                self.controller.apply(RobotCommand::Damp, &m);
+            }
+        }
+    }
+
+    /// Simulation time, s.
+    pub fn time(&self) -> f64 {
+        self.physics.time()
+    }
+
+    /// The robot's state now.
+    pub fn snapshot(&self) -> RobotSnapshot {
+        RobotSnapshot {
+            t: self.physics.time(),
+            base: self.physics.base(),
+            joints: self.physics.joints(),
+            foot_force: self.physics.foot_forces(),
+            command: self.controller.command(),
+            activity: self.controller.activity(self.physics.time()),
+            fault: self.fault.clone(),
+            commands_applied: self.commands_applied,
+        }
+    }
+}
+
+/// A running simulation thread; dropping it stops the thread.
+pub struct SimHandle {
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl Drop for SimHandle {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
+}
+
+/// Start the simulated Go1 on its own thread, paced to the wall clock.
+pub fn spawn(config: SimConfig) -> Result<(RobotLink, SimHandle), PhysicsError> {
+    // Load once here so that a broken model is reported to the caller, not lost in the thread.
+    let robot = SimulatedGo1::new(config.physics)?;
+    drop(robot);
+    let (link, end) = pawlink_robot::link();
+    let stop = Arc::new(AtomicBool::new(false));
+    let thread_stop = stop.clone();
+    let thread = std::thread::Builder::new()
+        .name("sim-go1".into())
+        .spawn(move || {
+            let robot = SimulatedGo1::new(config.physics).expect("the model loaded a moment ago");
+            run(robot, end, config.realtime_factor, &thread_stop);
+        })
+        .expect("spawning the simulation thread");
+    Ok((link, SimHandle { stop, thread: Some(thread) }))
+}
+
+fn run(mut robot: SimulatedGo1, end: BackendEnd, realtime_factor: f64, stop: &AtomicBool) {
+    let mut clock_start = Instant::now();
+    let mut sim_start = robot.time();
+    end.publish(&robot.snapshot());
+    while !stop.load(Ordering::Relaxed) {
+        let target = sim_start + clock_start.elapsed().as_secs_f64() * realtime_factor;
+        if target - robot.time() > MAX_LAG {
+            // Too far behind (machine overloaded): let the wall clock go rather than race.
+            clock_start = Instant::now();
+            sim_start = robot.time();
+        }
+        while robot.time() < target {
+            loop {
+                match end.commands.try_recv() {
+                    Ok(command) => robot.apply(command),
+                    Err(std::sync::mpsc::TryRecvError::Empty) => break,
+                    Err(std::sync::mpsc::TryRecvError::Disconnected) => return,
+                }
+            }
+            robot.step();
+        }
+        end.publish(&robot.snapshot());
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
