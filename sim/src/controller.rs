@@ -62,8 +62,16 @@ struct Segment {
 enum Behaviour {
     Damp,
     /// Moving through segments; then holding the last one's pose.
-    Posture { start_t: f64, from: [f64; NUM_JOINTS], support_from: f64, segments: Vec<Segment> },
-    Hold { q: [f64; NUM_JOINTS], support: f64 },
+    Posture {
+        start_t: f64,
+        from: [f64; NUM_JOINTS],
+        support_from: f64,
+        segments: Vec<Segment>,
+    },
+    Hold {
+        q: [f64; NUM_JOINTS],
+        support: f64,
+    },
 }
 
 /// Targets of one control step.
@@ -194,7 +202,9 @@ impl Controller {
     fn targets(&self, m: &Measured) -> Option<Targets> {
         match &self.behaviour {
             Behaviour::Damp => None,
-            Behaviour::Hold { q, support } => Some(Targets { q: *q, dq: [0.0; NUM_JOINTS], kp: KP, kd: KD, support: *support }),
+            Behaviour::Hold { q, support } => {
+                Some(Targets { q: *q, dq: [0.0; NUM_JOINTS], kp: KP, kd: KD, support: *support })
+            }
             Behaviour::Posture { start_t, from, support_from, segments } => {
                 let mut elapsed = m.t - start_t;
                 let mut seg_from = *from;

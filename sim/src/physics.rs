@@ -74,12 +74,14 @@ impl Physics {
                 sensor_address(&model, "RL_touch")?,
             ],
         };
-        let trunk = model.name_to_id(MjtObjBase::mjOBJ_BODY, "trunk").ok_or_else(|| PhysicsError::Layout("trunk".into()))?;
+        let trunk =
+            model.name_to_id(MjtObjBase::mjOBJ_BODY, "trunk").ok_or_else(|| PhysicsError::Layout("trunk".into()))?;
         model.body_mass_mut()[trunk] *= params.trunk_mass_scale;
         for inertia in &mut model.body_inertia_mut()[trunk] {
             *inertia *= params.trunk_mass_scale;
         }
-        let floor = model.name_to_id(MjtObjBase::mjOBJ_GEOM, "floor").ok_or_else(|| PhysicsError::Layout("floor".into()))?;
+        let floor =
+            model.name_to_id(MjtObjBase::mjOBJ_GEOM, "floor").ok_or_else(|| PhysicsError::Layout("floor".into()))?;
         for geom in 0..model.ffi().ngeom as usize {
             if geom == floor || model.geom_priority()[geom] > 0 {
                 model.geom_friction_mut()[geom][0] = params.foot_friction;
