@@ -91,6 +91,10 @@ pub enum ErrorCode {
     NotAllowed,
     /// Binary frames are not part of the protocol.
     BinaryNotSupported,
+    /// The `hello` carried no token or a wrong one for the role.
+    Unauthorized,
+    /// Another operator holds control.
+    ControlHeld,
 }
 
 /// A message from the server.

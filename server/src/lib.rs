@@ -1,4 +1,15 @@
 //! The pawlink server: serves the operator page, speaks protocol v1 on `/ws`, arbitrates
 //! control and drives a robot backend (the simulated Go1 by default).
+//!
+//! Modules, one job each: [`arbiter`] decides, [`control`] is the actor that owns the arbiter
+//! and the robot link, [`session`] runs one websocket connection, [`auth`] checks tokens,
+//! [`assets`] serves the embedded page, [`app`] wires them into a running server.
 
+pub mod app;
 pub mod arbiter;
+pub mod assets;
+pub mod auth;
+pub mod control;
+pub mod session;
+
+pub use app::{AppState, RobotKind, RunningServer, ServerConfig, start};

@@ -1,0 +1,211 @@
+//! Wiring: the robot backend, the control actor, the HTTP routes, and the listener.
+
+use std::net::SocketAddr;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::SystemTime;
+
+use axum::Router;
+use axum::http::{HeaderValue, header};
+use axum::routing::get;
+use pawlink_sim::{SimConfig, SimHandle};
+use tokio::task::JoinHandle;
+
+use crate::arbiter::{Arbiter, ArbiterConfig};
+use crate::auth::{Tokens, generate_token};
+use crate::control::{self, ControlHandle};
+
+/// Which robot the server drives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RobotKind {
+    /// The MuJoCo simulation of the Go1.
+    Sim,
+}
+
+/// Everything `pawlink serve` can be told.
+#[derive(Debug, Clone)]
+pub struct ServerConfig {
+    /// Address to listen on.
+    pub bind: SocketAddr,
+    /// Robot backend.
+    pub robot: RobotKind,
+    /// Operator token; generated when `None`.
+    pub operator_token: Option<String>,
+    /// Arbiter limits.
+    pub arbiter: ArbiterConfig,
+    /// Simulation settings.
+    pub sim: SimConfig,
+}
+
+impl Default for ServerConfig {
+    fn default() -> Self {
+        ServerConfig {
+            bind: SocketAddr::from(([127, 0, 0, 1], 8080)),
+            robot: RobotKind::Sim,
+            operator_token: None,
+            arbiter: ArbiterConfig::default(),
+            sim: SimConfig::default(),
+        }
+    }
+}
+
+/// Who holds the operator role.
+#[derive(Debug, Clone)]
+struct OperatorSlot {
+    client: u64,
+    peer: SocketAddr,
+    since: SystemTime,
+}
+
+/// State shared by every request handler.
+pub struct AppState {
+    /// The control actor.
+    pub control: ControlHandle,
+    /// Accepted tokens.
+    pub tokens: Tokens,
+    /// Name of the robot backend.
+    pub robot_name: String,
+    /// Walk timeout, s (announced in `welcome`).
+    pub walk_timeout: f64,
+    operator: Mutex<Option<OperatorSlot>>,
+    next_client: AtomicU64,
+}
+
+impl AppState {
+    /// A fresh connection id.
+    pub fn next_client_id(&self) -> u64 {
+        self.next_client.fetch_add(1, Ordering::Relaxed) + 1
+    }
+
+    /// Take the operator slot, or say who holds it.
+    pub fn claim_operator(&self, client: u64, peer: SocketAddr) -> Result<(), String> {
+        let mut slot = self.operator.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(holder) = slot.as_ref() {
+            let held_for = holder.since.elapsed().map(|d| d.as_secs()).unwrap_or(0);
+            return Err(format!(
+                "control is held by client {} from {} for {held_for} s; watch as a viewer or ask them to close their page",
+                holder.client,
+                holder.peer.ip()
+            ));
+        }
+        *slot = Some(OperatorSlot { client, peer, since: SystemTime::now() });
+        Ok(())
+    }
+
+    /// Free the operator slot if `client` holds it.
+    pub fn release_operator(&self, client: u64) {
+        let mut slot = self.operator.lock().unwrap_or_else(|e| e.into_inner());
+        if slot.as_ref().is_some_and(|s| s.client == client) {
+            *slot = None;
+        }
+    }
+}
+
+/// A server that is listening.
+pub struct RunningServer {
+    /// The bound address (useful with port 0).
+    pub addr: SocketAddr,
+    /// The tokens it accepts.
+    pub tokens: Tokens,
+    task: JoinHandle<()>,
+    _sim: SimHandle,
+}
+
+impl RunningServer {
+    /// The link that opens the operator page with control.
+    pub fn operator_link(&self) -> String {
+        format!("http://{}/#token={}", self.addr, self.tokens.operator)
+    }
+
+    /// The link that opens the viewer page.
+    pub fn viewer_link(&self) -> String {
+        match &self.tokens.viewer {
+            None => format!("http://{}/", self.addr),
+            Some(token) => format!("http://{}/#viewer={token}", self.addr),
+        }
+    }
+
+    /// Serve until the listener fails.
+    pub async fn wait(mut self) {
+        let _ = (&mut self.task).await;
+    }
+}
+
+impl Drop for RunningServer {
+    fn drop(&mut self) {
+        self.task.abort();
+    }
+}
+
+/// Starting the server failed.
+#[derive(Debug, thiserror::Error)]
+pub enum StartError {
+    /// The simulation could not start.
+    #[error(transparent)]
+    Sim(#[from] pawlink_sim::PhysicsError),
+    /// The address could not be bound.
+    #[error("cannot listen on {addr}: {source}")]
+    Bind {
+        /// The address.
+        addr: SocketAddr,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+async fn healthz(axum::extract::State(app): axum::extract::State<std::sync::Arc<AppState>>) -> axum::Json<serde_json::Value> {
+    axum::Json(serde_json::json!({ "status": "ok", "robot": app.robot_name, "protocol": pawlink_protocol::PROTOCOL_VERSION }))
+}
+
+/// Content-Security-Policy of every response: only the page's own origin.
+const CSP: &str = "default-src 'self'; connect-src 'self'; img-src 'self' data:; style-src 'self'; script-src 'self'; frame-ancestors 'none'";
+
+/// Add the security headers every answer carries.
+async fn security_headers(mut response: axum::response::Response) -> axum::response::Response {
+    let headers = response.headers_mut();
+    headers.insert(header::CONTENT_SECURITY_POLICY, HeaderValue::from_static(CSP));
+    headers.insert(header::X_CONTENT_TYPE_OPTIONS, HeaderValue::from_static("nosniff"));
+    headers.insert(header::REFERRER_POLICY, HeaderValue::from_static("no-referrer"));
+    headers.insert(header::X_FRAME_OPTIONS, HeaderValue::from_static("DENY"));
+    response
+}
+
+fn router(state: std::sync::Arc<AppState>) -> Router {
+    Router::new()
+        .route("/", get(crate::assets::index))
+        .route("/healthz", get(healthz))
+        .route("/ws", get(crate::session::upgrade))
+        .route("/{*path}", get(crate::assets::file))
+        .with_state(state)
+        .layer(axum::middleware::map_response(security_headers))
+}
+
+/// Start the robot backend, the control actor and the listener.
+pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
+    let (robot, sim) = match config.robot {
+        RobotKind::Sim => pawlink_sim::spawn(config.sim)?,
+    };
+    let robot_name = "sim";
+    let control = control::spawn(Arbiter::new(config.arbiter), robot, robot_name);
+    let viewer = (!config.bind.ip().is_loopback()).then(generate_token);
+    let tokens = Tokens { operator: config.operator_token.clone().unwrap_or_else(generate_token), viewer };
+    let state = std::sync::Arc::new(AppState {
+        control,
+        tokens: tokens.clone(),
+        robot_name: robot_name.to_owned(),
+        walk_timeout: config.arbiter.walk_timeout,
+        operator: Mutex::new(None),
+        next_client: AtomicU64::new(0),
+    });
+    let listener = tokio::net::TcpListener::bind(config.bind)
+        .await
+        .map_err(|source| StartError::Bind { addr: config.bind, source })?;
+    let addr = listener.local_addr().map_err(|source| StartError::Bind { addr: config.bind, source })?;
+    let app = router(state).into_make_service_with_connect_info::<SocketAddr>();
+    let task = tokio::spawn(async move {
+        if let Err(e) = axum::serve(listener, app).await {
+            tracing::error!("server stopped: {e}");
+        }
+    });
+    Ok(RunningServer { addr, tokens, task, _sim: sim })
+}

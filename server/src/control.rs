@@ -1,0 +1,195 @@
+//! The control actor: the one task that owns the arbiter and the robot link. Sessions send it
+//! requests; it answers each command, streams the state at 50 Hz and broadcasts events, so that
+//! every client sees one ordered story.
+
+use std::time::{Duration, Instant};
+
+use axum::extract::ws::Utf8Bytes;
+use pawlink_protocol::{
+    AckStatus, Command, Event, EventKind, Role, STATE_RATE_HZ, ServerMessage, StateMessage,
+};
+use pawlink_robot::{RobotLink, RobotSnapshot};
+use tokio::sync::{broadcast, mpsc, oneshot};
+
+use crate::arbiter::{Arbiter, Decision, Rejection};
+
+/// If the robot's time stands still this long, the robot counts as lost.
+const ROBOT_SILENCE: Duration = Duration::from_millis(500);
+
+/// The answer to a command.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Verdict {
+    /// Accepted or rejected.
+    pub status: AckStatus,
+    /// Why (or a note).
+    pub reason: Option<String>,
+    /// The rejection, for sessions that report some kinds as errors too.
+    pub rejection: Option<Rejection>,
+}
+
+enum Request {
+    Command { command: Command, role: Role, reply: oneshot::Sender<Verdict> },
+    OperatorConnected { client: u64 },
+    OperatorLost { client: u64 },
+}
+
+/// A cheap handle to the control actor.
+#[derive(Clone)]
+pub struct ControlHandle {
+    requests: mpsc::Sender<Request>,
+    updates: broadcast::Sender<Utf8Bytes>,
+}
+
+/// The actor is gone (the server is shutting down).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ControlGone;
+
+impl ControlHandle {
+    /// Submit a command and wait for its verdict.
+    pub async fn command(&self, command: Command, role: Role) -> Result<Verdict, ControlGone> {
+        let (reply, answer) = oneshot::channel();
+        self.requests.send(Request::Command { command, role, reply }).await.map_err(|_| ControlGone)?;
+        answer.await.map_err(|_| ControlGone)
+    }
+
+    /// An operator has taken control.
+    pub async fn operator_connected(&self, client: u64) {
+        let _ = self.requests.send(Request::OperatorConnected { client }).await;
+    }
+
+    /// The operator's connection is gone: the robot must stop.
+    pub async fn operator_lost(&self, client: u64) {
+        let _ = self.requests.send(Request::OperatorLost { client }).await;
+    }
+
+    /// Subscribe to the serialised state and event stream.
+    pub fn subscribe(&self) -> broadcast::Receiver<Utf8Bytes> {
+        self.updates.subscribe()
+    }
+}
+
+struct Actor {
+    arbiter: Arbiter,
+    robot: RobotLink,
+    robot_name: String,
+    updates: broadcast::Sender<Utf8Bytes>,
+    snapshot: RobotSnapshot,
+    last_progress: Instant,
+    operator: Option<u64>,
+}
+
+/// Start the control actor for `robot`.
+pub fn spawn(arbiter: Arbiter, robot: RobotLink, robot_name: &str) -> ControlHandle {
+    let (requests, inbox) = mpsc::channel(64);
+    let (updates, _) = broadcast::channel(256);
+    let actor = Actor {
+        arbiter,
+        snapshot: robot.snapshot(),
+        robot,
+        robot_name: robot_name.to_owned(),
+        updates: updates.clone(),
+        last_progress: Instant::now(),
+        operator: None,
+    };
+    tokio::spawn(actor.run(inbox));
+    ControlHandle { requests, updates }
+}
+
+impl Actor {
+    async fn run(mut self, mut inbox: mpsc::Receiver<Request>) {
+        let mut tick = tokio::time::interval(Duration::from_secs_f64(1.0 / STATE_RATE_HZ));
+        tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+        loop {
+            tokio::select! {
+                request = inbox.recv() => match request {
+                    Some(request) => self.handle(request),
+                    None => break,
+                },
+                _ = tick.tick() => self.tick(),
+            }
+        }
+    }
+
+    fn handle(&mut self, request: Request) {
+        match request {
+            Request::Command { command, role, reply } => {
+                self.refresh();
+                let decision = self.arbiter.command(command, role, self.snapshot.t);
+                let verdict = match &decision.verdict {
+                    Some(Ok(note)) => Verdict { status: AckStatus::Accepted, reason: note.clone(), rejection: None },
+                    Some(Err(why)) => {
+                        Verdict { status: AckStatus::Rejected, reason: Some(why.to_string()), rejection: Some(why.clone()) }
+                    }
+                    None => unreachable!("the arbiter gives every command a verdict"),
+                };
+                self.carry_out(decision);
+                let _ = reply.send(verdict);
+            }
+            Request::OperatorConnected { client } => {
+                self.operator = Some(client);
+                self.publish_event(EventKind::OperatorConnected, None, Some(format!("client {client}")));
+            }
+            Request::OperatorLost { client } => {
+                if self.operator == Some(client) {
+                    self.operator = None;
+                    let decision = self.arbiter.operator_lost();
+                    self.carry_out(decision);
+                }
+            }
+        }
+    }
+
+    /// Read the robot's latest snapshot and note whether its clock moves.
+    fn refresh(&mut self) {
+        let snapshot = self.robot.snapshot();
+        if snapshot.t != self.snapshot.t {
+            self.last_progress = Instant::now();
+        }
+        self.snapshot = snapshot;
+    }
+
+    fn tick(&mut self) {
+        self.refresh();
+        let mut observed = self.snapshot.clone();
+        if observed.fault.is_none() && self.last_progress.elapsed() > ROBOT_SILENCE {
+            observed.fault = Some(format!("the robot stopped answering (no new state for {ROBOT_SILENCE:?})"));
+        }
+        let decision = self.arbiter.observe(&observed);
+        self.carry_out(decision);
+        let state = ServerMessage::State(StateMessage {
+            t: self.snapshot.t,
+            mode: self.arbiter.mode(),
+            motion: self.arbiter.motion(),
+            speed: self.arbiter.speed(),
+            base: self.snapshot.base,
+            joints: self.snapshot.joints,
+            foot_force: self.snapshot.foot_force,
+            operator_connected: self.operator.is_some(),
+            robot: self.robot_name.clone(),
+        });
+        self.broadcast(&state);
+    }
+
+    fn carry_out(&mut self, decision: Decision) {
+        if let Some(command) = decision.robot
+            && let Err(gone) = self.robot.send(command)
+        {
+            tracing::error!("could not send {command:?} to the robot: {gone}");
+        }
+        for h in decision.happenings {
+            self.publish_event(h.kind, h.motion, h.detail);
+        }
+    }
+
+    fn publish_event(&self, kind: EventKind, motion: Option<pawlink_protocol::Motion>, detail: Option<String>) {
+        tracing::info!(event = ?kind, ?motion, detail = detail.as_deref().unwrap_or(""), "event");
+        let event = Event { t: self.snapshot.t, event: kind, motion, mode: self.arbiter.mode(), detail };
+        self.broadcast(&ServerMessage::Event(event));
+    }
+
+    fn broadcast(&self, message: &ServerMessage) {
+        let text = serde_json::to_string(message).expect("server messages serialise");
+        // No subscriber is fine: nobody is watching.
+        let _ = self.updates.send(text.into());
+    }
+}

@@ -1,0 +1,224 @@
+//! One websocket connection: the `hello` handshake, roles, the operator slot, commands and
+//! acks, the state stream, and liveness by ping/pong.
+
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use axum::extract::ws::{CloseFrame, Message, Utf8Bytes, WebSocket, WebSocketUpgrade, close_code};
+use axum::extract::{ConnectInfo, State};
+use axum::response::Response;
+use pawlink_protocol::{
+    AckStatus, ClientMessage, ErrorCode, MAX_FRAME_BYTES, PROTOCOL_VERSION, Role, ServerMessage, Welcome,
+    decode_client,
+};
+use tokio::sync::broadcast::error::RecvError;
+
+use crate::AppState;
+use crate::arbiter::{Rejection, SPEED_LEVELS};
+
+/// How long a new connection may take to say `hello`.
+const HELLO_TIMEOUT: Duration = Duration::from_secs(5);
+/// Interval of the server's pings.
+const PING_INTERVAL: Duration = Duration::from_millis(150);
+/// A connection that answers nothing for this long is closed (and an operator loses control).
+pub const LIVENESS_TIMEOUT: Duration = Duration::from_millis(1000);
+/// Longest wait for a client to take a frame before it counts as stuck.
+const SEND_TIMEOUT: Duration = Duration::from_secs(1);
+
+/// `GET /ws`: upgrade to a protocol session.
+pub async fn upgrade(
+    ws: WebSocketUpgrade,
+    State(app): State<Arc<AppState>>,
+    ConnectInfo(peer): ConnectInfo<SocketAddr>,
+) -> Response {
+    ws.max_frame_size(MAX_FRAME_BYTES).max_message_size(MAX_FRAME_BYTES).on_upgrade(move |socket| async move {
+        Session { socket, app, peer, client: 0, role: Role::Viewer }.run().await;
+    })
+}
+
+struct Session {
+    socket: WebSocket,
+    app: Arc<AppState>,
+    peer: SocketAddr,
+    client: u64,
+    role: Role,
+}
+
+fn to_text(message: &ServerMessage) -> Message {
+    Message::Text(serde_json::to_string(message).expect("server messages serialise").into())
+}
+
+impl Session {
+    async fn send(&mut self, message: Message) -> bool {
+        matches!(tokio::time::timeout(SEND_TIMEOUT, self.socket.send(message)).await, Ok(Ok(())))
+    }
+
+    async fn send_error(&mut self, code: ErrorCode, message: impl Into<String>) -> bool {
+        self.send(to_text(&ServerMessage::Error { code, message: message.into() })).await
+    }
+
+    async fn close(&mut self, code: u16, reason: &str) {
+        let frame = CloseFrame { code, reason: Utf8Bytes::from(reason.to_owned()) };
+        let _ = self.send(Message::Close(Some(frame))).await;
+    }
+
+    /// Refuse the handshake: an error message, then a close frame with the same reason.
+    async fn refuse(&mut self, code: ErrorCode, reason: &str) {
+        tracing::info!(client = self.client, peer = %self.peer, reason, "connection refused");
+        self.send_error(code, reason).await;
+        self.close(close_code::POLICY, reason).await;
+    }
+
+    async fn run(mut self) {
+        self.client = self.app.next_client_id();
+        let Some(role) = self.handshake().await else { return };
+        self.role = role;
+        self.serve().await;
+        if self.role == Role::Operator {
+            self.app.release_operator(self.client);
+            self.app.control.operator_lost(self.client).await;
+            tracing::info!(client = self.client, "operator disconnected");
+        }
+    }
+
+    /// Wait for `hello`, check it, claim the operator slot; `None` if the connection was refused.
+    async fn handshake(&mut self) -> Option<Role> {
+        let first = match tokio::time::timeout(HELLO_TIMEOUT, self.socket.recv()).await {
+            Err(_) => {
+                self.refuse(ErrorCode::HelloRequired, "no hello within 5 s").await;
+                return None;
+            }
+            Ok(None | Some(Err(_))) => return None,
+            Ok(Some(Ok(Message::Text(text)))) => text,
+            Ok(Some(Ok(_))) => {
+                self.refuse(ErrorCode::HelloRequired, "the first message must be a text hello").await;
+                return None;
+            }
+        };
+        let (role, token) = match decode_client(first.as_str()) {
+            Ok(ClientMessage::Hello { role, token }) => (role, token),
+            Ok(ClientMessage::Command { .. }) => {
+                self.refuse(ErrorCode::HelloRequired, "the first message must be hello").await;
+                return None;
+            }
+            Err(e) => {
+                self.refuse(e.code, &format!("bad hello: {}", e.message)).await;
+                return None;
+            }
+        };
+        if let Err(refusal) = self.app.tokens.admit(role, token.as_deref()) {
+            self.refuse(ErrorCode::Unauthorized, &refusal.to_string()).await;
+            return None;
+        }
+        if role == Role::Operator
+            && let Err(holder) = self.app.claim_operator(self.client, self.peer)
+        {
+            self.refuse(ErrorCode::ControlHeld, &holder).await;
+            return None;
+        }
+        let welcome = ServerMessage::Welcome(Welcome {
+            protocol: PROTOCOL_VERSION,
+            client_id: self.client,
+            role,
+            robot: self.app.robot_name.clone(),
+            speed_levels: SPEED_LEVELS.to_vec(),
+            walk_timeout_s: self.app.walk_timeout,
+        });
+        if !self.send(to_text(&welcome)).await {
+            self.app.release_operator(self.client);
+            return None;
+        }
+        tracing::info!(client = self.client, peer = %self.peer, ?role, "client connected");
+        if role == Role::Operator {
+            self.app.control.operator_connected(self.client).await;
+        }
+        Some(role)
+    }
+
+    async fn serve(&mut self) {
+        let mut updates = self.app.control.subscribe();
+        let mut ping = tokio::time::interval(PING_INTERVAL);
+        let mut last_heard = Instant::now();
+        loop {
+            tokio::select! {
+                incoming = self.socket.recv() => {
+                    last_heard = Instant::now();
+                    match incoming {
+                        None | Some(Ok(Message::Close(_))) => return,
+                        Some(Err(e)) => {
+                            // Oversized frames end here; tell the client why if it still listens.
+                            let too_big = e.to_string().to_lowercase().contains("size");
+                            if too_big {
+                                self.close(close_code::SIZE, "frame larger than 64 KiB").await;
+                            }
+                            tracing::info!(client = self.client, error = %e, "connection error");
+                            return;
+                        }
+                        Some(Ok(Message::Text(text))) => {
+                            if !self.on_text(text.as_str()).await {
+                                return;
+                            }
+                        }
+                        Some(Ok(Message::Binary(_))) => {
+                            if !self.send_error(ErrorCode::BinaryNotSupported, "binary frames are not part of the protocol").await {
+                                return;
+                            }
+                        }
+                        Some(Ok(Message::Ping(_) | Message::Pong(_))) => {}
+                    }
+                }
+                update = updates.recv() => match update {
+                    Ok(text) => {
+                        if !self.send(Message::Text(text)).await {
+                            return;
+                        }
+                    }
+                    Err(RecvError::Lagged(_)) => {}
+                    Err(RecvError::Closed) => return,
+                },
+                _ = ping.tick() => {
+                    if last_heard.elapsed() > LIVENESS_TIMEOUT {
+                        tracing::info!(client = self.client, "no answer to pings: closing");
+                        self.close(close_code::AWAY, "no answer to pings").await;
+                        return;
+                    }
+                    if !self.send(Message::Ping(Default::default())).await {
+                        return;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Handle one text frame; `false` when the connection should end.
+    async fn on_text(&mut self, text: &str) -> bool {
+        let (id, command) = match decode_client(text) {
+            Ok(ClientMessage::Command { id, command }) => (id, command),
+            Ok(ClientMessage::Hello { .. }) => {
+                return self.send_error(ErrorCode::AlreadyGreeted, "hello was already sent on this connection").await;
+            }
+            Err(e) => {
+                if !self.send(to_text(&e.to_message())).await {
+                    return false;
+                }
+                return match e.command_id {
+                    Some(id) => self.send_ack(id, AckStatus::Rejected, Some(e.message)).await,
+                    None => true,
+                };
+            }
+        };
+        let Ok(verdict) = self.app.control.command(command, self.role).await else { return false };
+        if let Some(Rejection::NotAllowed(why)) = &verdict.rejection
+            && !self.send_error(ErrorCode::NotAllowed, format!("{command}: {why}")).await
+        {
+            return false;
+        }
+        tracing::info!(client = self.client, %command, status = ?verdict.status, reason = verdict.reason.as_deref().unwrap_or(""), "command");
+        self.send_ack(id, verdict.status, verdict.reason).await
+    }
+
+    async fn send_ack(&mut self, id: u64, status: AckStatus, reason: Option<String>) -> bool {
+        self.send(to_text(&ServerMessage::Ack { id, status, reason })).await
+    }
+}

@@ -1,0 +1,194 @@
+// pawlink operator and viewer page: one websocket to the server (protocol v1, docs/protocol.md).
+// With `#token=…` in the address the page asks for control; without it, it watches.
+'use strict';
+
+const params = new URLSearchParams(location.hash.slice(1));
+const operatorToken = params.get('token');
+const viewerToken = params.get('viewer');
+const STALE_MS = 1000;
+
+const ui = {
+  connection: document.getElementById('connection'),
+  role: document.getElementById('role'),
+  robot: document.getElementById('robot'),
+  notice: document.getElementById('notice'),
+  speed: document.getElementById('speed'),
+  lastAck: document.getElementById('last-ack'),
+  mode: document.getElementById('mode'),
+  motion: document.getElementById('motion'),
+  height: document.getElementById('height'),
+  roll: document.getElementById('roll'),
+  pitch: document.getElementById('pitch'),
+  groundSpeed: document.getElementById('ground-speed'),
+  feet: document.getElementById('feet'),
+  time: document.getElementById('time'),
+  latency: document.getElementById('latency'),
+  events: document.getElementById('events'),
+  buttons: Array.from(document.querySelectorAll('button.cmd')),
+};
+
+let socket = null;
+let role = null;          // granted role
+let wantOperator = Boolean(operatorToken);
+let nextId = 1;
+const pending = new Map(); // command id -> { command, sentAt }
+let lastStateAt = 0;
+let retryMs = 500;
+
+function setConnection(state, text) {
+  ui.connection.dataset.state = state;
+  ui.connection.textContent = text;
+}
+
+function showNotice(text) {
+  ui.notice.hidden = !text;
+  ui.notice.textContent = text || '';
+}
+
+function updateButtons() {
+  for (const button of ui.buttons) {
+    const connected = socket && socket.readyState === WebSocket.OPEN && role;
+    const allowed = role === 'operator' || button.dataset.viewer === 'yes';
+    button.disabled = !(connected && allowed);
+  }
+}
+
+function connect() {
+  const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
+  const ws = new WebSocket(`${scheme}://${location.host}/ws`);
+  socket = ws;
+  role = null;
+  setConnection('connecting', 'Connecting…');
+  updateButtons();
+  ws.addEventListener('open', () => {
+    const hello = { type: 'hello', role: wantOperator ? 'operator' : 'viewer' };
+    if (wantOperator) hello.token = operatorToken;
+    else if (viewerToken) hello.token = viewerToken;
+    ws.send(JSON.stringify(hello));
+  });
+  ws.addEventListener('message', (e) => handle(JSON.parse(e.data)));
+  ws.addEventListener('close', (e) => {
+    if (socket !== ws) return;
+    role = null;
+    pending.clear();
+    updateButtons();
+    const reason = e.reason ? `: ${e.reason}` : '';
+    setConnection('disconnected', `Disconnected${reason}`);
+    if (/control is held/.test(e.reason)) {
+      // Someone else operates: watch instead, and keep trying to take over once they are gone.
+      showNotice(`${e.reason}. Watching meanwhile; control returns here when their page closes.`);
+      wantOperator = false;
+      setTimeout(() => { wantOperator = Boolean(operatorToken); }, 3000);
+    } else if (/token/.test(e.reason)) {
+      showNotice(`The server refused this link (${e.reason}). Ask for a new operator link.`);
+      wantOperator = false;
+    }
+    setTimeout(connect, retryMs);
+    retryMs = Math.min(retryMs * 2, 5000);
+  });
+}
+
+function handle(msg) {
+  switch (msg.type) {
+    case 'welcome':
+      role = msg.role;
+      retryMs = 500;
+      setConnection('connected', 'Connected');
+      ui.role.textContent = role === 'operator' ? 'You have control' : 'Watching (viewer)';
+      ui.robot.textContent = `robot: ${msg.robot}`;
+      if (role === 'operator') showNotice('');
+      else if (!operatorToken) showNotice('Viewer page: you can watch and press E-STOP. Open the operator link to control the robot.');
+      updateButtons();
+      break;
+    case 'state':
+      showState(msg);
+      break;
+    case 'ack':
+      showAck(msg);
+      break;
+    case 'event':
+      addEvent(msg);
+      break;
+    case 'error':
+      ui.lastAck.className = 'ack rejected';
+      ui.lastAck.textContent = `Error: ${msg.message}`;
+      break;
+  }
+}
+
+const fmt = (x, digits) => (Number.isFinite(x) ? x.toFixed(digits) : '—');
+const DEG = 180 / Math.PI;
+
+function showState(s) {
+  lastStateAt = performance.now();
+  ui.mode.textContent = s.mode.replace('_', ' ');
+  ui.mode.dataset.mode = s.mode;
+  ui.motion.textContent = s.motion ? s.motion.replace(/_/g, ' ') : 'none';
+  ui.speed.textContent = fmt(s.speed, 1);
+  ui.height.textContent = fmt(s.base.pos[2], 3);
+  ui.roll.textContent = fmt(s.base.rpy[0] * DEG, 1);
+  ui.pitch.textContent = fmt(s.base.rpy[1] * DEG, 1);
+  ui.groundSpeed.textContent = fmt(Math.hypot(s.base.vel[0], s.base.vel[1]), 2);
+  ui.feet.textContent = s.foot_force.map((f) => f.toFixed(0)).join(' · ');
+  ui.time.textContent = fmt(s.t, 1);
+  document.body.dataset.mode = s.mode;
+  for (const button of ui.buttons) {
+    const c = button.dataset.command;
+    const active = (c === 'MOVE_FWD' && s.motion === 'walk_forward') || (c === 'MOVE_BWD' && s.motion === 'walk_backward')
+      || (c === 'TURN_LEFT' && s.motion === 'turn_left') || (c === 'TURN_RIGHT' && s.motion === 'turn_right')
+      || (c === 'STAND' && s.motion === 'stand_up') || (c === 'SIT' && s.motion === 'sit_down');
+    button.classList.toggle('active', active);
+  }
+}
+
+function showAck(msg) {
+  const sent = pending.get(msg.id);
+  pending.delete(msg.id);
+  const name = sent ? sent.command : `#${msg.id}`;
+  if (sent) ui.latency.textContent = fmt(performance.now() - sent.sentAt, 0);
+  ui.lastAck.className = `ack ${msg.status}`;
+  const reason = msg.reason ? ` — ${msg.reason}` : '';
+  ui.lastAck.textContent = `${name}: ${msg.status}${reason}`;
+}
+
+function addEvent(e) {
+  const li = document.createElement('li');
+  const time = document.createElement('span');
+  time.className = 'time';
+  time.textContent = `${fmt(e.t, 1)} s`;
+  li.append(time, `${e.event.replace(/_/g, ' ')}${e.motion ? ` (${e.motion.replace(/_/g, ' ')})` : ''}${e.detail ? `: ${e.detail}` : ''}`);
+  ui.events.prepend(li);
+  while (ui.events.children.length > 50) ui.events.lastChild.remove();
+}
+
+function send(command) {
+  if (!socket || socket.readyState !== WebSocket.OPEN || !role) return;
+  const id = nextId++;
+  pending.set(id, { command, sentAt: performance.now() });
+  socket.send(JSON.stringify({ type: 'command', id, command }));
+}
+
+for (const button of ui.buttons) {
+  button.addEventListener('click', () => send(button.dataset.command));
+}
+
+const keyAliases = { '=': '+', '_': '-' };
+document.addEventListener('keydown', (e) => {
+  if (e.repeat || e.ctrlKey || e.metaKey || e.altKey) return;
+  if (e.target instanceof HTMLButtonElement && (e.key === ' ' || e.key === 'Enter')) {
+    if (e.key === 'Enter') return; // the focused button handles Enter itself
+  }
+  const key = keyAliases[e.key] || (e.key.length === 1 ? e.key.toLowerCase() : e.key);
+  const button = ui.buttons.find((b) => b.dataset.key === key);
+  if (button && !button.disabled) {
+    e.preventDefault();
+    send(button.dataset.command);
+  }
+});
+
+setInterval(() => {
+  if (role && performance.now() - lastStateAt > STALE_MS) setConnection('stale', 'Connected, no robot state');
+  else if (role) setConnection('connected', 'Connected');
+}, 250);
+
+connect();
