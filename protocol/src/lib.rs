@@ -36,7 +36,7 @@ mod tests {
             operator_connected: true,
             robot: "sim".into(),
         };
-        let json = serde_json::to_value(ServerMessage::State(state)).unwrap();
+        let json = serde_json::to_value(ServerMessage::State(Box::new(state))).unwrap();
         assert_eq!(json["type"], "state");
         assert_eq!(json["mode"], "standing");
         assert!(json["motion"].is_null());

@@ -112,8 +112,8 @@ pub enum ServerMessage {
         /// Why it was rejected (or a note on an accepted one), for people.
         reason: Option<String>,
     },
-    /// Robot state, 50 Hz.
-    State(StateMessage),
+    /// Robot state, 50 Hz (boxed: it is by far the largest message).
+    State(Box<StateMessage>),
     /// Something happened.
     Event(Event),
     /// The client sent something the server cannot take; nothing changed.

@@ -153,8 +153,12 @@ pub enum StartError {
     },
 }
 
-async fn healthz(axum::extract::State(app): axum::extract::State<std::sync::Arc<AppState>>) -> axum::Json<serde_json::Value> {
-    axum::Json(serde_json::json!({ "status": "ok", "robot": app.robot_name, "protocol": pawlink_protocol::PROTOCOL_VERSION }))
+async fn healthz(
+    axum::extract::State(app): axum::extract::State<std::sync::Arc<AppState>>,
+) -> axum::Json<serde_json::Value> {
+    axum::Json(
+        serde_json::json!({ "status": "ok", "robot": app.robot_name, "protocol": pawlink_protocol::PROTOCOL_VERSION }),
+    )
 }
 
 /// Content-Security-Policy of every response: only the page's own origin.

@@ -346,14 +346,14 @@ fn racing_operators_viewers_and_robot_reports_keep_the_invariants() {
             match rng.next() % 10 {
                 0..=4 => {
                     let command = Command::ALL[(rng.next() % Command::ALL.len() as u64) as usize];
-                    let role = if rng.next() % 4 == 0 { Role::Viewer } else { OP };
+                    let role = if rng.next().is_multiple_of(4) { Role::Viewer } else { OP };
                     let d = send(&mut a, &mut b, command, role);
                     check_decision("race", &format!("seed {seed} step {step}: {role:?} {command}"), &d, &a);
                     if accepted(&d) && walk_motion(command).is_some() {
                         last_renewal = b.snapshot.t;
                     }
                 }
-                5 if rng.next() % 20 == 0 => {
+                5 if rng.next().is_multiple_of(20) => {
                     b.snapshot.fault = Some(format!("fault at step {step}"));
                     wait(&mut a, &mut b, 0.02);
                     assert_eq!(a.mode(), Mode::Fault, "seed {seed} step {step}");

@@ -12,7 +12,11 @@ struct Asset {
 }
 
 const ASSETS: &[Asset] = &[
-    Asset { path: "index.html", content_type: "text/html; charset=utf-8", body: include_bytes!("../../web/index.html") },
+    Asset {
+        path: "index.html",
+        content_type: "text/html; charset=utf-8",
+        body: include_bytes!("../../web/index.html"),
+    },
     Asset { path: "app.js", content_type: "text/javascript; charset=utf-8", body: include_bytes!("../../web/app.js") },
     Asset { path: "style.css", content_type: "text/css; charset=utf-8", body: include_bytes!("../../web/style.css") },
     Asset {

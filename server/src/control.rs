@@ -5,9 +5,7 @@
 use std::time::{Duration, Instant};
 
 use axum::extract::ws::Utf8Bytes;
-use pawlink_protocol::{
-    AckStatus, Command, Event, EventKind, Role, STATE_RATE_HZ, ServerMessage, StateMessage,
-};
+use pawlink_protocol::{AckStatus, Command, Event, EventKind, Role, STATE_RATE_HZ, ServerMessage, StateMessage};
 use pawlink_robot::{RobotLink, RobotSnapshot};
 use tokio::sync::{broadcast, mpsc, oneshot};
 
@@ -117,9 +115,11 @@ impl Actor {
                 let decision = self.arbiter.command(command, role, self.snapshot.t);
                 let verdict = match &decision.verdict {
                     Some(Ok(note)) => Verdict { status: AckStatus::Accepted, reason: note.clone(), rejection: None },
-                    Some(Err(why)) => {
-                        Verdict { status: AckStatus::Rejected, reason: Some(why.to_string()), rejection: Some(why.clone()) }
-                    }
+                    Some(Err(why)) => Verdict {
+                        status: AckStatus::Rejected,
+                        reason: Some(why.to_string()),
+                        rejection: Some(why.clone()),
+                    },
                     None => unreachable!("the arbiter gives every command a verdict"),
                 };
                 self.carry_out(decision);
@@ -156,7 +156,7 @@ impl Actor {
         }
         let decision = self.arbiter.observe(&observed);
         self.carry_out(decision);
-        let state = ServerMessage::State(StateMessage {
+        let state = ServerMessage::State(Box::new(StateMessage {
             t: self.snapshot.t,
             mode: self.arbiter.mode(),
             motion: self.arbiter.motion(),
@@ -166,7 +166,7 @@ impl Actor {
             foot_force: self.snapshot.foot_force,
             operator_connected: self.operator.is_some(),
             robot: self.robot_name.clone(),
-        });
+        }));
         self.broadcast(&state);
     }
 

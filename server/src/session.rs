@@ -9,8 +9,7 @@ use axum::extract::ws::{CloseFrame, Message, Utf8Bytes, WebSocket, WebSocketUpgr
 use axum::extract::{ConnectInfo, State};
 use axum::response::Response;
 use pawlink_protocol::{
-    AckStatus, ClientMessage, ErrorCode, MAX_FRAME_BYTES, PROTOCOL_VERSION, Role, ServerMessage, Welcome,
-    decode_client,
+    AckStatus, ClientMessage, ErrorCode, MAX_FRAME_BYTES, PROTOCOL_VERSION, Role, ServerMessage, Welcome, decode_client,
 };
 use tokio::sync::broadcast::error::RecvError;
 
@@ -147,8 +146,9 @@ impl Session {
                     match incoming {
                         None | Some(Ok(Message::Close(_))) => return,
                         Some(Err(e)) => {
-                            // Oversized frames end here; tell the client why if it still listens.
-                            let too_big = e.to_string().to_lowercase().contains("size");
+                            // Oversized frames end here. The close frame is best effort: a client still
+                            // sending its huge frame usually sees the connection reset first.
+                            let too_big = e.to_string().contains("limit exceeded");
                             if too_big {
                                 self.close(close_code::SIZE, "frame larger than 64 KiB").await;
                             }

@@ -243,13 +243,12 @@ impl Controller {
         for leg in Leg::ALL {
             let i = 3 * leg.index();
             let ff = torques_for_foot_force(leg, [m.q[i], m.q[i + 1], m.q[i + 2]], down);
-            for j in 0..3 {
+            for (j, (kind, gravity)) in JointKind::ALL.iter().zip(ff).enumerate() {
                 let k = i + j;
-                let limit = JointKind::ALL[j].torque_limit();
                 let pd = targets.kp * (targets.q[k] - m.q[k]) + targets.kd * (targets.dq[k] - m.dq[k]);
                 // The model's own joint damping resists the commanded velocity: feed it forward.
-                let damping = JointKind::ALL[j].damping() * targets.dq[k];
-                tau[k] = (pd + ff[j] + damping).clamp(-limit, limit);
+                let damping = kind.damping() * targets.dq[k];
+                tau[k] = (pd + gravity + damping).clamp(-kind.torque_limit(), kind.torque_limit());
             }
         }
         tau

@@ -1,0 +1,61 @@
+//! The `pawlink` binary itself: it prints an operator link that works.
+
+mod common;
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::process::{Command, Stdio};
+
+struct Child(std::process::Child);
+
+impl Drop for Child {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+#[tokio::test]
+async fn the_binary_serves_and_prints_a_working_operator_link() {
+    let mut child = Child(
+        Command::new(env!("CARGO_BIN_EXE_pawlink"))
+            .args(["serve", "--bind", "127.0.0.1:0"])
+            .env_clear()
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("pawlink starts"),
+    );
+    let mut lines = BufReader::new(child.0.stdout.take().unwrap()).lines();
+    let mut link = None;
+    for _ in 0..3 {
+        let line = lines.next().expect("a line").unwrap();
+        if let Some(rest) = line.strip_prefix("operator (control): ") {
+            link = Some(rest.to_owned());
+        }
+    }
+    let link = link.expect("an operator link");
+    let (base, token) = link.split_once("/#token=").expect("token in the URL fragment");
+    assert_eq!(token.len(), 32, "a generated 128-bit token");
+    let addr = base.trim_start_matches("http://");
+
+    let mut http = std::net::TcpStream::connect(addr).unwrap();
+    write!(http, "GET /healthz HTTP/1.0\r\nHost: {addr}\r\n\r\n").unwrap();
+    let mut body = String::new();
+    http.read_to_string(&mut body).unwrap();
+    assert!(body.starts_with("HTTP/1.0 200") || body.starts_with("HTTP/1.1 200"), "{body}");
+    assert!(body.contains(r#""status":"ok""#));
+
+    let (mut ws, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/ws")).await.unwrap();
+    use futures_util::{SinkExt, StreamExt};
+    let hello = serde_json::json!({"type": "hello", "role": "operator", "token": token});
+    ws.send(tokio_tungstenite::tungstenite::Message::Text(hello.to_string().into())).await.unwrap();
+    let welcome = loop {
+        let frame = tokio::time::timeout(common::PATIENCE, ws.next()).await.unwrap().unwrap().unwrap();
+        if let tokio_tungstenite::tungstenite::Message::Text(text) = frame {
+            break serde_json::from_str::<serde_json::Value>(text.as_str()).unwrap();
+        }
+    };
+    assert_eq!(welcome["type"], "welcome");
+    assert_eq!(welcome["role"], "operator");
+    assert_eq!(welcome["robot"], "sim");
+}

@@ -1,0 +1,162 @@
+//! Bad input over the websocket gets its error or close, changes nothing, and the server keeps
+//! serving everyone else.
+
+mod common;
+
+use common::{Client, server};
+use serde_json::json;
+use tokio_tungstenite::tungstenite::Message;
+
+#[tokio::test]
+async fn malformed_frames_get_errors_and_the_connection_stays_up() {
+    let server = server().await;
+    let mut op = Client::operator(&server).await;
+    let cases = [
+        ("{not json", "bad_json"),
+        ("[1,2,3]", "bad_json"),
+        (r#"{"role":"viewer"}"#, "bad_message"),
+        (r#"{"type":"dance"}"#, "unknown_type"),
+        (r#"{"type":"command","command":"STAND"}"#, "bad_message"),
+        (r#"{"type":"hello","role":"operator","token":"operator-secret"}"#, "already_greeted"),
+    ];
+    for (frame, code) in cases {
+        op.send_text(frame).await;
+        let answer = op.next_non_state().await.expect("an error, not a close");
+        assert_eq!(answer["type"], "error", "{frame}");
+        assert_eq!(answer["code"], code, "{frame}: {answer}");
+    }
+    op.send_frame(Message::Binary(vec![1, 2, 3].into()));
+    assert_eq!(op.next_non_state().await.unwrap()["code"], "binary_not_supported");
+
+    let (ack, error) = op.command("JUMP").await;
+    assert_eq!(ack["status"], "rejected");
+    assert_eq!(error.expect("an error too")["code"], "unknown_command");
+
+    // Nothing changed: the robot still lies damped, and a good command still works.
+    assert_eq!(op.state().await["mode"], "damped");
+    op.accepted("STAND").await;
+}
+
+#[tokio::test]
+async fn viewers_may_send_only_estop() {
+    let server = server().await;
+    let mut viewer = Client::viewer(&server).await;
+    for command in ["STAND", "SIT", "MOVE_FWD", "RESET", "SPEED_UP", "G1"] {
+        let (ack, error) = viewer.command(command).await;
+        assert_eq!(ack["status"], "rejected", "{command}");
+        assert_eq!(error.expect("an error")["code"], "not_allowed", "{command}");
+    }
+    assert_eq!(viewer.state().await["mode"], "damped");
+    viewer.accepted("ESTOP").await;
+    assert_eq!(viewer.until(1.0, |s| s["mode"] == "estop").await.0["mode"], "estop");
+}
+
+#[tokio::test]
+async fn the_first_message_must_be_a_valid_hello() {
+    let server = server().await;
+    let mut client = Client::raw(&server).await;
+    client.send_json(&json!({"type": "command", "id": 1, "command": "STAND"})).await;
+    assert_eq!(client.next().await.unwrap()["code"], "hello_required");
+    assert!(client.next().await.is_none(), "then the server closes");
+    assert_eq!(client.close_frame.as_ref().map(|f| f.0), Some(1008));
+
+    let (mut client, answer) = Client::hello(&server, "operator", Some("wrong")).await;
+    assert_eq!(answer["code"], "unauthorized");
+    assert!(client.next().await.is_none());
+    assert!(client.close_frame.unwrap().1.contains("operator token"));
+
+    let (mut client, answer) = Client::hello(&server, "operator", None).await;
+    assert_eq!(answer["code"], "unauthorized");
+    assert!(client.next().await.is_none());
+
+    let (_, answer) = Client::hello(&server, "admin", None).await;
+    assert_eq!(answer["code"], "bad_message");
+}
+
+#[tokio::test]
+async fn a_second_operator_is_told_who_holds_control_and_can_reclaim_it_later() {
+    let server = server().await;
+    let mut first = Client::operator(&server).await;
+    let (mut second, answer) = Client::hello(&server, "operator", Some("operator-secret")).await;
+    assert_eq!(answer["code"], "control_held");
+    assert!(answer["message"].as_str().unwrap().contains("client 1"), "{answer}");
+    assert!(second.next().await.is_none());
+    first.accepted("STAND").await;
+
+    first.send_frame(Message::Close(None));
+    drop(first);
+    // The old connection is gone: reopening the operator link takes control again.
+    let mut reclaimed = None;
+    for _ in 0..50 {
+        let (client, answer) = Client::hello(&server, "operator", Some("operator-secret")).await;
+        if answer["type"] == "welcome" {
+            reclaimed = Some(client);
+            break;
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+    }
+    let mut op = reclaimed.expect("control reclaimed");
+    op.accepted("SIT").await;
+}
+
+#[tokio::test]
+async fn a_one_mebibyte_frame_closes_only_that_connection() {
+    let server = server().await;
+    let mut viewer = Client::viewer(&server).await;
+    let mut op = Client::operator(&server).await;
+    let huge = format!(r#"{{"type":"command","id":1,"command":"{}"}}"#, "A".repeat(1 << 20));
+    op.send_frame(Message::Text(huge.into()));
+    while op.next().await.is_some() {}
+    if let Some((code, _)) = &op.close_frame {
+        assert_eq!(*code, 1009, "message too big");
+    }
+    // Everyone else is still served, and the operator slot is free again.
+    let t0 = viewer.state().await["t"].as_f64().unwrap();
+    let t1 = viewer.state().await["t"].as_f64().unwrap();
+    assert!(t1 > t0);
+    let mut again = None;
+    for _ in 0..50 {
+        let (client, answer) = Client::hello(&server, "operator", Some("operator-secret")).await;
+        if answer["type"] == "welcome" {
+            again = Some(client);
+            break;
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+    }
+    again.expect("a new operator can connect").accepted("STAND").await;
+}
+
+#[tokio::test]
+async fn racing_commands_from_two_clients_are_each_acked_and_estop_wins() {
+    let server = server().await;
+    let mut op = Client::operator(&server).await;
+    let mut viewer = Client::viewer(&server).await;
+    op.accepted("STAND").await;
+    let commands = ["MOVE_FWD", "TURN_LEFT", "STOP", "SIT", "STAND", "SPEED_UP", "MOVE_BWD", "SPEED_DOWN"];
+    let operator_side = async {
+        let mut acks = 0;
+        for round in 0..5 {
+            for (i, command) in commands.iter().enumerate() {
+                let (ack, _) = op.command(command).await;
+                assert!(ack["status"] == "accepted" || ack["status"] == "rejected");
+                acks += 1;
+                if round == 2 && i == 3 {
+                    tokio::task::yield_now().await;
+                }
+            }
+        }
+        acks
+    };
+    let viewer_side = async {
+        tokio::time::sleep(std::time::Duration::from_millis(30)).await;
+        let (ack, _) = viewer.command("ESTOP").await;
+        ack
+    };
+    let (acks, estop_ack) = tokio::join!(operator_side, viewer_side);
+    assert_eq!(acks, 5 * commands.len());
+    assert_eq!(estop_ack["status"], "accepted");
+    let (state, latched) = op.until(1.0, |s| s["mode"] == "estop").await;
+    assert!(latched, "ESTOP wins over every racing command: {}", state["mode"]);
+    let (ack, _) = op.command("STAND").await;
+    assert_eq!(ack["status"], "rejected");
+}
