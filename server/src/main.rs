@@ -40,6 +40,7 @@ fn main() -> ExitCode {
             tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "pawlink_server=info".into()),
         )
         .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
     let Cli { command: CliCommand::Serve { robot, bind, operator_token, walk_timeout } } = Cli::parse();
     if !(walk_timeout > 0.0 && walk_timeout.is_finite()) {

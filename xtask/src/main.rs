@@ -1,20 +1,46 @@
-//! pawlink's project automation. Run `cargo xtask help`.
+//! pawlink's project automation:
+//!
+//! - `cargo xtask demo [ARGS…]`: set up, build the release server, and run it (simulated Go1,
+//!   page on http://127.0.0.1:8080); ARGS go to `pawlink serve`;
+//! - `cargo xtask test`: set up and run every test;
+//! - `cargo xtask setup [--tests]`: only the set-up;
+//! - `cargo xtask gen-models`: render the MJCF and URDF from the robot description.
 
 mod models;
+mod setup;
+mod shell;
+mod test;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 fn repo_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the repository").to_path_buf()
 }
 
+fn demo(root: &Path, args: &[String]) -> Result<(), String> {
+    setup::setup(root, setup::Scope::Runtime)?;
+    shell::run(root, "cargo", &["build", "--release", "-p", "pawlink-server"])?;
+    let mut serve = vec!["serve".to_owned()];
+    serve.extend_from_slice(args);
+    let serve: Vec<&str> = serve.iter().map(String::as_str).collect();
+    shell::run(root, &root.join("target/release/pawlink").to_string_lossy(), &serve)
+}
+
+const USAGE: &str = "usage: cargo xtask <demo [ARGS…] | test | setup [--tests] | gen-models>";
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let root = repo_root();
     let result = match args.first().map(String::as_str) {
+        Some("demo") => demo(&root, &args[1..]),
+        Some("test") => test::test(&root),
+        Some("setup") => {
+            let scope = if args.iter().any(|a| a == "--tests") { setup::Scope::Tests } else { setup::Scope::Runtime };
+            setup::setup(&root, scope)
+        }
         Some("gen-models") => models::write_all(&root).map_err(|e| e.to_string()),
-        _ => Err("usage: cargo xtask <gen-models>".to_string()),
+        _ => Err(USAGE.to_owned()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,109 @@
+//! `cargo xtask setup`: everything the build, the demo and the tests need, from the package
+//! registries only, cached under `.cache/` so that a second run does nothing.
+//!
+//! - MuJoCo's shared library, taken from its PyPI wheel (the wheel is the registry's only
+//!   build of it), into `.cache/native/` with the unversioned name the build script links;
+//! - the wasm32 target for the browser crates;
+//! - for tests: Debian's Chromium and the browser test's npm packages.
+
+use std::path::Path;
+
+use crate::shell::{available, run};
+
+/// MuJoCo version the `mujoco-rs` binding is built for.
+const MUJOCO_VERSION: &str = "3.17.0";
+/// Where the native libraries go (see `.cargo/config.toml`).
+pub const NATIVE_DIR: &str = ".cache/native";
+const WHEEL_DIR: &str = ".cache/wheels";
+
+/// What to set up.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scope {
+    /// Build and run the server.
+    Runtime,
+    /// Also the tests' browser and npm packages.
+    Tests,
+}
+
+/// Set up for `scope`.
+pub fn setup(root: &Path, scope: Scope) -> Result<(), String> {
+    mujoco_library(root)?;
+    wasm_target(root)?;
+    if scope == Scope::Tests {
+        chromium(root)?;
+        npm_packages(root)?;
+    }
+    Ok(())
+}
+
+fn mujoco_library(root: &Path) -> Result<(), String> {
+    let native = root.join(NATIVE_DIR);
+    let versioned = format!("libmujoco.so.{MUJOCO_VERSION}");
+    if native.join(&versioned).exists() && native.join("libmujoco.so").exists() {
+        return Ok(());
+    }
+    std::fs::create_dir_all(&native).map_err(|e| format!("cannot create {NATIVE_DIR}: {e}"))?;
+    let wheels = root.join(WHEEL_DIR);
+    let pip_args = [
+        "-m",
+        "pip",
+        "download",
+        "--quiet",
+        "--no-deps",
+        "--only-binary=:all:",
+        "--python-version",
+        "3.11",
+        "--platform",
+        "manylinux_2_28_x86_64",
+        "--dest",
+        WHEEL_DIR,
+    ];
+    let spec = format!("mujoco=={MUJOCO_VERSION}");
+    let mut args: Vec<&str> = pip_args.to_vec();
+    args.push(&spec);
+    run(root, "python3", &args)?;
+    let wheel = std::fs::read_dir(&wheels)
+        .map_err(|e| format!("cannot read {WHEEL_DIR}: {e}"))?
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .find(|p| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with(&format!("mujoco-{MUJOCO_VERSION}-"))))
+        .ok_or_else(|| format!("pip left no mujoco {MUJOCO_VERSION} wheel in {WHEEL_DIR}"))?;
+    // A wheel is a zip file; Python's zipfile module extracts the one member we need.
+    let script = format!(
+        "import sys, zipfile; open(sys.argv[2], 'wb').write(zipfile.ZipFile(sys.argv[1]).read('mujoco/{versioned}'))"
+    );
+    let target = native.join(&versioned);
+    run(root, "python3", &["-c", &script, &wheel.to_string_lossy(), &target.to_string_lossy()])?;
+    let link = native.join("libmujoco.so");
+    let _ = std::fs::remove_file(&link);
+    std::os::unix::fs::symlink(&versioned, &link).map_err(|e| format!("cannot link libmujoco.so: {e}"))?;
+    println!("MuJoCo {MUJOCO_VERSION} library ready in {NATIVE_DIR}");
+    Ok(())
+}
+
+fn wasm_target(root: &Path) -> Result<(), String> {
+    let (installed, ok) = crate::shell::capture(root, "rustup", &["target", "list", "--installed"])?;
+    if ok && installed.lines().any(|l| l.trim() == "wasm32-unknown-unknown") {
+        return Ok(());
+    }
+    run(root, "rustup", &["target", "add", "wasm32-unknown-unknown"])
+}
+
+fn chromium(root: &Path) -> Result<(), String> {
+    if Path::new("/usr/bin/chromium").exists() {
+        return Ok(());
+    }
+    if !available("apt-get") {
+        return Err("Chromium is missing and there is no apt-get: install Debian's `chromium` package".into());
+    }
+    run(root, "apt-get", &["update", "-qq"])?;
+    run(root, "apt-get", &["install", "-y", "-qq", "--no-install-recommends", "chromium"])
+}
+
+fn npm_packages(root: &Path) -> Result<(), String> {
+    let dir = root.join("tests/browser");
+    if dir.join("node_modules/playwright-core").exists() {
+        return Ok(());
+    }
+    run(&dir, "npm", &["ci", "--no-audit", "--no-fund", "--ignore-scripts"])
+}

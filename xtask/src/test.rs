@@ -1,0 +1,154 @@
+//! `cargo xtask test`: set up, then every check the project has: formatting, lints, the Rust
+//! tests, the release binary started with an empty environment, and the browser tests in
+//! headless Chromium. Ends with one `N passed, N failed` line.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use crate::shell::run;
+
+/// Passed and failed counts.
+#[derive(Debug, Default, Clone, Copy)]
+struct Tally {
+    passed: u64,
+    failed: u64,
+}
+
+/// Run a test command, passing its output through and counting its results with `count`.
+fn run_counted(
+    dir: &Path,
+    program: &str,
+    args: &[&str],
+    envs: &[(&str, &str)],
+    count: fn(&str, &mut Tally),
+) -> Result<Tally, String> {
+    println!("$ {program} {}", args.join(" "));
+    let mut child = Command::new(program)
+        .args(args)
+        .envs(envs.iter().copied())
+        .current_dir(dir)
+        .stdout(Stdio::piped())
+        .spawn()
+        .map_err(|e| format!("cannot run {program}: {e}"))?;
+    let mut tally = Tally::default();
+    for line in BufReader::new(child.stdout.take().expect("piped")).lines() {
+        let line = line.map_err(|e| e.to_string())?;
+        println!("{line}");
+        count(&line, &mut tally);
+    }
+    let status = child.wait().map_err(|e| e.to_string())?;
+    if !status.success() && tally.failed == 0 {
+        tally.failed += 1;
+    }
+    Ok(tally)
+}
+
+/// `test result: ok. 12 passed; 0 failed; …` lines of libtest.
+fn count_cargo(line: &str, tally: &mut Tally) {
+    let Some(rest) = line.trim().strip_prefix("test result: ") else { return };
+    for part in rest.split([';', '.']) {
+        let words: Vec<&str> = part.split_whitespace().collect();
+        if let [n, what] = words[..]
+            && let Ok(n) = n.parse::<u64>()
+        {
+            match what {
+                "passed" => tally.passed += n,
+                "failed" => tally.failed += n,
+                _ => {}
+            }
+        }
+    }
+}
+
+/// `# pass 3` / `# fail 0` lines of node's test runner.
+fn count_node(line: &str, tally: &mut Tally) {
+    if let Some(n) = line.strip_prefix("# pass ").and_then(|n| n.trim().parse::<u64>().ok()) {
+        tally.passed += n;
+    }
+    if let Some(n) = line.strip_prefix("# fail ").and_then(|n| n.trim().parse::<u64>().ok()) {
+        tally.failed += n;
+    }
+}
+
+/// Start the release binary with an empty environment and ask it for `/healthz`.
+fn release_binary_runs_bare(root: &Path) -> Result<(), String> {
+    let binary = root.join("target/release/pawlink");
+    println!("$ env -i {} serve --bind 127.0.0.1:0", binary.display());
+    let mut child = Command::new(&binary)
+        .args(["serve", "--bind", "127.0.0.1:0"])
+        .env_clear()
+        .current_dir("/")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .map_err(|e| format!("cannot start {}: {e}", binary.display()))?;
+    let first = BufReader::new(child.stdout.take().expect("piped")).lines().next();
+    let result = (|| {
+        let line = first.ok_or("the binary printed nothing")?.map_err(|e| e.to_string())?;
+        let addr = line.strip_prefix("pawlink listening on http://").ok_or(format!("unexpected first line: {line}"))?;
+        let mut stream = std::net::TcpStream::connect(addr).map_err(|e| e.to_string())?;
+        stream.set_read_timeout(Some(Duration::from_secs(10))).map_err(|e| e.to_string())?;
+        write!(stream, "GET /healthz HTTP/1.0\r\nHost: {addr}\r\n\r\n").map_err(|e| e.to_string())?;
+        let mut answer = String::new();
+        stream.read_to_string(&mut answer).map_err(|e| e.to_string())?;
+        if answer.contains(" 200 ") && answer.contains(r#""status":"ok""#) {
+            println!("release binary answered /healthz with an empty environment");
+            Ok(())
+        } else {
+            Err(format!("unexpected /healthz answer: {answer}"))
+        }
+    })();
+    let _ = child.kill();
+    let _ = child.wait();
+    result
+}
+
+/// Run everything; `Err` when anything failed.
+pub fn test(root: &Path) -> Result<(), String> {
+    let started = Instant::now();
+    crate::setup::setup(root, crate::setup::Scope::Tests)?;
+    run(root, "cargo", &["fmt", "--all", "--", "--check"])?;
+    run(root, "cargo", &["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"])?;
+    let mut total = run_counted(root, "cargo", &["test", "--workspace"], &[], count_cargo)?;
+    run(root, "cargo", &["build", "--release", "-p", "pawlink-server"])?;
+    let bare = release_binary_runs_bare(root);
+    total.passed += u64::from(bare.is_ok());
+    total.failed += u64::from(bare.is_err());
+    if let Err(e) = &bare {
+        eprintln!("release binary: {e}");
+    }
+    let binary = root.join("target/release/pawlink");
+    let browser = run_counted(
+        &root.join("tests/browser"),
+        "node",
+        &["--test", "--test-reporter=tap"],
+        &[("PAWLINK_BIN", &binary.to_string_lossy())],
+        count_node,
+    )?;
+    total.passed += browser.passed;
+    total.failed += browser.failed;
+    println!("xtask test finished in {:.0} s", started.elapsed().as_secs_f64());
+    println!("{} passed, {} failed", total.passed, total.failed);
+    if total.failed == 0 { Ok(()) } else { Err(format!("{} failed", total.failed)) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counts_libtest_and_node_summaries() {
+        let mut t = Tally::default();
+        count_cargo(
+            "test result: ok. 12 passed; 0 failed; 0 ignored; 0 measured; 0 filtered out; finished in 0.01s",
+            &mut t,
+        );
+        count_cargo("test result: FAILED. 2 passed; 1 failed; 0 ignored", &mut t);
+        count_cargo("running 3 tests", &mut t);
+        count_node("# pass 3", &mut t);
+        count_node("# fail 1", &mut t);
+        assert_eq!((t.passed, t.failed), (17, 2));
+    }
+}
