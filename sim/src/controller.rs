@@ -7,6 +7,8 @@ use pawlink_robot::joints::{clamp_to_limits, uniform_pose};
 use pawlink_robot::kinematics::{inverse, torques_for_foot_force};
 use pawlink_robot::{Activity, JointKind, Leg, NUM_JOINTS, RobotCommand};
 
+use crate::gait::Trot;
+
 /// Proportional gain of the posture PD, N·m/rad.
 pub const KP: f64 = 100.0;
 /// Derivative gain of the posture PD, N·m·s/rad.
@@ -20,6 +22,8 @@ pub const LYING_LEG_POSE: [f64; 3] = [0.0, 1.2, -2.7];
 /// Fastest joint speed a posture transition asks for, rad/s.
 const TRANSITION_SPEED: f64 = 1.5;
 const GRAVITY: f64 = 9.81;
+/// Every foot in stance.
+const ALL_FEET: [bool; 4] = [true; 4];
 
 /// The joint pose of the balanced stand: feet straight under the thigh joints.
 pub fn stand_pose() -> [f64; NUM_JOINTS] {
@@ -48,6 +52,8 @@ pub struct Measured {
     pub dq: [f64; NUM_JOINTS],
     /// Base orientation, w, x, y, z.
     pub quat: [f64; 4],
+    /// Base linear velocity, world frame.
+    pub vel: [f64; 3],
 }
 
 /// One smooth joint-space move.
@@ -72,6 +78,7 @@ enum Behaviour {
         q: [f64; NUM_JOINTS],
         support: f64,
     },
+    Walk(Box<Trot>),
 }
 
 /// Targets of one control step.
@@ -83,6 +90,8 @@ struct Targets {
     kd: f64,
     /// Fraction of the body weight the legs are told to carry (0..1).
     support: f64,
+    /// Feet that carry it.
+    stance: [bool; 4],
 }
 
 /// The behaviour controller.
@@ -138,13 +147,21 @@ impl Controller {
                 }
             }
             Behaviour::Hold { .. } => Activity::Holding,
+            Behaviour::Walk(_) => Activity::Walking,
         }
     }
 
     /// Start executing `command` from the measured state.
     pub fn apply(&mut self, command: RobotCommand, m: &Measured) {
-        let (q_now, support_now) = self.current_targets(m);
         self.command = Some(command);
+        if let Behaviour::Walk(trot) = &mut self.behaviour {
+            match command {
+                RobotCommand::Walk { vx, yaw_rate } => return trot.set_command(vx, yaw_rate),
+                RobotCommand::BalanceStand => return trot.stop(),
+                _ => {}
+            }
+        }
+        let (q_now, support_now) = self.current_targets(m);
         self.behaviour = match command {
             RobotCommand::Damp => Behaviour::Damp,
             RobotCommand::HoldPose => Behaviour::Hold { q: q_now, support: support_now },
@@ -178,32 +195,40 @@ impl Controller {
                     segments: vec![Segment { to: lying, duration, support_to: 1.0 }],
                 }
             }
-            RobotCommand::BalanceStand | RobotCommand::Walk { .. } => {
-                let stand = stand_pose();
-                let duration = (max_distance(&m.q, &stand) / TRANSITION_SPEED).max(0.3);
-                Behaviour::Posture {
-                    start_t: m.t,
-                    from: m.q,
-                    support_from: support_now,
-                    segments: vec![Segment { to: stand, duration, support_to: 1.0 }],
-                }
-            }
+            RobotCommand::BalanceStand => Self::settle_to_stand(m, q_now, support_now),
+            RobotCommand::Walk { vx, yaw_rate } => Behaviour::Walk(Box::new(Trot::new(&q_now, vx, yaw_rate))),
         };
+    }
+
+    /// A short move from where the joints are told to be now to the balanced stand.
+    fn settle_to_stand(m: &Measured, from: [f64; NUM_JOINTS], support: f64) -> Behaviour {
+        let stand = stand_pose();
+        let duration = (max_distance(&from, &stand) / TRANSITION_SPEED).max(0.3);
+        Behaviour::Posture {
+            start_t: m.t,
+            from,
+            support_from: support,
+            segments: vec![Segment { to: stand, duration, support_to: 1.0 }],
+        }
     }
 
     /// The pose and support the controller is commanding now (measured pose when damped).
     fn current_targets(&self, m: &Measured) -> ([f64; NUM_JOINTS], f64) {
-        match self.targets(m) {
-            Some(t) => (t.q, t.support),
-            None => (m.q, 0.0),
+        match &self.behaviour {
+            Behaviour::Walk(trot) => (trot.joint_targets().unwrap_or(m.q), 1.0),
+            _ => match self.posture_targets(m) {
+                Some(t) => (t.q, t.support),
+                None => (m.q, 0.0),
+            },
         }
     }
 
-    fn targets(&self, m: &Measured) -> Option<Targets> {
+    /// Targets of a non-walking behaviour at the measured time (`None` when damped).
+    fn posture_targets(&self, m: &Measured) -> Option<Targets> {
         match &self.behaviour {
-            Behaviour::Damp => None,
+            Behaviour::Damp | Behaviour::Walk(_) => None,
             Behaviour::Hold { q, support } => {
-                Some(Targets { q: *q, dq: [0.0; NUM_JOINTS], kp: KP, kd: KD, support: *support })
+                Some(Targets { q: *q, dq: [0.0; NUM_JOINTS], kp: KP, kd: KD, support: *support, stance: ALL_FEET })
             }
             Behaviour::Posture { start_t, from, support_from, segments } => {
                 let mut elapsed = m.t - start_t;
@@ -219,30 +244,50 @@ impl Controller {
                             dq[i] = ds / segment.duration * (segment.to[i] - seg_from[i]);
                         }
                         let support = support_start + s * (segment.support_to - support_start);
-                        return Some(Targets { q, dq, kp: KP, kd: KD, support });
+                        return Some(Targets { q, dq, kp: KP, kd: KD, support, stance: ALL_FEET });
                     }
                     elapsed -= segment.duration;
                     seg_from = segment.to;
                     support_start = segment.support_to;
                 }
-                Some(Targets { q: seg_from, dq: [0.0; NUM_JOINTS], kp: KP, kd: KD, support: support_start })
+                Some(Targets {
+                    q: seg_from,
+                    dq: [0.0; NUM_JOINTS],
+                    kp: KP,
+                    kd: KD,
+                    support: support_start,
+                    stance: ALL_FEET,
+                })
             }
         }
     }
 
-    /// Joint torques for this step.
-    pub fn torques(&self, m: &Measured) -> [f64; NUM_JOINTS] {
-        let Some(mut targets) = self.targets(m) else {
+    /// Advance the behaviour by `dt` and return the joint torques for this step.
+    pub fn torques(&mut self, m: &Measured, dt: f64) -> [f64; NUM_JOINTS] {
+        let targets = match &mut self.behaviour {
+            Behaviour::Walk(trot) => {
+                let gait = trot.step(dt, m);
+                if trot.finished() {
+                    self.behaviour = Self::settle_to_stand(m, gait.q, 1.0);
+                }
+                Some(Targets { q: gait.q, dq: gait.dq, kp: KP, kd: KD, support: 1.0, stance: gait.stance })
+            }
+            _ => self.posture_targets(m),
+        };
+        let Some(mut targets) = targets else {
             return std::array::from_fn(|i| -KD_DAMP * m.dq[i]);
         };
         clamp_to_limits(&mut targets.q);
-        // Weight carried by each foot, as a force the foot exerts on the ground, in the trunk frame.
-        let weight = targets.support * self.total_mass * GRAVITY / 4.0;
+        // Weight carried by each stance foot, as a force the foot exerts on the ground, in the
+        // trunk frame.
+        let feet = targets.stance.iter().filter(|&&s| s).count().max(1) as f64;
+        let weight = targets.support * self.total_mass * GRAVITY / feet;
         let down = pawlink_robot::geometry::rotate(conjugate(m.quat), [0.0, 0.0, -weight]);
         let mut tau = [0.0; NUM_JOINTS];
         for leg in Leg::ALL {
             let i = 3 * leg.index();
-            let ff = torques_for_foot_force(leg, [m.q[i], m.q[i + 1], m.q[i + 2]], down);
+            let force = if targets.stance[leg.index()] { down } else { [0.0; 3] };
+            let ff = torques_for_foot_force(leg, [m.q[i], m.q[i + 1], m.q[i + 2]], force);
             for (j, (kind, gravity)) in JointKind::ALL.iter().zip(ff).enumerate() {
                 let k = i + j;
                 let pd = targets.kp * (targets.q[k] - m.q[k]) + targets.kd * (targets.dq[k] - m.dq[k]);
@@ -264,7 +309,7 @@ mod tests {
     use super::*;
 
     fn at_rest(t: f64, q: [f64; NUM_JOINTS]) -> Measured {
-        Measured { t, q, dq: [0.0; NUM_JOINTS], quat: [1.0, 0.0, 0.0, 0.0] }
+        Measured { t, q, dq: [0.0; NUM_JOINTS], quat: [1.0, 0.0, 0.0, 0.0], vel: [0.0; 3] }
     }
 
     #[test]
@@ -278,10 +323,10 @@ mod tests {
 
     #[test]
     fn damping_opposes_joint_velocity() {
-        let c = Controller::new(12.7);
+        let mut c = Controller::new(12.7);
         let mut m = at_rest(0.0, lying_pose());
         m.dq[4] = 2.0;
-        let tau = c.torques(&m);
+        let tau = c.torques(&m, 0.002);
         assert!(tau[4] < 0.0 && tau[0] == 0.0);
     }
 
@@ -292,7 +337,7 @@ mod tests {
         assert_eq!(c.activity(1.1), Activity::Transition);
         let end = at_rest(10.0, stand_pose());
         assert_eq!(c.activity(10.0), Activity::Holding);
-        let targets = c.targets(&end).unwrap();
+        let targets = c.posture_targets(&end).unwrap();
         assert_eq!(targets.q, stand_pose());
         assert_eq!(targets.support, 1.0);
     }
@@ -302,7 +347,7 @@ mod tests {
         let mut c = Controller::new(12.7);
         let wild = [3.0; NUM_JOINTS];
         c.apply(RobotCommand::HoldPose, &at_rest(0.0, wild));
-        let tau = c.torques(&at_rest(0.1, [-3.0; NUM_JOINTS]));
+        let tau = c.torques(&at_rest(0.1, [-3.0; NUM_JOINTS]), 0.002);
         for (i, t) in tau.iter().enumerate() {
             assert!(t.abs() <= JointKind::ALL[i % 3].torque_limit() + 1e-12);
         }
@@ -314,7 +359,7 @@ mod tests {
         c.apply(RobotCommand::HoldPose, &at_rest(0.0, stand_pose()));
         // Hold of a damped robot starts without support; a finished stand carries the weight.
         c.apply(RobotCommand::StandUp, &at_rest(0.0, stand_pose()));
-        let tau = c.torques(&at_rest(100.0, stand_pose()));
+        let tau = c.torques(&at_rest(100.0, stand_pose()), 0.002);
         // The knee must extend (positive torque on a negative knee angle pushes the foot down).
         assert!(tau[2] > 1.0, "{tau:?}");
     }

@@ -7,6 +7,7 @@
 //! through `MUJOCO_DYNAMIC_LINK_DIR` and records an rpath.
 
 pub mod controller;
+pub mod gait;
 pub mod physics;
 pub mod runner;
 

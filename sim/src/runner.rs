@@ -55,6 +55,7 @@ impl SimulatedGo1 {
             q: self.physics.joint_positions(),
             dq: self.physics.joint_velocities(),
             quat: self.physics.base().quat,
+            vel: self.physics.base().vel,
         }
     }
 
@@ -71,7 +72,7 @@ impl SimulatedGo1 {
     /// One physics step (2 ms) under the controller; damps the robot if it has fallen.
     pub fn step(&mut self) {
         let m = self.measured();
-        let tau = self.controller.torques(&m);
+        let tau = self.controller.torques(&m, self.physics.timestep());
         self.physics.step(&tau);
         if self.controller.command() != Some(RobotCommand::Damp) {
             let [roll, pitch, _] = self.physics.base().rpy;

@@ -1,0 +1,261 @@
+//! A model-based trot for the simulated Go1's high-level walking, as the real Go1's firmware
+//! walks on a velocity command. Diagonal legs move together on a phase clock (FR+RL, then
+//! FL+RR); stance feet sweep backwards in the body frame at the commanded speed (plus an
+//! integral of the velocity error, since stance feet slip a little), swing feet land where a
+//! Raibert rule places them; joint targets come from the leg inverse kinematics with their
+//! velocities fed forward. The controller turns the targets into torques.
+//!
+//! Figures (2.5 Hz, duty 0.5, 7 cm swing height, gains) follow a prototype recorded in the
+//! project's stack notes. The gait uses the simulator's true base velocity and orientation,
+//! standing in for the estimator of the real robot's firmware.
+
+use pawlink_robot::kinematics::{foot_position, inverse};
+use pawlink_robot::{Leg, NUM_JOINTS};
+
+use crate::controller::{Measured, STAND_LEG_HEIGHT};
+
+/// Step frequency, Hz.
+pub const STEP_FREQUENCY: f64 = 2.5;
+/// Swing apex above the stance height, m.
+pub const SWING_HEIGHT: f64 = 0.07;
+/// Forward acceleration of the commanded speed, m/s².
+const ACCELERATION: f64 = 0.5;
+/// Angular acceleration of the commanded yaw rate, rad/s².
+const YAW_ACCELERATION: f64 = 1.0;
+/// Gain of the integral of the forward velocity error, 1/s, and its bound, m/s.
+const VELOCITY_INTEGRAL_GAIN: f64 = 1.0;
+const VELOCITY_INTEGRAL_LIMIT: f64 = 0.15;
+/// Raibert feedback on the touchdown point, s.
+const TOUCHDOWN_FEEDBACK: f64 = 0.08;
+/// Heading hold gain, 1/s.
+const HEADING_GAIN: f64 = 1.0;
+/// Largest fore-aft foot excursion from under the hip, m.
+const MAX_FOOT_X: f64 = 0.16;
+
+/// Phase offset of each leg (SDK order): FR and RL together, FL and RR half a cycle later.
+const PHASE_OFFSET: [f64; 4] = [0.0, 0.5, 0.5, 0.0];
+
+fn smoothstep(s: f64) -> f64 {
+    let s = s.clamp(0.0, 1.0);
+    s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
+}
+
+fn approach(value: f64, target: f64, max_step: f64) -> f64 {
+    value + (target - value).clamp(-max_step, max_step)
+}
+
+fn wrap_angle(a: f64) -> f64 {
+    (a + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI
+}
+
+/// Nominal stance foot position of a leg (hip frame).
+fn nominal(leg: Leg) -> [f64; 3] {
+    [0.0, leg.side_sign() * pawlink_robot::description::THIGH_OFFSET_Y, -STAND_LEG_HEIGHT]
+}
+
+/// Hip position in the trunk frame.
+fn hip(leg: Leg) -> [f64; 2] {
+    let [x, y] = pawlink_robot::description::HIP_OFFSET;
+    [leg.fore_aft_sign() * x, leg.side_sign() * y]
+}
+
+/// Joint targets of one gait step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaitTargets {
+    /// Joint positions.
+    pub q: [f64; NUM_JOINTS],
+    /// Joint velocities.
+    pub dq: [f64; NUM_JOINTS],
+    /// Which feet are in stance.
+    pub stance: [bool; 4],
+}
+
+/// The trot's state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trot {
+    phase: f64,
+    target: (f64, f64),
+    command: (f64, f64),
+    velocity_integral: f64,
+    heading: Option<f64>,
+    feet: [[f64; 3]; 4],
+    liftoff: [[f64; 3]; 4],
+    swinging: [bool; 4],
+    q: Option<[f64; NUM_JOINTS]>,
+    stopping: bool,
+    finished: bool,
+}
+
+impl Trot {
+    /// Start trotting from the measured joint pose with a velocity command.
+    pub fn new(q: &[f64; NUM_JOINTS], vx: f64, yaw_rate: f64) -> Self {
+        let feet = std::array::from_fn(|i| {
+            let leg = Leg::ALL[i];
+            let mut p = foot_position(leg, [q[3 * i], q[3 * i + 1], q[3 * i + 2]]);
+            p[2] = -STAND_LEG_HEIGHT;
+            p
+        });
+        Trot {
+            phase: 0.0,
+            target: (vx, yaw_rate),
+            command: (0.0, 0.0),
+            velocity_integral: 0.0,
+            heading: None,
+            feet,
+            liftoff: feet,
+            swinging: [false; 4],
+            q: None,
+            stopping: false,
+            finished: false,
+        }
+    }
+
+    /// Change the velocity command (ramped).
+    pub fn set_command(&mut self, vx: f64, yaw_rate: f64) {
+        self.target = (vx, yaw_rate);
+        self.stopping = false;
+    }
+
+    /// Ramp down and end with all four feet on the ground at the next half cycle.
+    pub fn stop(&mut self) {
+        self.target = (0.0, 0.0);
+        self.stopping = true;
+    }
+
+    /// Whether a stop has completed: all feet down, nothing commanded.
+    pub fn finished(&self) -> bool {
+        self.finished
+    }
+
+    /// The joint targets of the last step.
+    pub fn joint_targets(&self) -> Option<[f64; NUM_JOINTS]> {
+        self.q
+    }
+
+    /// Advance by `dt` and return the joint targets.
+    pub fn step(&mut self, dt: f64, m: &Measured) -> GaitTargets {
+        self.command.0 = approach(self.command.0, self.target.0, ACCELERATION * dt);
+        self.command.1 = approach(self.command.1, self.target.1, YAW_ACCELERATION * dt);
+        let rot = |v: [f64; 3]| pawlink_robot::geometry::rotate([m.quat[0], -m.quat[1], -m.quat[2], -m.quat[3]], v);
+        let v_body = rot(m.vel);
+        let yaw = pawlink_robot::geometry::quat_to_rpy(m.quat)[2];
+        let heading = self.heading.get_or_insert(yaw);
+        *heading = wrap_angle(*heading + self.command.1 * dt);
+        let yaw_rate = self.command.1 + HEADING_GAIN * wrap_angle(*heading - yaw);
+
+        let error = self.command.0 - v_body[0];
+        self.velocity_integral = (self.velocity_integral + VELOCITY_INTEGRAL_GAIN * error * dt)
+            .clamp(-VELOCITY_INTEGRAL_LIMIT, VELOCITY_INTEGRAL_LIMIT);
+        let stance_speed = self.command.0 + self.velocity_integral;
+
+        let previous_phase = self.phase;
+        self.phase = (self.phase + STEP_FREQUENCY * dt).rem_euclid(1.0);
+        let crossed_half = (previous_phase < 0.5) != (self.phase < 0.5);
+        let still = self.command.0.abs() < 1e-6 && self.command.1.abs() < 1e-6;
+        if self.stopping && still && crossed_half {
+            self.finished = true;
+        }
+
+        let stance_time = 0.5 / STEP_FREQUENCY;
+        let mut stance = [true; 4];
+        for (i, leg) in Leg::ALL.into_iter().enumerate() {
+            let leg_phase = (self.phase + PHASE_OFFSET[i]).rem_euclid(1.0);
+            let swing = !self.finished && leg_phase >= 0.5;
+            stance[i] = !swing;
+            let [hx, hy] = hip(leg);
+            let p = &mut self.feet[i];
+            // Velocity of the ground under this foot, seen from the body.
+            let (rx, ry) = (hx + p[0], hy + p[1]);
+            let ground = [stance_speed - yaw_rate * ry, yaw_rate * rx];
+            if swing {
+                if !self.swinging[i] {
+                    self.liftoff[i] = *p;
+                }
+                let s = (leg_phase - 0.5) / 0.5;
+                let n = nominal(leg);
+                let touchdown = [
+                    n[0] + ground[0] * stance_time / 2.0 + TOUCHDOWN_FEEDBACK * (v_body[0] - self.command.0),
+                    n[1] + ground[1] * stance_time / 2.0 + TOUCHDOWN_FEEDBACK * v_body[1],
+                ];
+                let k = smoothstep(s);
+                p[0] = (self.liftoff[i][0] + k * (touchdown[0] - self.liftoff[i][0])).clamp(-MAX_FOOT_X, MAX_FOOT_X);
+                p[1] = self.liftoff[i][1] + k * (touchdown[1] - self.liftoff[i][1]);
+                p[2] = -STAND_LEG_HEIGHT + SWING_HEIGHT * 0.5 * (1.0 - (2.0 * std::f64::consts::PI * s).cos());
+            } else {
+                p[0] = (p[0] - ground[0] * dt).clamp(-MAX_FOOT_X, MAX_FOOT_X);
+                p[1] -= ground[1] * dt;
+                p[2] = -STAND_LEG_HEIGHT;
+            }
+            self.swinging[i] = swing;
+        }
+
+        let mut q = self.q.unwrap_or(m.q);
+        for (i, leg) in Leg::ALL.into_iter().enumerate() {
+            if let Ok(angles) = inverse(leg, self.feet[i]) {
+                q[3 * i..3 * i + 3].copy_from_slice(&angles);
+            }
+        }
+        let dq = match self.q {
+            Some(previous) => std::array::from_fn(|k| (q[k] - previous[k]) / dt),
+            None => [0.0; NUM_JOINTS],
+        };
+        self.q = Some(q);
+        GaitTargets { q, dq, stance }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::stand_pose;
+
+    fn standing(t: f64) -> Measured {
+        Measured { t, q: stand_pose(), dq: [0.0; NUM_JOINTS], quat: [1.0, 0.0, 0.0, 0.0], vel: [0.0; 3] }
+    }
+
+    #[test]
+    fn diagonal_pairs_alternate() {
+        let mut trot = Trot::new(&stand_pose(), 0.2, 0.0);
+        let mut seen = std::collections::HashSet::new();
+        for k in 0..400 {
+            let targets = trot.step(0.002, &standing(k as f64 * 0.002));
+            assert_eq!(targets.stance[0], targets.stance[3], "FR and RL together");
+            assert_eq!(targets.stance[1], targets.stance[2], "FL and RR together");
+            assert_ne!(targets.stance[0], targets.stance[1], "the pairs alternate");
+            seen.insert(targets.stance);
+        }
+        assert_eq!(seen.len(), 2);
+    }
+
+    #[test]
+    fn stance_feet_sweep_backwards_when_walking_forward() {
+        let mut trot = Trot::new(&stand_pose(), 0.3, 0.0);
+        for k in 0..100 {
+            trot.step(0.002, &standing(k as f64 * 0.002));
+        }
+        let before = trot.feet;
+        let targets = trot.step(0.002, &standing(0.2));
+        for i in 0..4 {
+            if targets.stance[i] {
+                assert!(trot.feet[i][0] < before[i][0], "leg {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_stop_ends_with_all_feet_down() {
+        let mut trot = Trot::new(&stand_pose(), 0.2, 0.0);
+        for k in 0..200 {
+            trot.step(0.002, &standing(k as f64 * 0.002));
+        }
+        trot.stop();
+        let mut k = 200;
+        while !trot.finished() {
+            trot.step(0.002, &standing(k as f64 * 0.002));
+            k += 1;
+            assert!(k < 2000, "the stop completes");
+        }
+        let targets = trot.step(0.002, &standing(k as f64 * 0.002));
+        assert_eq!(targets.stance, [true; 4]);
+    }
+}

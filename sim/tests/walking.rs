@@ -1,0 +1,110 @@
+//! The simulated Go1 walks because its feet push it: speed tracking across speeds, directions,
+//! trunk masses and frictions; turning in place; stopping. All in simulation time.
+
+use pawlink_robot::{Activity, RobotCommand};
+use pawlink_sim::{PhysicsParams, SimulatedGo1};
+
+fn run_for(robot: &mut SimulatedGo1, seconds: f64, mut each: impl FnMut(&SimulatedGo1)) {
+    let end = robot.time() + seconds;
+    while robot.time() < end {
+        robot.step();
+        each(robot);
+    }
+}
+
+fn standing(params: PhysicsParams) -> SimulatedGo1 {
+    let mut robot = SimulatedGo1::new(params).unwrap();
+    robot.apply(RobotCommand::StandUp);
+    run_for(&mut robot, 3.0, |_| {});
+    assert_eq!(robot.snapshot().activity, Activity::Holding);
+    robot
+}
+
+/// Mean forward speed over 4 s of steady walking (after 2 s to reach the speed), and the
+/// largest roll or pitch seen.
+fn walk_speed(params: PhysicsParams, vx: f64) -> (f64, f64) {
+    let mut robot = standing(params);
+    robot.apply(RobotCommand::Walk { vx, yaw_rate: 0.0 });
+    let mut tilt: f64 = 0.0;
+    let mut track = |r: &SimulatedGo1| {
+        let s = r.snapshot();
+        assert!(s.fault.is_none(), "no fall: {:?}", s.fault);
+        tilt = tilt.max(s.base.rpy[0].abs()).max(s.base.rpy[1].abs());
+    };
+    run_for(&mut robot, 2.0, &mut track);
+    let start = robot.snapshot().base.pos;
+    run_for(&mut robot, 4.0, &mut track);
+    let end = robot.snapshot().base.pos;
+    ((end[0] - start[0]) / 4.0, tilt)
+}
+
+#[test]
+fn walking_speed_tracks_the_command_within_ten_percent_across_masses_and_frictions() {
+    let variants = [
+        PhysicsParams::default(),
+        PhysicsParams { trunk_mass_scale: 0.8, ..PhysicsParams::default() },
+        PhysicsParams { trunk_mass_scale: 1.2, ..PhysicsParams::default() },
+        PhysicsParams { foot_friction: 0.4, ..PhysicsParams::default() },
+        PhysicsParams { foot_friction: 1.0, ..PhysicsParams::default() },
+        PhysicsParams { trunk_mass_scale: 1.2, foot_friction: 0.4 },
+    ];
+    let mut report = Vec::new();
+    for params in variants {
+        for speed in [0.1, 0.2, 0.3, 0.5] {
+            for direction in [1.0, -1.0] {
+                let command = speed * direction;
+                let (measured, tilt) = walk_speed(params, command);
+                report.push(format!("{params:?} {command:+.1} m/s -> {measured:+.3} m/s, tilt {tilt:.3} rad"));
+                assert!(
+                    (measured - command).abs() <= 0.1 * speed,
+                    "{params:?}: commanded {command} m/s, walked {measured:.3} m/s"
+                );
+                assert!(tilt < 0.3, "{params:?} at {command} m/s: tilt {tilt}");
+            }
+        }
+    }
+    println!("{}", report.join("\n"));
+}
+
+#[test]
+fn turning_in_place_changes_the_heading_without_travelling() {
+    for (rate, sign) in [(0.5, 1.0), (-0.5, -1.0)] {
+        let mut robot = standing(PhysicsParams::default());
+        let start = robot.snapshot().base;
+        robot.apply(RobotCommand::Walk { vx: 0.0, yaw_rate: rate });
+        run_for(&mut robot, 5.0, |_| {});
+        let end = robot.snapshot().base;
+        let turned = end.rpy[2] - start.rpy[2];
+        assert!(sign * turned > 0.3 * 5.0, "turned {turned} rad in 5 s at {rate} rad/s");
+        let moved = ((end.pos[0] - start.pos[0]).powi(2) + (end.pos[1] - start.pos[1]).powi(2)).sqrt();
+        assert!(moved < 0.3, "moved {moved} m while turning");
+    }
+}
+
+#[test]
+fn a_stop_ends_in_a_still_four_leg_stand_within_a_second() {
+    let mut robot = standing(PhysicsParams::default());
+    robot.apply(RobotCommand::Walk { vx: 0.3, yaw_rate: 0.0 });
+    run_for(&mut robot, 3.0, |_| {});
+    robot.apply(RobotCommand::BalanceStand);
+    run_for(&mut robot, 1.0, |_| {});
+    let s = robot.snapshot();
+    let speed = s.base.vel[0].hypot(s.base.vel[1]);
+    assert!(speed < 0.05, "speed {speed} m/s one second after the stop");
+    run_for(&mut robot, 1.0, |_| {});
+    let s = robot.snapshot();
+    assert_eq!(s.activity, Activity::Holding);
+    assert!(s.foot_force.iter().all(|&f| f > 10.0), "all four feet carry weight: {:?}", s.foot_force);
+    assert!((0.27..=0.31).contains(&s.base.pos[2]));
+}
+
+#[test]
+fn walking_is_physical_the_feet_push_the_body() {
+    // With frictionless feet the same gait goes nowhere: the motion comes from contact forces.
+    let mut robot = standing(PhysicsParams { foot_friction: 0.0, ..PhysicsParams::default() });
+    let start = robot.snapshot().base.pos;
+    robot.apply(RobotCommand::Walk { vx: 0.3, yaw_rate: 0.0 });
+    run_for(&mut robot, 3.0, |_| {});
+    let end = robot.snapshot().base.pos;
+    assert!((end[0] - start[0]).abs() < 0.3, "slid {} m on ice", end[0] - start[0]);
+}
