@@ -235,9 +235,9 @@ mod tests {
         }
         let before = trot.feet;
         let targets = trot.step(0.002, &standing(0.2));
-        for i in 0..4 {
+        for (i, (after, before)) in trot.feet.iter().zip(before.iter()).enumerate() {
             if targets.stance[i] {
-                assert!(trot.feet[i][0] < before[i][0], "leg {i}");
+                assert!(after[0] < before[0], "leg {i}");
             }
         }
     }
