@@ -23,6 +23,7 @@ const ui = {
   feet: document.getElementById('feet'),
   time: document.getElementById('time'),
   latency: document.getElementById('latency'),
+  robotLatency: document.getElementById('robot-latency'),
   events: document.getElementById('events'),
   buttons: Array.from(document.querySelectorAll('button.cmd')),
 };
@@ -131,6 +132,7 @@ function showState(s) {
   ui.groundSpeed.textContent = fmt(Math.hypot(s.base.vel[0], s.base.vel[1]), 2);
   ui.feet.textContent = s.foot_force.map((f) => f.toFixed(0)).join(' · ');
   ui.time.textContent = fmt(s.t, 1);
+  ui.robotLatency.textContent = s.command_latency_ms == null ? '—' : fmt(s.command_latency_ms, 1);
   document.body.dataset.mode = s.mode;
   for (const button of ui.buttons) {
     const c = button.dataset.command;

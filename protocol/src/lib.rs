@@ -35,6 +35,7 @@ mod tests {
             foot_force: [0.0; 4],
             operator_connected: true,
             robot: "sim".into(),
+            command_latency_ms: Some(1.5),
         };
         let json = serde_json::to_value(ServerMessage::State(Box::new(state))).unwrap();
         assert_eq!(json["type"], "state");

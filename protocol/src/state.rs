@@ -94,4 +94,7 @@ pub struct StateMessage {
     pub operator_connected: bool,
     /// Which robot backend drives this state (`sim` or `go1`).
     pub robot: String,
+    /// Milliseconds from the server receiving the latest robot command to the robot backend
+    /// applying it.
+    pub command_latency_ms: Option<f64>,
 }

@@ -4,6 +4,7 @@
 
 use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
 
 use pawlink_protocol::{BaseState, JointState};
 
@@ -27,6 +28,15 @@ pub enum RobotCommand {
     },
     /// Motors passive with joint damping only: the robot folds down softly.
     Damp,
+}
+
+/// A command with the moment the server received the request that caused it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StampedCommand {
+    /// The command.
+    pub command: RobotCommand,
+    /// When the server received it (for the command latency).
+    pub received_at: Instant,
 }
 
 /// What the robot is doing, as the backend reports it.
@@ -63,12 +73,14 @@ pub struct RobotSnapshot {
     pub commands_applied: u64,
     /// A fault the backend detected (fall, lost link); the backend damps the robot itself.
     pub fault: Option<String>,
+    /// Time from the server receiving the latest command to the backend applying it.
+    pub last_command_latency: Option<Duration>,
 }
 
 /// The server's end of a running backend.
 #[derive(Debug, Clone)]
 pub struct RobotLink {
-    commands: mpsc::Sender<RobotCommand>,
+    commands: mpsc::Sender<StampedCommand>,
     latest: Arc<Mutex<RobotSnapshot>>,
 }
 
@@ -76,7 +88,7 @@ pub struct RobotLink {
 #[derive(Debug)]
 pub struct BackendEnd {
     /// Incoming commands, to be drained every control cycle.
-    pub commands: mpsc::Receiver<RobotCommand>,
+    pub commands: mpsc::Receiver<StampedCommand>,
     latest: Arc<Mutex<RobotSnapshot>>,
 }
 
@@ -100,9 +112,10 @@ impl std::fmt::Display for BackendGone {
 impl std::error::Error for BackendGone {}
 
 impl RobotLink {
-    /// Send a command; it is applied at the backend's next control cycle.
-    pub fn send(&self, command: RobotCommand) -> Result<(), BackendGone> {
-        self.commands.send(command).map_err(|_| BackendGone)
+    /// Send a command caused by a request received at `received_at`; it is applied at the
+    /// backend's next control cycle.
+    pub fn send(&self, command: RobotCommand, received_at: Instant) -> Result<(), BackendGone> {
+        self.commands.send(StampedCommand { command, received_at }).map_err(|_| BackendGone)
     }
 
     /// The most recent snapshot.

@@ -10,7 +10,7 @@ pub mod kinematics;
 pub mod mjcf;
 pub mod urdf;
 
-pub use backend::{Activity, BackendEnd, BackendGone, RobotCommand, RobotLink, RobotSnapshot, link};
+pub use backend::{Activity, BackendEnd, BackendGone, RobotCommand, RobotLink, RobotSnapshot, StampedCommand, link};
 pub use description::{RobotDescription, go1};
 pub use joints::{JointKind, Leg, NUM_JOINTS, NUM_LEGS};
 

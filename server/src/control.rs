@@ -26,7 +26,7 @@ pub struct Verdict {
 }
 
 enum Request {
-    Command { command: Command, role: Role, reply: oneshot::Sender<Verdict> },
+    Command { command: Command, role: Role, received_at: Instant, reply: oneshot::Sender<Verdict> },
     OperatorConnected { client: u64 },
     OperatorLost { client: u64 },
 }
@@ -43,10 +43,10 @@ pub struct ControlHandle {
 pub struct ControlGone;
 
 impl ControlHandle {
-    /// Submit a command and wait for its verdict.
-    pub async fn command(&self, command: Command, role: Role) -> Result<Verdict, ControlGone> {
+    /// Submit a command received at `received_at` and wait for its verdict.
+    pub async fn command(&self, command: Command, role: Role, received_at: Instant) -> Result<Verdict, ControlGone> {
         let (reply, answer) = oneshot::channel();
-        self.requests.send(Request::Command { command, role, reply }).await.map_err(|_| ControlGone)?;
+        self.requests.send(Request::Command { command, role, received_at, reply }).await.map_err(|_| ControlGone)?;
         answer.await.map_err(|_| ControlGone)
     }
 
@@ -110,7 +110,7 @@ impl Actor {
 
     fn handle(&mut self, request: Request) {
         match request {
-            Request::Command { command, role, reply } => {
+            Request::Command { command, role, received_at, reply } => {
                 self.refresh();
                 let decision = self.arbiter.command(command, role, self.snapshot.t);
                 let verdict = match &decision.verdict {
@@ -122,7 +122,7 @@ impl Actor {
                     },
                     None => unreachable!("the arbiter gives every command a verdict"),
                 };
-                self.carry_out(decision);
+                self.carry_out(decision, received_at);
                 let _ = reply.send(verdict);
             }
             Request::OperatorConnected { client } => {
@@ -133,7 +133,7 @@ impl Actor {
                 if self.operator == Some(client) {
                     self.operator = None;
                     let decision = self.arbiter.operator_lost();
-                    self.carry_out(decision);
+                    self.carry_out(decision, Instant::now());
                 }
             }
         }
@@ -155,7 +155,7 @@ impl Actor {
             observed.fault = Some(format!("the robot stopped answering (no new state for {ROBOT_SILENCE:?})"));
         }
         let decision = self.arbiter.observe(&observed);
-        self.carry_out(decision);
+        self.carry_out(decision, Instant::now());
         let state = ServerMessage::State(Box::new(StateMessage {
             t: self.snapshot.t,
             mode: self.arbiter.mode(),
@@ -166,13 +166,14 @@ impl Actor {
             foot_force: self.snapshot.foot_force,
             operator_connected: self.operator.is_some(),
             robot: self.robot_name.clone(),
+            command_latency_ms: self.snapshot.last_command_latency.map(|d| d.as_secs_f64() * 1e3),
         }));
         self.broadcast(&state);
     }
 
-    fn carry_out(&mut self, decision: Decision) {
+    fn carry_out(&mut self, decision: Decision, received_at: Instant) {
         if let Some(command) = decision.robot
-            && let Err(gone) = self.robot.send(command)
+            && let Err(gone) = self.robot.send(command, received_at)
         {
             tracing::error!("could not send {command:?} to the robot: {gone}");
         }

@@ -156,7 +156,7 @@ impl Session {
                             return;
                         }
                         Some(Ok(Message::Text(text))) => {
-                            if !self.on_text(text.as_str()).await {
+                            if !self.on_text(text.as_str(), last_heard).await {
                                 return;
                             }
                         }
@@ -191,8 +191,8 @@ impl Session {
         }
     }
 
-    /// Handle one text frame; `false` when the connection should end.
-    async fn on_text(&mut self, text: &str) -> bool {
+    /// Handle one text frame received at `received_at`; `false` when the connection should end.
+    async fn on_text(&mut self, text: &str, received_at: Instant) -> bool {
         let (id, command) = match decode_client(text) {
             Ok(ClientMessage::Command { id, command }) => (id, command),
             Ok(ClientMessage::Hello { .. }) => {
@@ -208,7 +208,7 @@ impl Session {
                 };
             }
         };
-        let Ok(verdict) = self.app.control.command(command, self.role).await else { return false };
+        let Ok(verdict) = self.app.control.command(command, self.role, received_at).await else { return false };
         if let Some(Rejection::NotAllowed(why)) = &verdict.rejection
             && !self.send_error(ErrorCode::NotAllowed, format!("{command}: {why}")).await
         {

@@ -100,6 +100,7 @@ impl SimulatedGo1 {
             activity: self.controller.activity(self.physics.time()),
             fault: self.fault.clone(),
             commands_applied: self.commands_applied,
+            last_command_latency: None,
         }
     }
 }
@@ -140,6 +141,7 @@ pub fn spawn(config: SimConfig) -> Result<(RobotLink, SimHandle), PhysicsError> 
 fn run(mut robot: SimulatedGo1, end: BackendEnd, realtime_factor: f64, stop: &AtomicBool) {
     let mut clock_start = Instant::now();
     let mut sim_start = robot.time();
+    let mut latency = None;
     end.publish(&robot.snapshot());
     while !stop.load(Ordering::Relaxed) {
         let target = sim_start + clock_start.elapsed().as_secs_f64() * realtime_factor;
@@ -151,14 +153,19 @@ fn run(mut robot: SimulatedGo1, end: BackendEnd, realtime_factor: f64, stop: &At
         while robot.time() < target {
             loop {
                 match end.commands.try_recv() {
-                    Ok(command) => robot.apply(command),
+                    Ok(stamped) => {
+                        robot.apply(stamped.command);
+                        latency = Some(stamped.received_at.elapsed());
+                    }
                     Err(std::sync::mpsc::TryRecvError::Empty) => break,
                     Err(std::sync::mpsc::TryRecvError::Disconnected) => return,
                 }
             }
             robot.step();
         }
-        end.publish(&robot.snapshot());
+        let mut snapshot = robot.snapshot();
+        snapshot.last_command_latency = latency;
+        end.publish(&snapshot);
         std::thread::sleep(Duration::from_millis(2));
     }
 }
