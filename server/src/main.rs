@@ -1,5 +1,6 @@
 //! `pawlink`: the server binary.
 
+use std::io::Write;
 use std::net::SocketAddr;
 use std::process::ExitCode;
 
@@ -63,13 +64,16 @@ fn main() -> ExitCode {
                 return ExitCode::FAILURE;
             }
         };
-        println!("pawlink listening on http://{}", server.addr);
-        println!("operator (control): {}", server.operator_link());
-        println!("viewers (watch):    {}", server.viewer_link());
+        // Whoever started us may stop reading stdout: never let that stop the server.
+        let mut out = std::io::stdout();
+        let _ = writeln!(out, "pawlink listening on http://{}", server.addr);
+        let _ = writeln!(out, "operator (control): {}", server.operator_link());
+        let _ = writeln!(out, "viewers (watch):    {}", server.viewer_link());
+        let _ = out.flush();
         tokio::select! {
             _ = server.wait() => ExitCode::FAILURE,
             _ = tokio::signal::ctrl_c() => {
-                println!("pawlink: shutting down");
+                eprintln!("pawlink: shutting down");
                 ExitCode::SUCCESS
             }
         }

@@ -3,9 +3,11 @@
 //! - `cargo xtask demo [ARGS…]`: set up, build the release server, and run it (simulated Go1,
 //!   page on http://127.0.0.1:8080); ARGS go to `pawlink serve`;
 //! - `cargo xtask test`: set up and run every test;
+//! - `cargo xtask bench`: run the benchmarks and rewrite BENCHMARKS.md;
 //! - `cargo xtask setup [--tests]`: only the set-up;
 //! - `cargo xtask gen-models`: render the MJCF and URDF from the robot description.
 
+mod bench;
 mod models;
 mod setup;
 mod shell;
@@ -27,7 +29,7 @@ fn demo(root: &Path, args: &[String]) -> Result<(), String> {
     shell::run(root, &root.join("target/release/pawlink").to_string_lossy(), &serve)
 }
 
-const USAGE: &str = "usage: cargo xtask <demo [ARGS…] | test | setup [--tests] | gen-models>";
+const USAGE: &str = "usage: cargo xtask <demo [ARGS…] | test | bench | setup [--tests] | gen-models>";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -35,6 +37,7 @@ fn main() -> ExitCode {
     let result = match args.first().map(String::as_str) {
         Some("demo") => demo(&root, &args[1..]),
         Some("test") => test::test(&root),
+        Some("bench") => bench::bench(&root),
         Some("setup") => {
             let scope = if args.iter().any(|a| a == "--tests") { setup::Scope::Tests } else { setup::Scope::Runtime };
             setup::setup(&root, scope)

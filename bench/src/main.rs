@@ -1,0 +1,57 @@
+//! `pawlink-bench`: measures the project and prints one Markdown table row per figure
+//! (`| benchmark | figure | notes |`). `cargo xtask bench` runs it and rewrites BENCHMARKS.md.
+//!
+//! Usage: `pawlink-bench --pawlink PATH --python PATH`.
+
+mod client;
+mod fanout;
+mod latency;
+mod pd_loop;
+mod sim_speed;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// One measured figure.
+pub struct Row {
+    /// What was measured.
+    pub name: String,
+    /// The figure with its unit.
+    pub figure: String,
+    /// How (conditions, sample size).
+    pub notes: String,
+}
+
+fn arg(args: &[String], name: &str) -> Option<PathBuf> {
+    args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).map(PathBuf::from)
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().collect();
+    let (Some(pawlink), Some(python)) = (arg(&args, "--pawlink"), arg(&args, "--python")) else {
+        eprintln!("usage: pawlink-bench --pawlink PATH --python PATH");
+        return ExitCode::FAILURE;
+    };
+    let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
+    let mut rows = Vec::new();
+    let steps: [(&str, Box<dyn Fn() -> Result<Vec<Row>, String>>); 4] = [
+        ("simulation speed", Box::new(|| runtime.block_on(sim_speed::measure()))),
+        ("command latency", Box::new(|| runtime.block_on(latency::measure()))),
+        ("state fan-out", Box::new(|| runtime.block_on(fanout::measure(&pawlink)))),
+        ("PD loop", Box::new(|| pd_loop::measure(&python))),
+    ];
+    for (what, step) in steps {
+        eprintln!("bench: {what}…");
+        match step() {
+            Ok(more) => rows.extend(more),
+            Err(e) => {
+                eprintln!("bench: {what} failed: {e}");
+                return ExitCode::FAILURE;
+            }
+        }
+    }
+    for row in rows {
+        println!("| {} | {} | {} |", row.name, row.figure, row.notes);
+    }
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,64 @@
+//! `cargo xtask bench`: run pawlink-bench (release build) and rewrite BENCHMARKS.md with its
+//! rows, the machine, the command and the date.
+
+use std::path::Path;
+
+use crate::shell::{capture, run};
+
+const VENV: &str = ".cache/bench-venv";
+
+/// A Python with the `mujoco` package the PD-loop comparison needs.
+fn python(root: &Path) -> Result<String, String> {
+    let python = format!("{VENV}/bin/python");
+    if !root.join(&python).exists() {
+        run(root, "python3", &["-m", "venv", VENV])?;
+    }
+    let (_, ok) = capture(root, &python, &["-c", "import mujoco, numpy"])?;
+    if !ok {
+        run(root, &python, &["-m", "pip", "install", "--quiet", "mujoco==3.17.0"])?;
+    }
+    Ok(python)
+}
+
+fn first_line_with(text: &str, prefix: &str) -> Option<String> {
+    text.lines().find_map(|l| l.strip_prefix(prefix).map(|v| v.trim().to_owned()))
+}
+
+/// What machine this is, in one line.
+fn machine() -> String {
+    let cpuinfo = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+    let model = first_line_with(&cpuinfo, "model name").map(|m| m.trim_start_matches(':').trim().to_owned());
+    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(0);
+    let meminfo = std::fs::read_to_string("/proc/meminfo").unwrap_or_default();
+    let memory = first_line_with(&meminfo, "MemTotal:")
+        .and_then(|m| m.trim_end_matches("kB").trim().parse::<f64>().ok())
+        .map(|kb| format!("{:.0} GiB", kb / 1024.0 / 1024.0))
+        .unwrap_or_default();
+    format!("{}, {cores} cores, {memory}", model.unwrap_or_else(|| "unknown CPU".into()))
+}
+
+/// Run the benchmarks and rewrite BENCHMARKS.md.
+pub fn bench(root: &Path) -> Result<(), String> {
+    crate::setup::setup(root, crate::setup::Scope::Runtime)?;
+    let python = python(root)?;
+    run(root, "cargo", &["build", "--release", "-p", "pawlink-server", "-p", "pawlink-bench"])?;
+    let (rows, ok) =
+        capture(root, "target/release/pawlink-bench", &["--pawlink", "target/release/pawlink", "--python", &python])?;
+    if !ok {
+        return Err("pawlink-bench failed".into());
+    }
+    let date = capture(root, "date", &["-u", "+%Y-%m-%d %H:%M UTC"])?.0.trim().to_owned();
+    let table: String = rows.lines().filter(|l| l.starts_with('|')).map(|l| format!("{l}\n")).collect();
+    let document = format!(
+        "# Benchmarks\n\n\
+         Measured by `cargo xtask bench` (release build; `bench/` holds the measurements). Figures are\n\
+         from one run on a shared, possibly loaded machine: compare runs on the same machine only.\n\n\
+         - machine: {}\n- command: `cargo xtask bench`\n- date: {date}\n\n\
+         | benchmark | figure | notes |\n|---|---|---|\n{table}",
+        machine()
+    );
+    std::fs::write(root.join("BENCHMARKS.md"), document).map_err(|e| format!("cannot write BENCHMARKS.md: {e}"))?;
+    print!("{table}");
+    println!("wrote BENCHMARKS.md");
+    Ok(())
+}
