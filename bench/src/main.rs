@@ -23,7 +23,7 @@ pub struct Row {
 }
 
 /// One benchmark: its rows, or why it failed.
-type Measurement = dyn Fn() -> Result<Vec<Row>, String>;
+type Measurement<'a> = dyn Fn() -> Result<Vec<Row>, String> + 'a;
 
 fn arg(args: &[String], name: &str) -> Option<PathBuf> {
     args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).map(PathBuf::from)
@@ -37,7 +37,7 @@ fn main() -> ExitCode {
     };
     let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
     let mut rows = Vec::new();
-    let steps: [(&str, Box<Measurement>); 4] = [
+    let steps: [(&str, Box<Measurement<'_>>); 4] = [
         ("simulation speed", Box::new(|| runtime.block_on(sim_speed::measure()))),
         ("command latency", Box::new(|| runtime.block_on(latency::measure()))),
         ("state fan-out", Box::new(|| runtime.block_on(fanout::measure(&pawlink)))),
