@@ -122,18 +122,14 @@ impl Drop for SimHandle {
 
 /// Start the simulated Go1 on its own thread, paced to the wall clock.
 pub fn spawn(config: SimConfig) -> Result<(RobotLink, SimHandle), PhysicsError> {
-    // Load once here so that a broken model is reported to the caller, not lost in the thread.
+    // Loaded here so that a broken model is reported to the caller, not lost in the thread.
     let robot = SimulatedGo1::new(config.physics)?;
-    drop(robot);
     let (link, end) = pawlink_robot::link();
     let stop = Arc::new(AtomicBool::new(false));
     let thread_stop = stop.clone();
     let thread = std::thread::Builder::new()
         .name("sim-go1".into())
-        .spawn(move || {
-            let robot = SimulatedGo1::new(config.physics).expect("the model loaded a moment ago");
-            run(robot, end, config.realtime_factor, &thread_stop);
-        })
+        .spawn(move || run(robot, end, config.realtime_factor, &thread_stop))
         .expect("spawning the simulation thread");
     Ok((link, SimHandle { stop, thread: Some(thread) }))
 }

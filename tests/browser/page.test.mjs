@@ -48,9 +48,8 @@ after(async () => {
   server?.kill();
 });
 
-async function openPage(url) {
-  const context = await browser.newContext({ viewport: { width: 1280, height: 900 } });
-  const page = await context.newPage();
+/** Abort and record every request that is not to the server's own origin. */
+async function guard(context, page) {
   await context.route('**/*', (route) => {
     const u = new URL(route.request().url());
     if (u.origin === origin) return route.continue();
@@ -60,6 +59,12 @@ async function openPage(url) {
   page.on('websocket', (ws) => {
     if (new URL(ws.url()).host !== new URL(origin).host) foreign.push(ws.url());
   });
+}
+
+async function openPage(url) {
+  const context = await browser.newContext({ viewport: { width: 1280, height: 900 } });
+  const page = await context.newPage();
+  await guard(context, page);
   await page.goto(url);
   return page;
 }
@@ -70,36 +75,91 @@ async function waitForMode(page, mode) {
   await page.waitForFunction((m) => document.getElementById('mode').dataset.mode === m, mode, { timeout: 30000 });
 }
 
-test('the operator page stands, sits, E-stops and resets the simulated dog', async () => {
-  const page = await openPage(operatorLink);
+/** Follows the state stream the page itself receives. */
+function watchStates(page) {
+  const stream = { latest: null, waiters: [] };
+  page.on('websocket', (ws) => {
+    ws.on('framereceived', ({ payload }) => {
+      const msg = JSON.parse(payload);
+      if (msg.type !== 'state') return;
+      stream.latest = msg;
+      stream.waiters = stream.waiters.filter((w) => !w(msg));
+    });
+  });
+  /** Resolve with the first state (from now on) that satisfies `pred`; robot time bounds it. */
+  stream.until = (what, seconds, pred) => new Promise((resolve, reject) => {
+    let t0 = null;
+    const timer = setTimeout(() => reject(new Error(`${what}: no matching state (wall-clock safety limit)`)), 60000);
+    stream.waiters.push((s) => {
+      t0 ??= s.t;
+      if (pred(s)) { clearTimeout(timer); resolve(s); return true; }
+      if (s.t - t0 > seconds) { clearTimeout(timer); reject(new Error(`${what}: not within ${seconds} s of robot time; last ${JSON.stringify({ t: s.t, mode: s.mode, pos: s.base.pos, rpy: s.base.rpy })}`)); return true; }
+      return false;
+    });
+  });
+  return stream;
+}
+
+const speedOf = (s) => Math.hypot(s.base.vel[0], s.base.vel[1]);
+
+test('the operator page drives the simulated dog: stand, forward, stop, turn, sit, E-stop, reset', async () => {
+  const context = await browser.newContext({ viewport: { width: 1280, height: 900 } });
+  const page = await context.newPage();
+  const stream = watchStates(page);
+  await guard(context, page);
+  await page.goto(operatorLink);
   await page.waitForFunction(() => document.getElementById('connection').dataset.state === 'connected', null, { timeout: 30000 });
   assert.equal(await text(page, 'role'), 'You have control');
   await waitForMode(page, 'damped');
+  const click = (name) => page.getByRole('button', { name }).click();
 
-  await page.getByRole('button', { name: /Stand up/ }).click();
+  await click(/Stand up/);
+  const stood = await stream.until('stand', 3.5, (s) => s.mode === 'standing' && s.base.pos[2] >= 0.27 && s.base.pos[2] <= 0.31);
   await waitForMode(page, 'standing');
-  const standing = Number(await text(page, 'height'));
-  assert.ok(standing >= 0.27 && standing <= 0.31, `standing height ${standing}`);
-  if (SHOTS) await page.screenshot({ path: join(SHOTS, 'operator-standing.png') });
+  const shown = Number(await text(page, 'height'));
+  assert.ok(shown >= 0.27 && shown <= 0.31, `the page shows the standing height: ${shown}`);
 
-  await page.getByRole('button', { name: /Sit down/ }).click();
+  await click(/Forward/);
+  const walked = await stream.until('forward', 5, (s) => s.base.pos[0] - stood.base.pos[0] >= 0.3);
+  assert.ok(Math.abs(walked.base.rpy[0]) < 0.3 && Math.abs(walked.base.rpy[1]) < 0.3);
+  assert.equal(await text(page, 'mode'), 'walking');
+  assert.equal(await text(page, 'motion'), 'walk forward');
+  if (SHOTS) await page.screenshot({ path: join(SHOTS, 'operator-walking.png') });
+
+  await click(/^Stop/);
+  await stream.until('stop', 1, (s) => speedOf(s) < 0.05);
+  await waitForMode(page, 'standing');
+  assert.equal(await text(page, 'motion'), 'none');
+
+  const before = stream.latest;
+  await click(/Turn left/);
+  const turned = await stream.until('turn left', 5, (s) => s.base.rpy[2] - before.base.rpy[2] > 0.3);
+  const moved = Math.hypot(turned.base.pos[0] - before.base.pos[0], turned.base.pos[1] - before.base.pos[1]);
+  assert.ok(moved < 0.3, `turned in place (moved ${moved} m)`);
+  assert.equal(await text(page, 'motion'), 'turn left');
+
+  await click(/Sit down/);
+  await stream.until('sit', 4, (s) => s.mode === 'lying' && s.base.pos[2] < 0.15);
   await waitForMode(page, 'lying');
   assert.ok(Number(await text(page, 'height')) < 0.15);
 
   await page.keyboard.press('u');
-  await waitForMode(page, 'standing');
+  await stream.until('stand by key', 4, (s) => s.mode === 'standing');
 
-  await page.getByRole('button', { name: /E-STOP/ }).click();
+  await click(/E-STOP/);
+  await stream.until('estop', 1, (s) => s.mode === 'estop');
   await waitForMode(page, 'estop');
-  await page.getByRole('button', { name: /Stand up/ }).click();
+  await click(/Stand up/);
   await page.waitForFunction(() => /STAND: rejected/.test(document.getElementById('last-ack').innerText));
-  await page.getByRole('button', { name: /Reset/ }).click();
+  assert.equal(stream.latest.mode, 'estop', 'E-stop refuses motion');
+  await click(/Reset/);
+  await stream.until('reset', 1, (s) => s.mode === 'damped');
   await waitForMode(page, 'damped');
   const events = await page.locator('#events li').allInnerTexts();
   assert.ok(events.some((e) => e.includes('estop latched')), events.join('\n'));
   assert.ok(Number(await text(page, 'latency')) >= 0);
   if (SHOTS) await page.screenshot({ path: join(SHOTS, 'operator-after-reset.png') });
-  await page.context().close();
+  await context.close();
 });
 
 test('the viewer page watches and offers only the E-stop', async () => {
