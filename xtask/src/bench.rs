@@ -48,14 +48,17 @@ pub fn bench(root: &Path) -> Result<(), String> {
         return Err("pawlink-bench failed".into());
     }
     let date = capture(root, "date", &["-u", "+%Y-%m-%d %H:%M UTC"])?.0.trim().to_owned();
-    let table: String = rows.lines().filter(|l| l.starts_with('|')).map(|l| format!("{l}\n")).collect();
+    let machine = machine();
+    let table: String = rows
+        .lines()
+        .filter(|l| l.starts_with('|'))
+        .map(|l| format!("{l} {machine} | `cargo xtask bench` | {date} |\n"))
+        .collect();
     let document = format!(
         "# Benchmarks\n\n\
          Measured by `cargo xtask bench` (release build; `bench/` holds the measurements). Figures are\n\
          from one run on a shared, possibly loaded machine: compare runs on the same machine only.\n\n\
-         - machine: {}\n- command: `cargo xtask bench`\n- date: {date}\n\n\
-         | benchmark | figure | notes |\n|---|---|---|\n{table}",
-        machine()
+         | benchmark | figure | notes | machine | command | date |\n|---|---|---|---|---|---|\n{table}"
     );
     std::fs::write(root.join("BENCHMARKS.md"), document).map_err(|e| format!("cannot write BENCHMARKS.md: {e}"))?;
     print!("{table}");
