@@ -1,0 +1,26 @@
+//! The Unitree Go1's UDP protocol (legged SDK v3.8, Go1 firmware), written from the facts in the
+//! project's protocol notes: byte-exact codecs for the four messages, the checksum and its
+//! "encrypted" variant (both accepted on receive), and the vendor's safety helpers. No simulator
+//! here: the driver and the virtual Go1 build on this crate.
+//!
+//! Everything on the wire is little-endian and packed. Decoders check length, head bytes and
+//! CRC, and never panic on any input.
+
+pub mod common;
+pub mod crc;
+pub mod error;
+pub mod high;
+pub mod low;
+pub mod safety;
+mod wire;
+
+pub use common::{Bms, HIGH_LEVEL, Header, Imu, LOW_LEVEL, MOTOR_SLOTS, MotorState};
+pub use crc::CrcForm;
+pub use error::DecodeError;
+pub use high::{HIGH_CMD_LENGTH, HIGH_STATE_LENGTH, HighCmd, HighState};
+pub use low::{LOW_CMD_LENGTH, LOW_STATE_LENGTH, LowCmd, LowState, MotorCmd};
+
+/// Default address of the high-level controller on the robot's wired network.
+pub const DEFAULT_HIGH_ADDR: &str = "192.168.123.161:8082";
+/// Default address of the low-level motor controller.
+pub const DEFAULT_LOW_ADDR: &str = "192.168.123.10:8007";
