@@ -8,6 +8,7 @@
 
 pub mod common;
 pub mod crc;
+pub mod driver;
 pub mod error;
 pub mod high;
 pub mod low;

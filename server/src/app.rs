@@ -8,7 +8,7 @@ use std::time::SystemTime;
 use axum::Router;
 use axum::http::{HeaderValue, header};
 use axum::routing::get;
-use pawlink_sim::{SimConfig, SimHandle};
+use pawlink_sim::SimConfig;
 use tokio::task::JoinHandle;
 
 use crate::arbiter::{Arbiter, ArbiterConfig};
@@ -20,6 +20,36 @@ use crate::control::{self, ControlHandle};
 pub enum RobotKind {
     /// The MuJoCo simulation of the Go1.
     Sim,
+    /// A Unitree Go1 (or a virtual one) over its UDP protocol.
+    Go1,
+}
+
+impl RobotKind {
+    /// The name clients see.
+    pub fn name(self) -> &'static str {
+        match self {
+            RobotKind::Sim => "sim",
+            RobotKind::Go1 => "go1",
+        }
+    }
+}
+
+/// How to reach a Go1.
+#[derive(Debug, Clone, Copy)]
+pub struct Go1Config {
+    /// The robot's high-level controller.
+    pub high: SocketAddr,
+    /// The local address the driver sends from.
+    pub local: SocketAddr,
+}
+
+impl Default for Go1Config {
+    fn default() -> Self {
+        Go1Config {
+            high: pawlink_go1::DEFAULT_HIGH_ADDR.parse().expect("a valid default address"),
+            local: SocketAddr::from(([0, 0, 0, 0], 8090)),
+        }
+    }
 }
 
 /// Everything `pawlink serve` can be told.
@@ -35,6 +65,8 @@ pub struct ServerConfig {
     pub arbiter: ArbiterConfig,
     /// Simulation settings.
     pub sim: SimConfig,
+    /// Go1 link settings.
+    pub go1: Go1Config,
 }
 
 impl Default for ServerConfig {
@@ -45,6 +77,7 @@ impl Default for ServerConfig {
             operator_token: None,
             arbiter: ArbiterConfig::default(),
             sim: SimConfig::default(),
+            go1: Go1Config::default(),
         }
     }
 }
@@ -108,7 +141,8 @@ pub struct RunningServer {
     /// The tokens it accepts.
     pub tokens: Tokens,
     task: JoinHandle<()>,
-    _sim: SimHandle,
+    /// The robot backend's thread handle: dropping it stops the backend.
+    _backend: Box<dyn std::any::Any + Send>,
 }
 
 impl RunningServer {
@@ -143,6 +177,16 @@ pub enum StartError {
     /// The simulation could not start.
     #[error(transparent)]
     Sim(#[from] pawlink_sim::PhysicsError),
+    /// The Go1 driver could not open its socket.
+    #[error("cannot open the Go1 link from {local} to {robot}: {source}")]
+    Go1 {
+        /// Local address.
+        local: SocketAddr,
+        /// Robot address.
+        robot: SocketAddr,
+        /// Why.
+        source: std::io::Error,
+    },
     /// The address could not be bound.
     #[error("cannot listen on {addr}: {source}")]
     Bind {
@@ -186,10 +230,23 @@ fn router(state: std::sync::Arc<AppState>) -> Router {
 
 /// Start the robot backend, the control actor and the listener.
 pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
-    let (robot, sim) = match config.robot {
-        RobotKind::Sim => pawlink_sim::spawn(config.sim)?,
+    let (robot, backend): (_, Box<dyn std::any::Any + Send>) = match config.robot {
+        RobotKind::Sim => {
+            let (link, handle) = pawlink_sim::spawn(config.sim)?;
+            (link, Box::new(handle))
+        }
+        RobotKind::Go1 => {
+            let driver =
+                pawlink_go1::driver::DriverConfig { robot: config.go1.high, local: config.go1.local, level_flag: 0x00 };
+            let (link, handle) = pawlink_go1::driver::spawn(driver).map_err(|source| StartError::Go1 {
+                local: config.go1.local,
+                robot: config.go1.high,
+                source,
+            })?;
+            (link, Box::new(handle))
+        }
     };
-    let robot_name = "sim";
+    let robot_name = config.robot.name();
     let control = control::spawn(Arbiter::new(config.arbiter), robot, robot_name);
     let viewer = (!config.bind.ip().is_loopback()).then(generate_token);
     let tokens = Tokens { operator: config.operator_token.clone().unwrap_or_else(generate_token), viewer };
@@ -211,5 +268,5 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
             tracing::error!("server stopped: {e}");
         }
     });
-    Ok(RunningServer { addr, tokens, task, _sim: sim })
+    Ok(RunningServer { addr, tokens, task, _backend: backend })
 }

@@ -12,4 +12,4 @@ pub mod auth;
 pub mod control;
 pub mod session;
 
-pub use app::{AppState, RobotKind, RunningServer, ServerConfig, start};
+pub use app::{AppState, Go1Config, RobotKind, RunningServer, ServerConfig, start};

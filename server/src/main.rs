@@ -32,6 +32,27 @@ enum CliCommand {
         /// Seconds after which a walk or turn without a renewed command stops.
         #[arg(long, default_value_t = 10.0)]
         walk_timeout: f64,
+        /// With `--robot go1`: the robot's high-level controller.
+        #[arg(long, default_value = pawlink_go1::DEFAULT_HIGH_ADDR)]
+        go1_high: SocketAddr,
+        /// With `--robot go1`: the local address to talk to the robot from.
+        #[arg(long, default_value = "0.0.0.0:8090")]
+        go1_local: SocketAddr,
+    },
+    /// Serve the Go1's high-level UDP protocol from the simulation (a robot to test with).
+    VirtualGo1 {
+        /// Address to listen on, as the robot's sport-mode controller does.
+        #[arg(long, default_value = "127.0.0.1:8082")]
+        high: SocketAddr,
+        /// Fraction of states to drop (0–1).
+        #[arg(long, default_value_t = 0.0)]
+        loss: f64,
+        /// Milliseconds of delay on every state.
+        #[arg(long, default_value_t = 0)]
+        delay_ms: u64,
+        /// Fraction of states sent with a corrupted CRC (0–1).
+        #[arg(long, default_value_t = 0.0)]
+        corrupt: f64,
     },
 }
 
@@ -43,7 +64,12 @@ fn main() -> ExitCode {
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
-    let Cli { command: CliCommand::Serve { robot, bind, operator_token, walk_timeout } } = Cli::parse();
+    let (robot, bind, operator_token, walk_timeout, go1) = match Cli::parse().command {
+        CliCommand::Serve { robot, bind, operator_token, walk_timeout, go1_high, go1_local } => {
+            (robot, bind, operator_token, walk_timeout, pawlink_server::Go1Config { high: go1_high, local: go1_local })
+        }
+        CliCommand::VirtualGo1 { high, loss, delay_ms, corrupt } => return virtual_go1(high, loss, delay_ms, corrupt),
+    };
     if !(walk_timeout > 0.0 && walk_timeout.is_finite()) {
         eprintln!("pawlink: --walk-timeout must be a positive number of seconds");
         return ExitCode::FAILURE;
@@ -53,6 +79,7 @@ fn main() -> ExitCode {
         robot,
         operator_token,
         arbiter: ArbiterConfig { walk_timeout, ..ArbiterConfig::default() },
+        go1,
         ..ServerConfig::default()
     };
     let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
@@ -78,4 +105,27 @@ fn main() -> ExitCode {
             }
         }
     })
+}
+
+/// `pawlink virtual-go1`: serve until killed.
+fn virtual_go1(high: SocketAddr, loss: f64, delay_ms: u64, corrupt: f64) -> ExitCode {
+    if !(0.0..=1.0).contains(&loss) || !(0.0..=1.0).contains(&corrupt) {
+        eprintln!("pawlink: --loss and --corrupt are fractions between 0 and 1");
+        return ExitCode::FAILURE;
+    }
+    let faults =
+        pawlink_virtual_go1::Faults { loss, delay: std::time::Duration::from_millis(delay_ms), corrupt, silent: false };
+    match pawlink_virtual_go1::VirtualGo1::spawn(high, pawlink_sim::PhysicsParams::default(), faults) {
+        Ok(robot) => {
+            let mut out = std::io::stdout();
+            let _ = writeln!(out, "virtual Go1 listening on udp://{}", robot.addr());
+            let _ = out.flush();
+            robot.wait();
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("pawlink: cannot start the virtual Go1 on {high}: {e}");
+            ExitCode::FAILURE
+        }
+    }
 }

@@ -1,0 +1,322 @@
+//! The high-level driver: a 500 Hz UDP loop that sends HighCmd to the Go1's sport-mode
+//! controller and turns its HighState into [`RobotSnapshot`]s, behind the same
+//! [`RobotLink`] as the simulation.
+//!
+//! What it sends: `levelFlag` 0x00 (the vendor library initialises 0xEE, but on some Go1
+//! firmware high-level commands only take effect with 0x00, as field reports and other SDKs
+//! found), the plain CRC, and one command every 2 ms:
+//!
+//! | pawlink | HighCmd |
+//! |---|---|
+//! | stand up | mode 6 (stand up) until the body is up, then mode 1 (balanced stand) |
+//! | lie down | mode 5 (stand down) |
+//! | balance stand, hold pose | mode 1 (high level cannot freeze a transition midway) |
+//! | walk | mode 2, trot gait, forward velocity and yaw speed |
+//! | damp | mode 7 (damping) |
+
+use std::io;
+use std::net::{SocketAddr, UdpSocket};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use pawlink_protocol::{BaseState, JointState};
+use pawlink_robot::{Activity, BackendEnd, RobotCommand, RobotLink, RobotSnapshot};
+
+use crate::CrcForm;
+use crate::high::{HIGH_STATE_LENGTH, HighCmd, HighState, gait, mode};
+
+/// Control period, s.
+pub const PERIOD: Duration = Duration::from_millis(2);
+/// Without a valid state for this long the link counts as lost.
+pub const STATE_TIMEOUT: Duration = Duration::from_millis(100);
+/// How long the driver waits for the robot's first state before it reports it missing.
+pub const FIRST_STATE_TIMEOUT: Duration = Duration::from_secs(2);
+/// Body height above which a stand-up counts as done, m.
+const STOOD_UP: f32 = 0.26;
+/// Body height below which a stand-down counts as done, m.
+const LAID_DOWN: f32 = 0.15;
+/// A transition that has not reached its height by then counts as done anyway, s.
+const TRANSITION_LIMIT: f64 = 4.0;
+
+/// Where the robot is and how to reach it.
+#[derive(Debug, Clone, Copy)]
+pub struct DriverConfig {
+    /// The robot's high-level controller (192.168.123.161:8082 on the robot's network).
+    pub robot: SocketAddr,
+    /// Local address to send from and receive on.
+    pub local: SocketAddr,
+    /// `levelFlag` of the commands.
+    pub level_flag: u8,
+}
+
+/// Link statistics, reported in snapshots' fault texts and by [`DriverHandle::stats`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LinkStats {
+    /// Commands sent.
+    pub sent: u64,
+    /// Valid states received.
+    pub received: u64,
+    /// Datagrams refused (bad CRC, length or head).
+    pub refused: u64,
+}
+
+/// A running driver thread; dropping it stops the thread (after one damping command).
+pub struct DriverHandle {
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<()>>,
+    stats: Arc<std::sync::Mutex<LinkStats>>,
+}
+
+impl DriverHandle {
+    /// Link statistics so far.
+    pub fn stats(&self) -> LinkStats {
+        *self.stats.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+impl Drop for DriverHandle {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
+}
+
+/// Start the driver thread.
+pub fn spawn(config: DriverConfig) -> io::Result<(RobotLink, DriverHandle)> {
+    let socket = UdpSocket::bind(config.local)?;
+    socket.connect(config.robot)?;
+    socket.set_nonblocking(true)?;
+    let (link, end) = pawlink_robot::link();
+    let stop = Arc::new(AtomicBool::new(false));
+    let stats = Arc::new(std::sync::Mutex::new(LinkStats::default()));
+    let driver = Driver::new(config, socket, end, stats.clone());
+    let thread_stop = stop.clone();
+    let thread = std::thread::Builder::new().name("go1-high".into()).spawn(move || driver.run(&thread_stop))?;
+    Ok((link, DriverHandle { stop, thread: Some(thread), stats }))
+}
+
+struct Driver {
+    config: DriverConfig,
+    socket: UdpSocket,
+    end: BackendEnd,
+    stats: Arc<std::sync::Mutex<LinkStats>>,
+    started: Instant,
+    command: Option<RobotCommand>,
+    command_since: f64,
+    commands_applied: u64,
+    latency: Option<Duration>,
+    state: Option<HighState>,
+    last_state_at: Option<Instant>,
+    counters: LinkStats,
+}
+
+impl Driver {
+    fn new(config: DriverConfig, socket: UdpSocket, end: BackendEnd, stats: Arc<std::sync::Mutex<LinkStats>>) -> Self {
+        Driver {
+            config,
+            socket,
+            end,
+            stats,
+            started: Instant::now(),
+            command: None,
+            command_since: 0.0,
+            commands_applied: 0,
+            latency: None,
+            state: None,
+            last_state_at: None,
+            counters: LinkStats::default(),
+        }
+    }
+
+    fn now(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
+    }
+
+    fn run(mut self, stop: &AtomicBool) {
+        let mut next = Instant::now();
+        while !stop.load(Ordering::Relaxed) {
+            self.receive();
+            loop {
+                match self.end.commands.try_recv() {
+                    Ok(stamped) => {
+                        self.command = Some(stamped.command);
+                        self.command_since = self.now();
+                        self.commands_applied += 1;
+                        self.latency = Some(stamped.received_at.elapsed());
+                    }
+                    Err(std::sync::mpsc::TryRecvError::Empty) => break,
+                    Err(std::sync::mpsc::TryRecvError::Disconnected) => return self.shut_down(),
+                }
+            }
+            let cmd = self.high_cmd();
+            if self.socket.send(&cmd.encode(CrcForm::Plain)).is_ok() {
+                self.counters.sent += 1;
+            }
+            self.end.publish(&self.snapshot());
+            *self.stats.lock().unwrap_or_else(|e| e.into_inner()) = self.counters;
+            next += PERIOD;
+            let now = Instant::now();
+            if next > now {
+                std::thread::sleep(next - now);
+            } else {
+                next = now;
+            }
+        }
+        self.shut_down();
+    }
+
+    /// Leave the robot damped when the driver stops.
+    fn shut_down(&self) {
+        let damp = HighCmd {
+            mode: mode::DAMPING,
+            header: crate::Header::with_level(self.config.level_flag),
+            ..HighCmd::default()
+        };
+        let _ = self.socket.send(&damp.encode(CrcForm::Plain));
+    }
+
+    fn receive(&mut self) {
+        let mut buf = [0u8; HIGH_STATE_LENGTH + 64];
+        loop {
+            match self.socket.recv(&mut buf) {
+                Ok(n) => match HighState::decode(&buf[..n]) {
+                    Ok((state, _)) => {
+                        self.state = Some(state);
+                        self.last_state_at = Some(Instant::now());
+                        self.counters.received += 1;
+                    }
+                    Err(_) => self.counters.refused += 1,
+                },
+                // Nothing more now, or the robot's port is closed (ICMP refused): both just mean
+                // no state this cycle; the timeout below notices a lasting silence.
+                Err(_) => return,
+            }
+        }
+    }
+
+    /// No state yet (the robot may still be answering its first commands).
+    fn connecting(&self) -> bool {
+        self.last_state_at.is_none() && self.started.elapsed() <= FIRST_STATE_TIMEOUT
+    }
+
+    fn link_lost(&self) -> bool {
+        match self.last_state_at {
+            None => self.started.elapsed() > FIRST_STATE_TIMEOUT,
+            Some(at) => at.elapsed() > STATE_TIMEOUT,
+        }
+    }
+
+    fn body_height(&self) -> f32 {
+        self.state.map_or(0.0, |s| s.body_height)
+    }
+
+    /// How far the current command has got.
+    fn activity(&self) -> Activity {
+        let elapsed = self.now() - self.command_since;
+        match self.command {
+            None | Some(RobotCommand::Damp) => Activity::Damped,
+            Some(RobotCommand::Walk { .. }) => Activity::Walking,
+            Some(RobotCommand::StandUp) if self.body_height() < STOOD_UP && elapsed < TRANSITION_LIMIT => {
+                Activity::Transition
+            }
+            Some(RobotCommand::LieDown) if self.body_height() > LAID_DOWN && elapsed < TRANSITION_LIMIT => {
+                Activity::Transition
+            }
+            Some(_) => Activity::Holding,
+        }
+    }
+
+    /// The command to send this cycle.
+    fn high_cmd(&self) -> HighCmd {
+        let mut cmd = HighCmd { header: crate::Header::with_level(self.config.level_flag), ..HighCmd::default() };
+        if self.link_lost() || self.connecting() {
+            // No news from the robot: ask it to stand still rather than carry on.
+            cmd.mode = match self.command {
+                None | Some(RobotCommand::Damp) => mode::DAMPING,
+                Some(RobotCommand::LieDown) => mode::STAND_DOWN,
+                Some(_) => mode::FORCE_STAND,
+            };
+            return cmd;
+        }
+        match self.command {
+            None => cmd.mode = mode::IDLE,
+            Some(RobotCommand::Damp) => cmd.mode = mode::DAMPING,
+            Some(RobotCommand::LieDown) => cmd.mode = mode::STAND_DOWN,
+            Some(RobotCommand::StandUp) if self.activity() == Activity::Transition => cmd.mode = mode::STAND_UP,
+            Some(RobotCommand::StandUp | RobotCommand::BalanceStand | RobotCommand::HoldPose) => {
+                cmd.mode = mode::FORCE_STAND;
+            }
+            Some(RobotCommand::Walk { vx, yaw_rate }) => {
+                cmd.mode = mode::WALK;
+                cmd.gait_type = gait::TROT;
+                cmd.velocity = [vx as f32, 0.0];
+                cmd.yaw_speed = yaw_rate as f32;
+            }
+        }
+        cmd
+    }
+
+    fn snapshot(&self) -> RobotSnapshot {
+        let fault = self.link_lost().then(|| {
+            let c = self.counters;
+            match self.last_state_at {
+                None => format!(
+                    "no state from the Go1 at {} yet (sent {}, refused {})",
+                    self.config.robot, c.sent, c.refused
+                ),
+                Some(at) => format!(
+                    "no valid state from the Go1 for {} ms (received {}, refused {})",
+                    at.elapsed().as_millis(),
+                    c.received,
+                    c.refused
+                ),
+            }
+        });
+        let mut snapshot = RobotSnapshot {
+            t: self.now(),
+            command: self.command,
+            activity: self.activity(),
+            fault,
+            commands_applied: self.commands_applied,
+            last_command_latency: self.latency,
+            ..RobotSnapshot::default()
+        };
+        if let Some(state) = &self.state {
+            snapshot.base = base_state(state);
+            snapshot.joints = joint_state(state);
+            snapshot.foot_force = state.foot_force.map(f64::from);
+        }
+        snapshot
+    }
+}
+
+/// Base pose and velocity from a HighState: odometry position with the body height as z, IMU
+/// orientation, body-frame velocity turned into the world frame by the yaw.
+pub fn base_state(state: &HighState) -> BaseState {
+    let q = state.imu.quaternion.map(f64::from);
+    let rpy = state.imu.rpy.map(f64::from);
+    let (s, c) = rpy[2].sin_cos();
+    let [vx, vy, vz] = state.velocity.map(f64::from);
+    BaseState {
+        pos: [f64::from(state.position[0]), f64::from(state.position[1]), f64::from(state.body_height)],
+        quat: q,
+        rpy,
+        vel: [c * vx - s * vy, s * vx + c * vy, vz],
+        gyro: state.imu.gyroscope.map(f64::from),
+    }
+}
+
+/// Joint states from the first 12 motor slots.
+pub fn joint_state(state: &HighState) -> JointState {
+    let mut joints = JointState::default();
+    for (i, m) in state.motors.iter().take(12).enumerate() {
+        joints.q[i] = f64::from(m.q);
+        joints.dq[i] = f64::from(m.dq);
+        joints.tau[i] = f64::from(m.tau_est);
+    }
+    joints
+}

@@ -1,0 +1,107 @@
+//! The real-robot path end to end on one machine: the server's Go1 driver talks UDP, byte for
+//! byte as on the robot's network, to a virtual Go1 that serves the protocol from the
+//! simulation; faults are injected on the robot's side of the link.
+
+mod common;
+
+use std::time::Duration;
+
+use common::{Client, height, server_with};
+use pawlink_server::{Go1Config, RobotKind, ServerConfig};
+use pawlink_sim::PhysicsParams;
+use pawlink_virtual_go1::{Faults, VirtualGo1};
+
+async fn setup(faults: Faults) -> (VirtualGo1, pawlink_server::RunningServer) {
+    let robot = VirtualGo1::spawn("127.0.0.1:0".parse().unwrap(), PhysicsParams::default(), faults).unwrap();
+    let config = ServerConfig {
+        robot: RobotKind::Go1,
+        go1: Go1Config { high: robot.addr(), local: "127.0.0.1:0".parse().unwrap() },
+        ..ServerConfig::default()
+    };
+    let server = server_with(config).await;
+    (robot, server)
+}
+
+fn x(state: &serde_json::Value) -> f64 {
+    state["base"]["pos"][0].as_f64().unwrap()
+}
+
+#[tokio::test]
+async fn stand_walk_stop_and_sit_through_the_udp_protocol() {
+    let (_robot, server) = setup(Faults::default()).await;
+    let mut op = Client::operator(&server).await;
+    let first = op.state().await;
+    assert_eq!(first["robot"], "go1");
+    op.accepted("STAND").await;
+    let (state, stood) = op.until(4.0, |s| s["mode"] == "standing" && (0.27..=0.31).contains(&height(s))).await;
+    assert!(stood, "stands through HighCmd mode 6 → 1: {} m, {}", height(&state), state["mode"]);
+    let q = state["joints"]["q"].as_array().unwrap();
+    assert!(q.iter().any(|v| v.as_f64().unwrap().abs() > 0.5), "joint states arrive from the HighState");
+
+    let start = x(&state);
+    op.accepted("MOVE_FWD").await;
+    let (state, walked) = op.until(5.0, |s| x(s) - start >= 0.3).await;
+    assert!(walked, "walks ≥ 0.3 m in 5 s through mode 2: {:.3}", x(&state) - start);
+    op.accepted("STOP").await;
+    let (_, stopped) = op
+        .until(1.5, |s| s["base"]["vel"][0].as_f64().unwrap().hypot(s["base"]["vel"][1].as_f64().unwrap()) < 0.05)
+        .await;
+    assert!(stopped);
+    op.accepted("SIT").await;
+    let (state, sat) = op.until(4.0, |s| height(s) < 0.15).await;
+    assert!(sat, "sits through mode 5: {}", height(&state));
+    assert!(op.events.iter().all(|e| e["event"] != "fault"), "no fault on a clean link");
+}
+
+#[tokio::test]
+async fn twenty_percent_loss_and_fifty_milliseconds_of_delay_are_ridden_out() {
+    for faults in
+        [Faults { loss: 0.2, ..Faults::default() }, Faults { delay: Duration::from_millis(50), ..Faults::default() }]
+    {
+        let (_robot, server) = setup(faults).await;
+        let mut op = Client::operator(&server).await;
+        op.accepted("STAND").await;
+        let (state, stood) = op.until(5.0, |s| s["mode"] == "standing" && height(s) > 0.27).await;
+        assert!(stood, "{faults:?}: {}", state["mode"]);
+        assert!(op.events.iter().all(|e| e["event"] != "fault"), "{faults:?}: {:?}", op.events);
+    }
+}
+
+#[tokio::test]
+async fn a_silent_robot_is_a_fault_and_the_link_recovers_after_reset() {
+    let (robot, server) = setup(Faults::default()).await;
+    let mut op = Client::operator(&server).await;
+    op.accepted("STAND").await;
+    assert!(op.until(5.0, |s| s["mode"] == "standing").await.1);
+    op.accepted("MOVE_FWD").await;
+
+    robot.set_faults(Faults { silent: true, ..Faults::default() });
+    let before = op.state().await["t"].as_f64().unwrap();
+    let (state, faulted) = op.until(1.0, |s| s["mode"] == "fault").await;
+    assert!(faulted, "silence is a fault: {}", state["mode"]);
+    let after = state["t"].as_f64().unwrap() - before;
+    assert!(after < 0.4, "reported {after:.3} s after the robot fell silent (timeout 100 ms)");
+    let fault = op.events.iter().find(|e| e["event"] == "fault").expect("a fault event");
+    assert!(fault["detail"].as_str().unwrap().contains("no valid state"), "{fault}");
+    let (ack, _) = op.command("MOVE_FWD").await;
+    assert_eq!(ack["status"], "rejected", "no motion while the fault is latched");
+
+    robot.set_faults(Faults::default());
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    op.accepted("RESET").await;
+    op.accepted("STAND").await;
+    let (state, stood) = op.until(5.0, |s| s["mode"] == "standing" && height(s) > 0.27).await;
+    assert!(stood, "recovers once the link does: {}", state["mode"]);
+}
+
+#[tokio::test]
+async fn corrupted_states_are_refused_and_counted() {
+    let (_robot, server) = setup(Faults { corrupt: 1.0, ..Faults::default() }).await;
+    let mut op = Client::operator(&server).await;
+    let (_, faulted) = op.until(2.0, |s| s["mode"] == "fault").await;
+    assert!(faulted, "a link with only corrupted states is no link");
+    let fault = op.events.iter().find(|e| e["event"] == "fault").expect("a fault event");
+    let detail = fault["detail"].as_str().unwrap();
+    let refused: u64 = detail.split("refused ").nth(1).and_then(|r| r.trim_end_matches(')').parse().ok()).unwrap_or(0);
+    assert!(refused > 0, "refused datagrams are counted: {detail}");
+}

@@ -1,0 +1,68 @@
+//! Injected link faults and the outgoing queue that applies them.
+
+use std::collections::VecDeque;
+use std::net::{SocketAddr, UdpSocket};
+use std::time::{Duration, Instant};
+
+use pawlink_go1::CrcForm;
+use pawlink_go1::HighState;
+
+/// What goes wrong on the virtual robot's side of the link.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Faults {
+    /// Fraction of states not sent (0..1).
+    pub loss: f64,
+    /// Delay added to every state.
+    pub delay: Duration,
+    /// Fraction of states sent with a corrupted CRC (0..1).
+    pub corrupt: f64,
+    /// Send nothing at all.
+    pub silent: bool,
+}
+
+/// A small deterministic random source (xorshift64*).
+pub struct Rng(u64);
+
+impl Rng {
+    /// Seeded.
+    pub fn new(seed: u64) -> Self {
+        Rng(seed.max(1))
+    }
+
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// States waiting for their (delayed) send time.
+#[derive(Default)]
+pub struct Outbox {
+    queue: VecDeque<(Instant, Vec<u8>)>,
+}
+
+impl Outbox {
+    /// Queue a state under the current faults.
+    pub fn post(&mut self, state: HighState, faults: &Faults, rng: &mut Rng) {
+        if faults.silent || rng.unit() < faults.loss {
+            return;
+        }
+        let mut bytes = state.encode(CrcForm::Plain);
+        if rng.unit() < faults.corrupt {
+            let last = bytes.len() - 1;
+            bytes[last] ^= 0xA5;
+        }
+        self.queue.push_back((Instant::now() + faults.delay, bytes));
+    }
+
+    /// Send every state that is due.
+    pub fn deliver(&mut self, socket: &UdpSocket, peer: SocketAddr) {
+        while self.queue.front().is_some_and(|(due, _)| *due <= Instant::now()) {
+            let (_, bytes) = self.queue.pop_front().expect("front exists");
+            let _ = socket.send_to(&bytes, peer);
+        }
+    }
+}
