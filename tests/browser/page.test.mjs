@@ -8,6 +8,8 @@ import { join } from 'node:path';
 import { chromium } from 'playwright-core';
 
 const BIN = process.env.PAWLINK_BIN;
+// Extra `pawlink serve` arguments, e.g. `--robot go1 --go1-high 127.0.0.1:PORT` for the virtual Go1.
+const SERVE_ARGS = (process.env.PAWLINK_SERVE_ARGS || '').split(' ').filter(Boolean);
 const SHOTS = process.env.PAWLINK_SCREENSHOTS;
 let server;
 let operatorLink;
@@ -17,7 +19,7 @@ const foreign = [];
 
 function startServer() {
   return new Promise((resolve, reject) => {
-    server = spawn(BIN, ['serve', '--bind', '127.0.0.1:0'], { stdio: ['ignore', 'pipe', 'inherit'], env: {} });
+    server = spawn(BIN, ['serve', '--bind', '127.0.0.1:0', ...SERVE_ARGS], { stdio: ['ignore', 'pipe', 'inherit'], env: {} });
     server.on('error', reject);
     const timer = setTimeout(() => reject(new Error('the server printed no operator link')), 30000);
     const lines = createInterface({ input: server.stdout });

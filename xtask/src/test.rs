@@ -105,6 +105,35 @@ fn release_binary_runs_bare(root: &Path) -> Result<(), String> {
     result
 }
 
+/// `pawlink virtual-go1` on a free loopback port, killed on drop.
+struct VirtualGo1Process {
+    child: std::process::Child,
+    addr: String,
+}
+
+impl VirtualGo1Process {
+    fn start(binary: &Path) -> Result<Self, String> {
+        let mut child = Command::new(binary)
+            .args(["virtual-go1", "--high", "127.0.0.1:0"])
+            .stdout(Stdio::piped())
+            .spawn()
+            .map_err(|e| format!("cannot start the virtual Go1: {e}"))?;
+        let mut lines = BufReader::new(child.stdout.take().expect("piped")).lines();
+        let line = lines.next().ok_or("the virtual Go1 printed nothing")?.map_err(|e| e.to_string())?;
+        std::thread::spawn(move || lines.for_each(drop));
+        let addr =
+            line.strip_prefix("virtual Go1 listening on udp://").ok_or(format!("unexpected: {line}"))?.to_owned();
+        Ok(VirtualGo1Process { child, addr })
+    }
+}
+
+impl Drop for VirtualGo1Process {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
 /// Run everything; `Err` when anything failed.
 pub fn test(root: &Path) -> Result<(), String> {
     let started = Instant::now();
@@ -120,15 +149,25 @@ pub fn test(root: &Path) -> Result<(), String> {
         eprintln!("release binary: {e}");
     }
     let binary = root.join("target/release/pawlink");
-    let browser = run_counted(
-        &root.join("tests/browser"),
-        "node",
-        &["--test", "--test-reporter=tap"],
-        &[("PAWLINK_BIN", &binary.to_string_lossy())],
-        count_node,
-    )?;
-    total.passed += browser.passed;
-    total.failed += browser.failed;
+    let browser = |serve_args: &str| {
+        run_counted(
+            &root.join("tests/browser"),
+            "node",
+            &["--test", "--test-reporter=tap"],
+            &[("PAWLINK_BIN", &binary.to_string_lossy()), ("PAWLINK_SERVE_ARGS", serve_args)],
+            count_node,
+        )
+    };
+    println!("browser tests against the simulated Go1:");
+    let sim = browser("")?;
+    println!("browser tests against a virtual Go1 over UDP:");
+    let robot = VirtualGo1Process::start(&binary)?;
+    let go1 = browser(&format!("--robot go1 --go1-high {} --go1-local 127.0.0.1:0", robot.addr))?;
+    drop(robot);
+    for tally in [sim, go1] {
+        total.passed += tally.passed;
+        total.failed += tally.failed;
+    }
     println!("xtask test finished in {:.0} s", started.elapsed().as_secs_f64());
     println!("{} passed, {} failed", total.passed, total.failed);
     if total.failed == 0 { Ok(()) } else { Err(format!("{} failed", total.failed)) }
