@@ -5,6 +5,7 @@
 
 mod client;
 mod fanout;
+mod go1_link;
 mod latency;
 mod pd_loop;
 mod sim_speed;
@@ -37,11 +38,12 @@ fn main() -> ExitCode {
     };
     let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
     let mut rows = Vec::new();
-    let steps: [(&str, Box<Measurement<'_>>); 4] = [
+    let steps: [(&str, Box<Measurement<'_>>); 5] = [
         ("simulation speed", Box::new(|| runtime.block_on(sim_speed::measure()))),
         ("command latency", Box::new(|| runtime.block_on(latency::measure()))),
         ("state fan-out", Box::new(|| runtime.block_on(fanout::measure(&pawlink)))),
         ("PD loop", Box::new(|| pd_loop::measure(&python))),
+        ("Go1 link", Box::new(go1_link::measure)),
     ];
     for (what, step) in steps {
         eprintln!("bench: {what}…");

@@ -13,6 +13,11 @@
 //! | balance stand, hold pose | mode 1 (high level cannot freeze a transition midway) |
 //! | walk | mode 2, trot gait, forward velocity and yaw speed |
 //! | damp | mode 7 (damping) |
+//!
+//! On its own it stops the robot when the link is lost (no valid state for 100 ms: mode 1),
+//! when the front range sensor sees an obstacle closer than 0.3 m while walking forward
+//! (mode 1), and when a state holds values no healthy robot reports (mode 7); each is reported as
+//! the snapshot's fault until the next command.
 
 use std::io;
 use std::net::{SocketAddr, UdpSocket};
@@ -39,6 +44,35 @@ const STOOD_UP: f32 = 0.26;
 const LAID_DOWN: f32 = 0.15;
 /// A transition that has not reached its height by then counts as done anyway, s.
 const TRANSITION_LIMIT: f64 = 4.0;
+/// Forward walking stops when the front range sensor reads less than this, m.
+pub const OBSTACLE_STOP: f32 = 0.3;
+
+/// Why the driver stopped the robot on its own.
+#[derive(Debug, Clone, PartialEq)]
+enum SafetyStop {
+    /// Something close ahead while walking forward: stand.
+    Obstacle(f32),
+    /// The robot reported values no healthy robot reports: damp.
+    BadState(String),
+}
+
+/// Check a state for values no healthy robot reports.
+pub fn check_state(state: &HighState) -> Result<(), String> {
+    let q = state.imu.quaternion;
+    let norm = q.iter().map(|v| v * v).sum::<f32>().sqrt();
+    if !(0.9..=1.1).contains(&norm) {
+        return Err(format!("IMU quaternion of norm {norm}"));
+    }
+    for (i, m) in state.motors.iter().take(12).enumerate() {
+        if !(m.q.is_finite() && m.q.abs() < 10.0 && m.dq.is_finite() && m.dq.abs() < 100.0) {
+            return Err(format!("joint {i} at q {} rad, dq {} rad/s", m.q, m.dq));
+        }
+    }
+    if !(state.body_height.is_finite() && (-0.1..1.0).contains(&state.body_height)) {
+        return Err(format!("body height {} m", state.body_height));
+    }
+    Ok(())
+}
 
 /// Where the robot is and how to reach it.
 #[derive(Debug, Clone, Copy)]
@@ -112,6 +146,7 @@ struct Driver {
     state: Option<HighState>,
     last_state_at: Option<Instant>,
     counters: LinkStats,
+    safety_stop: Option<SafetyStop>,
 }
 
 impl Driver {
@@ -129,6 +164,7 @@ impl Driver {
             state: None,
             last_state_at: None,
             counters: LinkStats::default(),
+            safety_stop: None,
         }
     }
 
@@ -143,6 +179,8 @@ impl Driver {
             loop {
                 match self.end.commands.try_recv() {
                     Ok(stamped) => {
+                        // A new command from the arbiter (after RESET) lifts the driver's own stop.
+                        self.safety_stop = None;
                         self.command = Some(stamped.command);
                         self.command_since = self.now();
                         self.commands_applied += 1;
@@ -185,9 +223,15 @@ impl Driver {
             match self.socket.recv(&mut buf) {
                 Ok(n) => match HighState::decode(&buf[..n]) {
                     Ok((state, _)) => {
-                        self.state = Some(state);
-                        self.last_state_at = Some(Instant::now());
                         self.counters.received += 1;
+                        match check_state(&state) {
+                            Ok(()) => {
+                                self.state = Some(state);
+                                self.last_state_at = Some(Instant::now());
+                                self.check_obstacle(&state);
+                            }
+                            Err(why) => self.safety_stop = Some(SafetyStop::BadState(why)),
+                        }
                     }
                     Err(_) => self.counters.refused += 1,
                 },
@@ -195,6 +239,14 @@ impl Driver {
                 // no state this cycle; the timeout below notices a lasting silence.
                 Err(_) => return,
             }
+        }
+    }
+
+    fn check_obstacle(&mut self, state: &HighState) {
+        let forward = matches!(self.command, Some(RobotCommand::Walk { vx, .. }) if vx > 0.0);
+        let front = state.range_obstacle[0];
+        if forward && self.safety_stop.is_none() && front.is_finite() && front < OBSTACLE_STOP {
+            self.safety_stop = Some(SafetyStop::Obstacle(front));
         }
     }
 
@@ -233,6 +285,17 @@ impl Driver {
     /// The command to send this cycle.
     fn high_cmd(&self) -> HighCmd {
         let mut cmd = HighCmd { header: crate::Header::with_level(self.config.level_flag), ..HighCmd::default() };
+        match self.safety_stop {
+            Some(SafetyStop::BadState(_)) => {
+                cmd.mode = mode::DAMPING;
+                return cmd;
+            }
+            Some(SafetyStop::Obstacle(_)) => {
+                cmd.mode = mode::FORCE_STAND;
+                return cmd;
+            }
+            None => {}
+        }
         if self.link_lost() || self.connecting() {
             // No news from the robot: ask it to stand still rather than carry on.
             cmd.mode = match self.command {
@@ -261,7 +324,11 @@ impl Driver {
     }
 
     fn snapshot(&self) -> RobotSnapshot {
-        let fault = self.link_lost().then(|| {
+        let stop = self.safety_stop.as_ref().map(|stop| match stop {
+            SafetyStop::Obstacle(range) => format!("obstacle {range:.2} m ahead: forward walking stopped"),
+            SafetyStop::BadState(why) => format!("out-of-range state from the Go1 ({why}): motors damped"),
+        });
+        let link = self.link_lost().then(|| {
             let c = self.counters;
             match self.last_state_at {
                 None => format!(
@@ -280,7 +347,7 @@ impl Driver {
             t: self.now(),
             command: self.command,
             activity: self.activity(),
-            fault,
+            fault: stop.or(link),
             commands_applied: self.commands_applied,
             last_command_latency: self.latency,
             ..RobotSnapshot::default()
@@ -319,4 +386,39 @@ pub fn joint_state(state: &HighState) -> JointState {
         joints.tau[i] = f64::from(m.tau_est);
     }
     joints
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn healthy() -> HighState {
+        let mut state = HighState::default();
+        state.imu.quaternion = [1.0, 0.0, 0.0, 0.0];
+        state.body_height = 0.3;
+        state
+    }
+
+    #[test]
+    fn healthy_states_pass_and_broken_ones_are_named() {
+        assert_eq!(check_state(&healthy()), Ok(()));
+        let mut nan = healthy();
+        nan.imu.quaternion[2] = f32::NAN;
+        assert!(check_state(&nan).unwrap_err().contains("quaternion"));
+        let mut joint = healthy();
+        joint.motors[4].q = 40.0;
+        assert!(check_state(&joint).unwrap_err().contains("joint 4"));
+        let mut height = healthy();
+        height.body_height = f32::INFINITY;
+        assert!(check_state(&height).unwrap_err().contains("body height"));
+    }
+
+    #[test]
+    fn base_velocity_is_turned_into_the_world_frame() {
+        let mut state = healthy();
+        state.imu.rpy = [0.0, 0.0, std::f32::consts::FRAC_PI_2];
+        state.velocity = [0.5, 0.0, 0.0];
+        let base = base_state(&state);
+        assert!(base.vel[0].abs() < 1e-6 && (base.vel[1] - 0.5).abs() < 1e-6, "{:?}", base.vel);
+    }
 }

@@ -76,13 +76,6 @@ proptest! {
         prop_assert_eq!(LowState::decode(&state.encode(form)), Ok((state, form)));
     }
 
-    #[test]
-    fn decoders_never_panic_on_arbitrary_bytes(bytes in prop::collection::vec(any::<u8>(), 0..1200)) {
-        let _ = HighCmd::decode(&bytes);
-        let _ = HighState::decode(&bytes);
-        let _ = LowCmd::decode(&bytes);
-        let _ = LowState::decode(&bytes);
-    }
 
     #[test]
     fn decoders_never_panic_on_sealed_garbage_of_the_right_length(seed in prop::collection::vec(any::<u8>(), 1087), form in form()) {
@@ -108,6 +101,19 @@ proptest! {
         let mut bytes = cmd.encode(CrcForm::Plain);
         bytes[bit / 8] ^= 1 << (bit % 8);
         prop_assert!(HighCmd::decode(&bytes).is_err());
+    }
+}
+
+proptest! {
+    // The decoders' fuzz run: a bounded number of arbitrary datagrams on every CI run.
+    #![proptest_config(ProptestConfig::with_cases(20_000))]
+
+    #[test]
+    fn decoders_never_panic_on_arbitrary_bytes(bytes in prop::collection::vec(any::<u8>(), 0..1200)) {
+        let _ = HighCmd::decode(&bytes);
+        let _ = HighState::decode(&bytes);
+        let _ = LowCmd::decode(&bytes);
+        let _ = LowState::decode(&bytes);
     }
 }
 

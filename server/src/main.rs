@@ -113,8 +113,12 @@ fn virtual_go1(high: SocketAddr, loss: f64, delay_ms: u64, corrupt: f64) -> Exit
         eprintln!("pawlink: --loss and --corrupt are fractions between 0 and 1");
         return ExitCode::FAILURE;
     }
-    let faults =
-        pawlink_virtual_go1::Faults { loss, delay: std::time::Duration::from_millis(delay_ms), corrupt, silent: false };
+    let faults = pawlink_virtual_go1::Faults {
+        loss,
+        delay: std::time::Duration::from_millis(delay_ms),
+        corrupt,
+        ..pawlink_virtual_go1::Faults::default()
+    };
     match pawlink_virtual_go1::VirtualGo1::spawn(high, pawlink_sim::PhysicsParams::default(), faults) {
         Ok(robot) => {
             let mut out = std::io::stdout();

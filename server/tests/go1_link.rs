@@ -105,3 +105,36 @@ async fn corrupted_states_are_refused_and_counted() {
     let refused: u64 = detail.split("refused ").nth(1).and_then(|r| r.trim_end_matches(')').parse().ok()).unwrap_or(0);
     assert!(refused > 0, "refused datagrams are counted: {detail}");
 }
+
+#[tokio::test]
+async fn an_obstacle_ahead_stops_forward_walking() {
+    let (robot, server) = setup(Faults::default()).await;
+    let mut op = Client::operator(&server).await;
+    op.accepted("STAND").await;
+    assert!(op.until(5.0, |s| s["mode"] == "standing").await.1);
+    op.accepted("MOVE_FWD").await;
+    assert!(op.until(3.0, |s| s["base"]["vel"][0].as_f64().unwrap() > 0.1).await.1, "walking");
+    robot.set_faults(Faults { obstacle: Some(0.2), ..Faults::default() });
+    let (_, stopped) = op.until(1.0, |s| s["mode"] == "fault").await;
+    assert!(stopped);
+    let fault = op.events.iter().find(|e| e["event"] == "fault").expect("a fault event");
+    assert!(fault["detail"].as_str().unwrap().contains("obstacle"), "{fault}");
+    let (state, still) = op.until(1.5, |s| s["base"]["vel"][0].as_f64().unwrap().abs() < 0.05).await;
+    assert!(still, "the robot stops: {}", state["base"]["vel"]);
+}
+
+#[tokio::test]
+async fn an_out_of_range_state_damps_the_robot() {
+    let (robot, server) = setup(Faults::default()).await;
+    let mut op = Client::operator(&server).await;
+    op.accepted("STAND").await;
+    assert!(op.until(5.0, |s| s["mode"] == "standing" && height(s) > 0.27).await.1);
+    robot.set_faults(Faults { garbage: true, ..Faults::default() });
+    let (_, faulted) = op.until(1.0, |s| s["mode"] == "fault").await;
+    assert!(faulted);
+    let fault = op.events.iter().find(|e| e["event"] == "fault").expect("a fault event");
+    assert!(fault["detail"].as_str().unwrap().contains("out-of-range"), "{fault}");
+    robot.set_faults(Faults::default());
+    let (state, down) = op.until(3.0, |s| height(s) < 0.2).await;
+    assert!(down, "damped motors let the body down: {}", height(&state));
+}

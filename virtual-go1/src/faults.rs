@@ -18,6 +18,10 @@ pub struct Faults {
     pub corrupt: f64,
     /// Send nothing at all.
     pub silent: bool,
+    /// Front range sensor reading, m (`None`: open space, 2 m).
+    pub obstacle: Option<f32>,
+    /// Send states with a valid CRC but a broken IMU reading.
+    pub garbage: bool,
 }
 
 /// A small deterministic random source (xorshift64*).
@@ -46,9 +50,15 @@ pub struct Outbox {
 
 impl Outbox {
     /// Queue a state under the current faults.
-    pub fn post(&mut self, state: HighState, faults: &Faults, rng: &mut Rng) {
+    pub fn post(&mut self, mut state: HighState, faults: &Faults, rng: &mut Rng) {
         if faults.silent || rng.unit() < faults.loss {
             return;
+        }
+        if let Some(range) = faults.obstacle {
+            state.range_obstacle[0] = range;
+        }
+        if faults.garbage {
+            state.imu.quaternion = [f32::NAN; 4];
         }
         let mut bytes = state.encode(CrcForm::Plain);
         if rng.unit() < faults.corrupt {
