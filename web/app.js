@@ -24,6 +24,9 @@ const ui = {
   time: document.getElementById('time'),
   latency: document.getElementById('latency'),
   robotLatency: document.getElementById('robot-latency'),
+  battery: document.getElementById('battery'),
+  temperatures: document.getElementById('temperatures'),
+  link: document.getElementById('link'),
   events: document.getElementById('events'),
   buttons: Array.from(document.querySelectorAll('button.cmd')),
 };
@@ -133,6 +136,7 @@ function showState(s) {
   ui.feet.textContent = s.foot_force.map((f) => f.toFixed(0)).join(' · ');
   ui.time.textContent = fmt(s.t, 1);
   ui.robotLatency.textContent = s.command_latency_ms == null ? '—' : fmt(s.command_latency_ms, 1);
+  showHealth(s.health || {});
   document.body.dataset.mode = s.mode;
   for (const button of ui.buttons) {
     const c = button.dataset.command;
@@ -141,6 +145,18 @@ function showState(s) {
       || (c === 'STAND' && s.motion === 'stand_up') || (c === 'SIT' && s.motion === 'sit_down');
     button.classList.toggle('active', active);
   }
+}
+
+function showHealth(h) {
+  const pct = h.battery_percent;
+  const volts = h.battery_voltage == null ? '' : ` (${fmt(h.battery_voltage, 1)} V)`;
+  ui.battery.textContent = pct == null ? '—' : `${fmt(pct, 0)} %${volts}`;
+  ui.battery.dataset.level = pct == null ? '' : pct < 10 ? 'critical' : pct < 20 ? 'low' : 'ok';
+  const temps = [];
+  if (h.battery_temperature_c != null) temps.push(`battery ${fmt(h.battery_temperature_c, 0)} °C`);
+  if (h.motor_temperature_max_c != null) temps.push(`motors ≤ ${fmt(h.motor_temperature_max_c, 0)} °C`);
+  ui.temperatures.textContent = temps.length ? temps.join(', ') : 'not reported';
+  ui.link.textContent = h.link_loss_percent == null ? 'direct' : `${fmt(h.link_loss_percent, 0)} % lost`;
 }
 
 function showAck(msg) {

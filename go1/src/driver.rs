@@ -26,7 +26,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use pawlink_protocol::{BaseState, JointState};
+use pawlink_protocol::{BaseState, Health, JointState};
 use pawlink_robot::{Activity, BackendEnd, RobotCommand, RobotLink, RobotSnapshot};
 
 use crate::CrcForm;
@@ -46,6 +46,8 @@ const LAID_DOWN: f32 = 0.15;
 const TRANSITION_LIMIT: f64 = 4.0;
 /// Forward walking stops when the front range sensor reads less than this, m.
 pub const OBSTACLE_STOP: f32 = 0.3;
+/// Cycles over which the link loss is counted (one second).
+const LOSS_WINDOW: usize = 500;
 
 /// Why the driver stopped the robot on its own.
 #[derive(Debug, Clone, PartialEq)]
@@ -147,6 +149,8 @@ struct Driver {
     last_state_at: Option<Instant>,
     counters: LinkStats,
     safety_stop: Option<SafetyStop>,
+    /// For each of the last cycles, whether a valid state came in.
+    answered: std::collections::VecDeque<bool>,
 }
 
 impl Driver {
@@ -165,6 +169,7 @@ impl Driver {
             last_state_at: None,
             counters: LinkStats::default(),
             safety_stop: None,
+            answered: std::collections::VecDeque::with_capacity(LOSS_WINDOW),
         }
     }
 
@@ -218,6 +223,15 @@ impl Driver {
     }
 
     fn receive(&mut self) {
+        let before = self.counters.received;
+        self.receive_all();
+        if self.answered.len() == LOSS_WINDOW {
+            self.answered.pop_front();
+        }
+        self.answered.push_back(self.counters.received > before);
+    }
+
+    fn receive_all(&mut self) {
         let mut buf = [0u8; HIGH_STATE_LENGTH + 64];
         loop {
             match self.socket.recv(&mut buf) {
@@ -356,6 +370,11 @@ impl Driver {
             snapshot.base = base_state(state);
             snapshot.joints = joint_state(state);
             snapshot.foot_force = state.foot_force.map(f64::from);
+            snapshot.health = health(state);
+        }
+        if !self.answered.is_empty() {
+            let lost = self.answered.iter().filter(|&&a| !a).count();
+            snapshot.health.link_loss_percent = Some(100.0 * lost as f64 / self.answered.len() as f64);
         }
         snapshot
     }
@@ -374,6 +393,18 @@ pub fn base_state(state: &HighState) -> BaseState {
         rpy,
         vel: [c * vx - s * vy, s * vx + c * vy, vz],
         gyro: state.imu.gyroscope.map(f64::from),
+    }
+}
+
+/// Battery and temperatures from a HighState.
+pub fn health(state: &HighState) -> Health {
+    let cells: Vec<u16> = state.bms.cell_vol_mv.iter().copied().filter(|&v| v > 0).collect();
+    Health {
+        battery_percent: Some(f64::from(state.bms.soc)),
+        battery_voltage: (!cells.is_empty()).then(|| cells.iter().map(|&v| f64::from(v)).sum::<f64>() / 1000.0),
+        battery_temperature_c: state.bms.bq_ntc.iter().max().map(|&t| f64::from(t)),
+        motor_temperature_max_c: state.motors.iter().take(12).map(|m| m.temperature).max().map(f64::from),
+        link_loss_percent: None,
     }
 }
 

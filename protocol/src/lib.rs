@@ -10,7 +10,9 @@ pub use command::{Command, UnknownCommand};
 pub use messages::{
     AckStatus, ClientMessage, DecodeError, ErrorCode, Event, EventKind, Role, ServerMessage, Welcome, decode_client,
 };
-pub use state::{BaseState, JointState, Mode, Motion, StateMessage};
+pub use state::{
+    BaseState, CRITICAL_BATTERY_PERCENT, Health, JointState, LOW_BATTERY_PERCENT, Mode, Motion, StateMessage,
+};
 
 /// Protocol version announced in `welcome`.
 pub const PROTOCOL_VERSION: u32 = 1;
@@ -36,6 +38,7 @@ mod tests {
             operator_connected: true,
             robot: "sim".into(),
             command_latency_ms: Some(1.5),
+            health: Health::default(),
         };
         let json = serde_json::to_value(ServerMessage::State(Box::new(state))).unwrap();
         assert_eq!(json["type"], "state");

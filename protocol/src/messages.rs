@@ -65,6 +65,8 @@ pub enum EventKind {
     Fault,
     /// The walking speed changed.
     SpeedChanged,
+    /// The battery is low (a warning) or critical (the robot sits down).
+    LowBattery,
     /// An operator took control.
     OperatorConnected,
     /// The operator left; the robot stopped.

@@ -73,6 +73,26 @@ pub enum Motion {
     TurnRight,
 }
 
+/// The robot's health: battery, temperatures, link quality. `None` where the backend cannot tell.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Health {
+    /// Battery state of charge, %.
+    pub battery_percent: Option<f64>,
+    /// Battery voltage, V.
+    pub battery_voltage: Option<f64>,
+    /// Hottest battery sensor, °C.
+    pub battery_temperature_c: Option<f64>,
+    /// Hottest motor, °C.
+    pub motor_temperature_max_c: Option<f64>,
+    /// Commands without an answering state over the last second, %.
+    pub link_loss_percent: Option<f64>,
+}
+
+/// Battery charge below which the page warns, %.
+pub const LOW_BATTERY_PERCENT: f64 = 20.0;
+/// Battery charge below which the robot sits down by itself, %.
+pub const CRITICAL_BATTERY_PERCENT: f64 = 10.0;
+
 /// The `state` message, streamed at 50 Hz.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StateMessage {
@@ -97,4 +117,6 @@ pub struct StateMessage {
     /// Milliseconds from the server receiving the latest robot command to the robot backend
     /// applying it.
     pub command_latency_ms: Option<f64>,
+    /// Battery, temperatures, link.
+    pub health: Health,
 }

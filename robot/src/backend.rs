@@ -6,7 +6,7 @@ use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use pawlink_protocol::{BaseState, JointState};
+use pawlink_protocol::{BaseState, Health, JointState};
 
 /// A high-level behaviour request, the vocabulary shared by the simulated and the real Go1.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -75,6 +75,8 @@ pub struct RobotSnapshot {
     pub fault: Option<String>,
     /// Time from the server receiving the latest command to the backend applying it.
     pub last_command_latency: Option<Duration>,
+    /// Battery, temperatures, link.
+    pub health: Health,
 }
 
 /// The server's end of a running backend.

@@ -4,7 +4,7 @@
 //! the robot and latches until RESET; a walk ends by itself after a timeout. It does no I/O:
 //! the control actor feeds it and carries out its decisions.
 
-use pawlink_protocol::{Command, EventKind, Mode, Motion, Role};
+use pawlink_protocol::{CRITICAL_BATTERY_PERCENT, Command, EventKind, LOW_BATTERY_PERCENT, Mode, Motion, Role};
 use pawlink_robot::{Activity, RobotCommand, RobotSnapshot};
 
 /// Tunable limits of the arbiter.
@@ -42,6 +42,8 @@ pub enum Rejection {
     SpeedLimit(String),
     /// The command exists in the protocol but this server cannot carry it out yet.
     Unsupported(String),
+    /// The battery is too low to stand or walk.
+    Battery(String),
 }
 
 impl std::fmt::Display for Rejection {
@@ -51,7 +53,8 @@ impl std::fmt::Display for Rejection {
             Rejection::Latched(why)
             | Rejection::Busy(why)
             | Rejection::SpeedLimit(why)
-            | Rejection::Unsupported(why) => f.write_str(why),
+            | Rejection::Unsupported(why)
+            | Rejection::Battery(why) => f.write_str(why),
             Rejection::NotStanding => f.write_str("the robot must be standing: send STAND first"),
         }
     }
@@ -128,6 +131,15 @@ pub struct Arbiter {
     robot_commands: u64,
     /// The backend's fault that has already been handled.
     fault_seen: Option<String>,
+    /// How far the battery warnings have gone.
+    battery: BatteryLevel,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum BatteryLevel {
+    Normal,
+    Low,
+    Critical,
 }
 
 fn is_walk(motion: Motion) -> bool {
@@ -156,6 +168,7 @@ impl Arbiter {
             speed_level: DEFAULT_SPEED_LEVEL,
             robot_commands: 0,
             fault_seen: None,
+            battery: BatteryLevel::Normal,
         }
     }
 
@@ -240,6 +253,15 @@ impl Arbiter {
                 return Decision::reject(Rejection::Latched(format!("fault latched ({why}): send RESET first")));
             }
             None => {}
+        }
+        let moves = matches!(
+            command,
+            Command::Stand | Command::MoveFwd | Command::MoveBwd | Command::TurnLeft | Command::TurnRight
+        );
+        if moves && self.battery == BatteryLevel::Critical {
+            return Decision::reject(Rejection::Battery(format!(
+                "the battery is below {CRITICAL_BATTERY_PERCENT} %: charge the robot before it stands or walks"
+            )));
         }
         match command {
             Command::Stand => self.stand(now),
@@ -404,6 +426,38 @@ impl Arbiter {
             }
             _ => d,
         }
+    }
+
+    /// Take in the battery's charge: warn once when low; when critical, sit down and refuse
+    /// to stand or walk.
+    pub fn battery(&mut self, percent: f64, now: f64) -> Decision {
+        let level = if percent < CRITICAL_BATTERY_PERCENT {
+            BatteryLevel::Critical
+        } else if percent < LOW_BATTERY_PERCENT {
+            BatteryLevel::Low
+        } else {
+            BatteryLevel::Normal
+        };
+        let mut d = Decision::default();
+        if level <= self.battery {
+            // Warnings go one way; a charge that climbs back (a fresh battery) resets them.
+            self.battery = level;
+            return d;
+        }
+        self.battery = level;
+        if level == BatteryLevel::Low {
+            d.happen(EventKind::LowBattery, None, Some(format!("battery at {percent:.0} %: charge the robot soon")));
+            return d;
+        }
+        d.happen(EventKind::LowBattery, None, Some(format!("battery at {percent:.0} %: sitting down")));
+        if self.latch.is_some() || (self.posture == Posture::Lying && self.running.is_none()) {
+            return d;
+        }
+        if self.running.is_some() {
+            self.interrupt(&mut d, "critical battery");
+        }
+        self.start(&mut d, Motion::SitDown, now);
+        self.robot(d, RobotCommand::LieDown)
     }
 
     /// The operator's connection is gone: stop whatever moves.

@@ -323,6 +323,31 @@ fn losing_the_operator_stops_the_robot() {
     assert!(d.happenings.iter().any(|h| h.kind == EventKind::OperatorDisconnected));
 }
 
+#[test]
+fn a_low_battery_warns_once_and_a_critical_one_sits_the_robot_down() {
+    let mut a = Arbiter::new(ArbiterConfig::default());
+    let mut b = Backend::new();
+    send(&mut a, &mut b, Command::Stand, OP);
+    wait(&mut a, &mut b, 3.0);
+    send(&mut a, &mut b, Command::MoveFwd, OP);
+    assert!(a.battery(50.0, b.snapshot.t).happenings.is_empty());
+    let d = a.battery(18.0, b.snapshot.t);
+    assert_eq!(d.happenings.len(), 1);
+    assert_eq!(d.robot, None, "a low battery only warns");
+    assert!(a.battery(17.0, b.snapshot.t).happenings.is_empty(), "once");
+    let d = a.battery(9.0, b.snapshot.t);
+    assert_eq!(d.robot, Some(RobotCommand::LieDown));
+    b.apply(d.robot);
+    assert_eq!(a.motion(), Some(Motion::SitDown));
+    for command in [Command::Stand, Command::MoveFwd, Command::TurnLeft] {
+        assert!(matches!(send(&mut a, &mut b, command, OP).verdict, Some(Err(Rejection::Battery(_)))));
+    }
+    assert!(accepted(&send(&mut a, &mut b, Command::Estop, OP)), "the E-stop still works");
+    assert!(a.battery(95.0, b.snapshot.t).happenings.is_empty(), "a fresh battery clears the warnings");
+    send(&mut a, &mut b, Command::Reset, OP);
+    assert!(accepted(&send(&mut a, &mut b, Command::Stand, OP)));
+}
+
 /// Deterministic pseudo-random numbers (xorshift64*).
 struct Rng(u64);
 

@@ -156,6 +156,10 @@ impl Actor {
         }
         let decision = self.arbiter.observe(&observed);
         self.carry_out(decision, Instant::now());
+        if let Some(percent) = self.snapshot.health.battery_percent {
+            let decision = self.arbiter.battery(percent, self.snapshot.t);
+            self.carry_out(decision, Instant::now());
+        }
         let state = ServerMessage::State(Box::new(StateMessage {
             t: self.snapshot.t,
             mode: self.arbiter.mode(),
@@ -167,6 +171,7 @@ impl Actor {
             operator_connected: self.operator.is_some(),
             robot: self.robot_name.clone(),
             command_latency_ms: self.snapshot.last_command_latency.map(|d| d.as_secs_f64() * 1e3),
+            health: self.snapshot.health,
         }));
         self.broadcast(&state);
     }

@@ -78,3 +78,18 @@ async fn losing_the_operator_stops_a_walk() {
     assert!(stopped, "{state}");
     assert!(viewer.events.iter().any(|e| e["event"] == "operator_disconnected"));
 }
+
+#[tokio::test]
+async fn a_critical_battery_refuses_to_stand_and_says_why() {
+    let mut config = pawlink_server::ServerConfig::default();
+    config.sim.battery_percent = 9.0;
+    let server = common::server_with(config).await;
+    let mut op = Client::operator(&server).await;
+    let (state, reported) = op.until(1.0, |s| s["health"]["battery_percent"].as_f64().is_some_and(|p| p < 10.0)).await;
+    assert!(reported, "the state carries the battery: {}", state["health"]);
+    assert!(state["health"]["battery_voltage"].as_f64().unwrap() > 18.0);
+    let (ack, _) = op.command("STAND").await;
+    assert_eq!(ack["status"], "rejected");
+    assert!(ack["reason"].as_str().unwrap().contains("battery"), "{ack}");
+    assert!(op.events.iter().any(|e| e["event"] == "low_battery"), "{:?}", op.events);
+}

@@ -6,6 +6,7 @@
 //! MuJoCo's shared library comes from its PyPI wheel (`cargo xtask setup`); the build links it
 //! through `MUJOCO_DYNAMIC_LINK_DIR` and records an rpath.
 
+pub mod battery;
 pub mod controller;
 pub mod gait;
 pub mod physics;

@@ -5,8 +5,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use pawlink_protocol::Health;
 use pawlink_robot::{BackendEnd, RobotCommand, RobotLink, RobotSnapshot};
 
+use crate::battery::Battery;
 use crate::controller::{Controller, Measured, lying_pose};
 use crate::physics::{Physics, PhysicsError, PhysicsParams};
 
@@ -24,11 +26,13 @@ pub struct SimConfig {
     pub physics: PhysicsParams,
     /// Simulated seconds per wall-clock second (1.0: real time).
     pub realtime_factor: f64,
+    /// Battery charge at start, %.
+    pub battery_percent: f64,
 }
 
 impl Default for SimConfig {
     fn default() -> Self {
-        SimConfig { physics: PhysicsParams::default(), realtime_factor: 1.0 }
+        SimConfig { physics: PhysicsParams::default(), realtime_factor: 1.0, battery_percent: 100.0 }
     }
 }
 
@@ -38,6 +42,7 @@ pub struct SimulatedGo1 {
     controller: Controller,
     fault: Option<String>,
     commands_applied: u64,
+    battery: Battery,
 }
 
 impl SimulatedGo1 {
@@ -46,7 +51,13 @@ impl SimulatedGo1 {
         let mut physics = Physics::new(params)?;
         physics.place(START_HEIGHT, &lying_pose());
         let controller = Controller::new(physics.total_mass());
-        Ok(SimulatedGo1 { physics, controller, fault: None, commands_applied: 0 })
+        Ok(SimulatedGo1 { physics, controller, fault: None, commands_applied: 0, battery: Battery::new(100.0) })
+    }
+
+    /// The same robot with its battery charged to `percent`.
+    pub fn with_battery(mut self, percent: f64) -> Self {
+        self.battery = Battery::new(percent);
+        self
     }
 
     fn measured(&self) -> Measured {
@@ -74,6 +85,7 @@ impl SimulatedGo1 {
         let m = self.measured();
         let tau = self.controller.torques(&m, self.physics.timestep());
         self.physics.step(&tau);
+        self.battery.drain(&tau, &m.dq, self.physics.timestep());
         if self.controller.command() != Some(RobotCommand::Damp) {
             let [roll, pitch, _] = self.physics.base().rpy;
             if roll.abs() > FALL_ANGLE || pitch.abs() > FALL_ANGLE {
@@ -101,6 +113,12 @@ impl SimulatedGo1 {
             fault: self.fault.clone(),
             commands_applied: self.commands_applied,
             last_command_latency: None,
+            health: Health {
+                battery_percent: Some(self.battery.percent()),
+                battery_voltage: Some(self.battery.voltage()),
+                // Temperatures are not modelled.
+                ..Health::default()
+            },
         }
     }
 }
@@ -123,7 +141,7 @@ impl Drop for SimHandle {
 /// Start the simulated Go1 on its own thread, paced to the wall clock.
 pub fn spawn(config: SimConfig) -> Result<(RobotLink, SimHandle), PhysicsError> {
     // Loaded here so that a broken model is reported to the caller, not lost in the thread.
-    let robot = SimulatedGo1::new(config.physics)?;
+    let robot = SimulatedGo1::new(config.physics)?.with_battery(config.battery_percent);
     let (link, end) = pawlink_robot::link();
     let stop = Arc::new(AtomicBool::new(false));
     let thread_stop = stop.clone();

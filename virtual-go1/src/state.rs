@@ -34,7 +34,10 @@ pub fn high_state(s: &RobotSnapshot, mode: u8) -> HighState {
     state.velocity = f(to_body(s.base.vel));
     state.yaw_speed = s.base.gyro[2] as f32;
     state.range_obstacle = [2.0; 4];
-    state.bms.soc = 90;
-    state.bms.cell_vol_mv = [4000; 10];
+    let percent = s.health.battery_percent.unwrap_or(100.0);
+    let cell_mv = s.health.battery_voltage.map_or(4000.0, |v| v / 6.0 * 1000.0);
+    state.bms.soc = percent.round().clamp(0.0, 100.0) as u8;
+    state.bms.cell_vol_mv = std::array::from_fn(|i| if i < 6 { cell_mv.round() as u16 } else { 0 });
+    state.bms.bq_ntc = [30, 30];
     state
 }
