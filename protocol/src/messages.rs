@@ -97,6 +97,9 @@ pub enum ErrorCode {
     Unauthorized,
     /// Another operator holds control.
     ControlHeld,
+    /// The client sends more messages than the server takes (20 a second, bursts of 40); the
+    /// message was dropped.
+    RateLimited,
 }
 
 /// A message from the server.

@@ -3,6 +3,7 @@
 //!
 //! Modules, one job each: [`arbiter`] decides, [`control`] is the actor that owns the arbiter
 //! and the robot link, [`session`] runs one websocket connection, [`auth`] checks tokens,
+//! [`limits`] guards the edge (Origin check, message rate),
 //! [`assets`] serves the embedded page, [`app`] wires them into a running server.
 
 pub mod app;
@@ -10,6 +11,7 @@ pub mod arbiter;
 pub mod assets;
 pub mod auth;
 pub mod control;
+pub mod limits;
 pub mod session;
 
 pub use app::{AppState, Go1Config, RobotKind, RunningServer, ServerConfig, start};

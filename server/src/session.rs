@@ -7,7 +7,8 @@ use std::time::{Duration, Instant};
 
 use axum::extract::ws::{CloseFrame, Message, Utf8Bytes, WebSocket, WebSocketUpgrade, close_code};
 use axum::extract::{ConnectInfo, State};
-use axum::response::Response;
+use axum::http::{HeaderMap, StatusCode};
+use axum::response::{IntoResponse, Response};
 use pawlink_protocol::{
     AckStatus, ClientMessage, ErrorCode, MAX_FRAME_BYTES, PROTOCOL_VERSION, Role, ServerMessage, Welcome, decode_client,
 };
@@ -15,6 +16,7 @@ use tokio::sync::broadcast::error::RecvError;
 
 use crate::AppState;
 use crate::arbiter::{Rejection, SPEED_LEVELS};
+use crate::limits::{RateLimit, origin_allowed};
 
 /// How long a new connection may take to say `hello`.
 const HELLO_TIMEOUT: Duration = Duration::from_secs(5);
@@ -30,9 +32,15 @@ pub async fn upgrade(
     ws: WebSocketUpgrade,
     State(app): State<Arc<AppState>>,
     ConnectInfo(peer): ConnectInfo<SocketAddr>,
+    headers: HeaderMap,
 ) -> Response {
+    if !origin_allowed(&headers) {
+        tracing::warn!(%peer, origin = ?headers.get(axum::http::header::ORIGIN), "websocket from a foreign origin refused");
+        return (StatusCode::FORBIDDEN, "websocket connections are accepted from this server's own page only")
+            .into_response();
+    }
     ws.max_frame_size(MAX_FRAME_BYTES).max_message_size(MAX_FRAME_BYTES).on_upgrade(move |socket| async move {
-        Session { socket, app, peer, client: 0, role: Role::Viewer }.run().await;
+        Session { socket, app, peer, client: 0, role: Role::Viewer, rate: RateLimit::default() }.run().await;
     })
 }
 
@@ -42,6 +50,7 @@ struct Session {
     peer: SocketAddr,
     client: u64,
     role: Role,
+    rate: RateLimit,
 }
 
 fn to_text(message: &ServerMessage) -> Message {
@@ -193,6 +202,18 @@ impl Session {
 
     /// Handle one text frame received at `received_at`; `false` when the connection should end.
     async fn on_text(&mut self, text: &str, received_at: Instant) -> bool {
+        if !self.rate.allow(received_at) {
+            tracing::warn!(client = self.client, "message dropped: over the rate limit");
+            if !self.send_error(ErrorCode::RateLimited, "too many messages: slow down").await {
+                return false;
+            }
+            return match decode_client(text) {
+                Ok(ClientMessage::Command { id, .. }) => {
+                    self.send_ack(id, AckStatus::Rejected, Some("rate limited: not carried out".into())).await
+                }
+                _ => true,
+            };
+        }
         let (id, command) = match decode_client(text) {
             Ok(ClientMessage::Command { id, command }) => (id, command),
             Ok(ClientMessage::Hello { .. }) => {

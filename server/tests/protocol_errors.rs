@@ -160,3 +160,40 @@ async fn racing_commands_from_two_clients_are_each_acked_and_estop_wins() {
     let (ack, _) = op.command("STAND").await;
     assert_eq!(ack["status"], "rejected");
 }
+
+#[tokio::test]
+async fn a_foreign_origin_is_refused_with_403() {
+    use tokio_tungstenite::tungstenite::client::IntoClientRequest;
+    let server = server().await;
+    let mut request = format!("ws://{}/ws", server.addr).into_client_request().unwrap();
+    request.headers_mut().insert("Origin", "http://evil.example".parse().unwrap());
+    match tokio_tungstenite::connect_async(request).await {
+        Err(tokio_tungstenite::tungstenite::Error::Http(response)) => assert_eq!(response.status(), 403),
+        other => panic!("expected 403, got {:?}", other.map(|(_, r)| r.status())),
+    }
+    let mut request = format!("ws://{}/ws", server.addr).into_client_request().unwrap();
+    request.headers_mut().insert("Origin", format!("http://{}", server.addr).parse().unwrap());
+    assert!(tokio_tungstenite::connect_async(request).await.is_ok(), "the page's own origin is fine");
+}
+
+#[tokio::test]
+async fn a_flood_of_commands_is_rate_limited_and_every_command_still_acked() {
+    let server = server().await;
+    let mut op = Client::operator(&server).await;
+    for id in 1..=200u64 {
+        op.send_json(&json!({"type": "command", "id": id, "command": "SPEED_UP"})).await;
+    }
+    let (mut acks, mut limited) = (0, 0);
+    while acks < 200 {
+        let message = op.next_non_state().await.expect("the server keeps answering");
+        match message["type"].as_str() {
+            Some("ack") => acks += 1,
+            Some("error") if message["code"] == "rate_limited" => limited += 1,
+            _ => {}
+        }
+    }
+    assert!(limited > 100, "most of a 200-message burst is dropped: {limited}");
+    // The connection survives and normal use works again after a pause.
+    tokio::time::sleep(std::time::Duration::from_millis(300)).await;
+    op.accepted("STAND").await;
+}
