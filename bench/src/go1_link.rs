@@ -6,8 +6,7 @@ use std::time::{Duration, Instant};
 
 use pawlink_go1::driver::{DriverConfig, spawn};
 use pawlink_go1::{CrcForm, HighCmd, HighState};
-use pawlink_sim::PhysicsParams;
-use pawlink_virtual_go1::{Faults, VirtualGo1};
+use pawlink_virtual_go1::{VirtualConfig, VirtualGo1};
 
 use crate::Row;
 
@@ -41,11 +40,9 @@ fn send_period() -> Result<Vec<f64>, String> {
 
 /// Send a command to the virtual Go1 and time the next state.
 fn round_trips() -> Result<Vec<f64>, String> {
-    let robot =
-        VirtualGo1::spawn("127.0.0.1:0".parse().expect("an address"), PhysicsParams::default(), Faults::default())
-            .map_err(|e| e.to_string())?;
+    let robot = VirtualGo1::spawn(VirtualConfig::default()).map_err(|e| e.to_string())?;
     let socket = UdpSocket::bind("127.0.0.1:0").map_err(|e| e.to_string())?;
-    socket.connect(robot.addr()).map_err(|e| e.to_string())?;
+    socket.connect(robot.high_addr()).map_err(|e| e.to_string())?;
     socket.set_read_timeout(Some(Duration::from_secs(2))).map_err(|e| e.to_string())?;
     let cmd = HighCmd::default().encode(CrcForm::Plain);
     let mut buf = [0u8; 2048];

@@ -16,6 +16,15 @@ struct Cli {
     command: CliCommand,
 }
 
+/// The control level of the virtual Go1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum LevelArg {
+    /// Sport mode (HighCmd).
+    High,
+    /// Joint control (LowCmd).
+    Low,
+}
+
 #[derive(Debug, Subcommand)]
 enum CliCommand {
     /// Serve the operator page and drive the robot.
@@ -39,11 +48,17 @@ enum CliCommand {
         #[arg(long, default_value = "0.0.0.0:8090")]
         go1_local: SocketAddr,
     },
-    /// Serve the Go1's high-level UDP protocol from the simulation (a robot to test with).
+    /// Serve the Go1's UDP protocol from the simulation (a robot to test with).
     VirtualGo1 {
-        /// Address to listen on, as the robot's sport-mode controller does.
+        /// Address of the sport-mode (high-level) controller.
         #[arg(long, default_value = "127.0.0.1:8082")]
         high: SocketAddr,
+        /// Address of the motor (low-level) controller.
+        #[arg(long, default_value = "127.0.0.1:8007")]
+        low: SocketAddr,
+        /// The level the virtual robot starts in.
+        #[arg(long, value_enum, default_value_t = LevelArg::High)]
+        level: LevelArg,
         /// Fraction of states to drop (0–1).
         #[arg(long, default_value_t = 0.0)]
         loss: f64,
@@ -68,7 +83,20 @@ fn main() -> ExitCode {
         CliCommand::Serve { robot, bind, operator_token, walk_timeout, go1_high, go1_local } => {
             (robot, bind, operator_token, walk_timeout, pawlink_server::Go1Config { high: go1_high, local: go1_local })
         }
-        CliCommand::VirtualGo1 { high, loss, delay_ms, corrupt } => return virtual_go1(high, loss, delay_ms, corrupt),
+        CliCommand::VirtualGo1 { high, low, level, loss, delay_ms, corrupt } => {
+            let level = match level {
+                LevelArg::High => pawlink_virtual_go1::Level::High,
+                LevelArg::Low => pawlink_virtual_go1::Level::Low,
+            };
+            let faults = pawlink_virtual_go1::Faults {
+                loss,
+                delay: std::time::Duration::from_millis(delay_ms),
+                corrupt,
+                ..pawlink_virtual_go1::Faults::default()
+            };
+            let config = pawlink_virtual_go1::VirtualConfig { high, low, level, faults, ..Default::default() };
+            return virtual_go1(config, loss, corrupt);
+        }
     };
     if !(walk_timeout > 0.0 && walk_timeout.is_finite()) {
         eprintln!("pawlink: --walk-timeout must be a positive number of seconds");
@@ -108,27 +136,26 @@ fn main() -> ExitCode {
 }
 
 /// `pawlink virtual-go1`: serve until killed.
-fn virtual_go1(high: SocketAddr, loss: f64, delay_ms: u64, corrupt: f64) -> ExitCode {
+fn virtual_go1(config: pawlink_virtual_go1::VirtualConfig, loss: f64, corrupt: f64) -> ExitCode {
     if !(0.0..=1.0).contains(&loss) || !(0.0..=1.0).contains(&corrupt) {
         eprintln!("pawlink: --loss and --corrupt are fractions between 0 and 1");
         return ExitCode::FAILURE;
     }
-    let faults = pawlink_virtual_go1::Faults {
-        loss,
-        delay: std::time::Duration::from_millis(delay_ms),
-        corrupt,
-        ..pawlink_virtual_go1::Faults::default()
-    };
-    match pawlink_virtual_go1::VirtualGo1::spawn(high, pawlink_sim::PhysicsParams::default(), faults) {
+    match pawlink_virtual_go1::VirtualGo1::spawn(config) {
         Ok(robot) => {
             let mut out = std::io::stdout();
-            let _ = writeln!(out, "virtual Go1 listening on udp://{}", robot.addr());
+            let _ = writeln!(
+                out,
+                "virtual Go1 listening on udp://{} (high level), udp://{} (low level)",
+                robot.high_addr(),
+                robot.low_addr()
+            );
             let _ = out.flush();
             robot.wait();
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("pawlink: cannot start the virtual Go1 on {high}: {e}");
+            eprintln!("pawlink: cannot start the virtual Go1 on {} / {}: {e}", config.high, config.low);
             ExitCode::FAILURE
         }
     }

@@ -8,14 +8,13 @@ use std::time::Duration;
 
 use common::{Client, height, server_with};
 use pawlink_server::{Go1Config, RobotKind, ServerConfig};
-use pawlink_sim::PhysicsParams;
-use pawlink_virtual_go1::{Faults, VirtualGo1};
+use pawlink_virtual_go1::{Faults, VirtualConfig, VirtualGo1};
 
 async fn setup(faults: Faults) -> (VirtualGo1, pawlink_server::RunningServer) {
-    let robot = VirtualGo1::spawn("127.0.0.1:0".parse().unwrap(), PhysicsParams::default(), faults).unwrap();
+    let robot = VirtualGo1::spawn(VirtualConfig { faults, ..VirtualConfig::default() }).unwrap();
     let config = ServerConfig {
         robot: RobotKind::Go1,
-        go1: Go1Config { high: robot.addr(), local: "127.0.0.1:0".parse().unwrap() },
+        go1: Go1Config { high: robot.high_addr(), local: "127.0.0.1:0".parse().unwrap() },
         ..ServerConfig::default()
     };
     let server = server_with(config).await;

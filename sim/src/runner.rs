@@ -6,7 +6,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use pawlink_protocol::Health;
-use pawlink_robot::{BackendEnd, RobotCommand, RobotLink, RobotSnapshot};
+use pawlink_robot::{BackendEnd, NUM_JOINTS, RobotCommand, RobotLink, RobotSnapshot};
 
 use crate::battery::Battery;
 use crate::controller::{Controller, Measured, lying_pose};
@@ -94,6 +94,14 @@ impl SimulatedGo1 {
                 self.controller.apply(RobotCommand::Damp, &m);
             }
         }
+    }
+
+    /// One physics step with joint torques chosen outside, bypassing the behaviour controller:
+    /// the Go1's low-level mode, where the caller is the motor controller.
+    pub fn step_with_torques(&mut self, tau: &[f64; NUM_JOINTS]) {
+        let dq = self.physics.joint_velocities();
+        self.physics.step(tau);
+        self.battery.drain(tau, &dq, self.physics.timestep());
     }
 
     /// Simulation time, s.

@@ -4,8 +4,8 @@ use std::collections::VecDeque;
 use std::net::{SocketAddr, UdpSocket};
 use std::time::{Duration, Instant};
 
-use pawlink_go1::CrcForm;
-use pawlink_go1::HighState;
+use pawlink_go1::{HighState, LowState};
+
 
 /// What goes wrong on the virtual robot's side of the link.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -22,6 +22,25 @@ pub struct Faults {
     pub obstacle: Option<f32>,
     /// Send states with a valid CRC but a broken IMU reading.
     pub garbage: bool,
+}
+
+impl Faults {
+    /// Apply the faults that change a HighState's contents.
+    pub fn distort_high(&self, state: &mut HighState) {
+        if let Some(range) = self.obstacle {
+            state.range_obstacle[0] = range;
+        }
+        if self.garbage {
+            state.imu.quaternion = [f32::NAN; 4];
+        }
+    }
+
+    /// Apply the faults that change a LowState's contents.
+    pub fn distort_low(&self, state: &mut LowState) {
+        if self.garbage {
+            state.imu.quaternion = [f32::NAN; 4];
+        }
+    }
 }
 
 /// A small deterministic random source (xorshift64*).
@@ -49,18 +68,11 @@ pub struct Outbox {
 }
 
 impl Outbox {
-    /// Queue a state under the current faults.
-    pub fn post(&mut self, mut state: HighState, faults: &Faults, rng: &mut Rng) {
+    /// Queue an encoded state under the current faults.
+    pub fn post(&mut self, mut bytes: Vec<u8>, faults: &Faults, rng: &mut Rng) {
         if faults.silent || rng.unit() < faults.loss {
             return;
         }
-        if let Some(range) = faults.obstacle {
-            state.range_obstacle[0] = range;
-        }
-        if faults.garbage {
-            state.imu.quaternion = [f32::NAN; 4];
-        }
-        let mut bytes = state.encode(CrcForm::Plain);
         if rng.unit() < faults.corrupt {
             let last = bytes.len() - 1;
             bytes[last] ^= 0xA5;

@@ -7,6 +7,7 @@
 
 mod faults;
 mod modes;
+mod motors;
 mod state;
 
 use std::io;
@@ -16,7 +17,7 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use pawlink_go1::{HIGH_CMD_LENGTH, HighCmd};
+use pawlink_go1::{CrcForm, HIGH_CMD_LENGTH, HighCmd, LOW_CMD_LENGTH, LowCmd};
 use pawlink_sim::{PhysicsParams, SimulatedGo1};
 
 pub use faults::Faults;
@@ -26,38 +27,98 @@ use modes::ModeEmulator;
 /// The robot's control period.
 const PERIOD: Duration = Duration::from_millis(2);
 
+/// Which controller the robot listens to. Like the real Go1 it is in one level at a time; the
+/// switch stands for the remote control's key sequence.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Level {
+    /// Sport mode: HighCmd on the high address.
+    High,
+    /// Joint control: LowCmd on the low address.
+    Low,
+}
+
+/// How to start a virtual Go1.
+#[derive(Debug, Clone, Copy)]
+pub struct VirtualConfig {
+    /// Where the sport-mode controller listens (the robot's 192.168.123.161:8082).
+    pub high: SocketAddr,
+    /// Where the motor controller listens (the robot's 192.168.123.10:8007).
+    pub low: SocketAddr,
+    /// The simulated body.
+    pub physics: PhysicsParams,
+    /// Link faults to inject.
+    pub faults: Faults,
+    /// The level it starts in.
+    pub level: Level,
+}
+
+impl Default for VirtualConfig {
+    fn default() -> Self {
+        VirtualConfig {
+            high: SocketAddr::from(([127, 0, 0, 1], 0)),
+            low: SocketAddr::from(([127, 0, 0, 1], 0)),
+            physics: PhysicsParams::default(),
+            faults: Faults::default(),
+            level: Level::High,
+        }
+    }
+}
+
+/// Settings the tests (or a local switch) may change while it runs.
+#[derive(Debug, Clone, Copy)]
+struct Controls {
+    faults: Faults,
+    level: Level,
+}
+
 /// A running virtual Go1; dropping it stops it.
 pub struct VirtualGo1 {
-    addr: SocketAddr,
-    faults: Arc<Mutex<Faults>>,
+    high: SocketAddr,
+    low: SocketAddr,
+    controls: Arc<Mutex<Controls>>,
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
 }
 
+fn bind(addr: SocketAddr) -> io::Result<UdpSocket> {
+    let socket = UdpSocket::bind(addr)?;
+    socket.set_nonblocking(true)?;
+    Ok(socket)
+}
+
 impl VirtualGo1 {
-    /// Listen on `addr` (port 0 picks one) with a simulation of the given physics.
-    pub fn spawn(addr: SocketAddr, physics: PhysicsParams, faults: Faults) -> io::Result<VirtualGo1> {
-        let socket = UdpSocket::bind(addr)?;
-        socket.set_nonblocking(true)?;
-        let addr = socket.local_addr()?;
-        let robot = SimulatedGo1::new(physics).map_err(io::Error::other)?;
-        let faults = Arc::new(Mutex::new(faults));
+    /// Start listening (port 0 picks free ports).
+    pub fn spawn(config: VirtualConfig) -> io::Result<VirtualGo1> {
+        let sockets = [bind(config.high)?, bind(config.low)?];
+        let (high, low) = (sockets[0].local_addr()?, sockets[1].local_addr()?);
+        let robot = SimulatedGo1::new(config.physics).map_err(io::Error::other)?;
+        let controls = Arc::new(Mutex::new(Controls { faults: config.faults, level: config.level }));
         let stop = Arc::new(AtomicBool::new(false));
-        let (thread_faults, thread_stop) = (faults.clone(), stop.clone());
+        let (thread_controls, thread_stop) = (controls.clone(), stop.clone());
         let thread = std::thread::Builder::new()
             .name("virtual-go1".into())
-            .spawn(move || run(socket, robot, &thread_faults, &thread_stop))?;
-        Ok(VirtualGo1 { addr, faults, stop, thread: Some(thread) })
+            .spawn(move || run(sockets, robot, &thread_controls, &thread_stop))?;
+        Ok(VirtualGo1 { high, low, controls, stop, thread: Some(thread) })
     }
 
-    /// The address it listens on.
-    pub fn addr(&self) -> SocketAddr {
-        self.addr
+    /// The sport-mode (high-level) address.
+    pub fn high_addr(&self) -> SocketAddr {
+        self.high
+    }
+
+    /// The motor-controller (low-level) address.
+    pub fn low_addr(&self) -> SocketAddr {
+        self.low
     }
 
     /// Change the injected faults.
     pub fn set_faults(&self, faults: Faults) {
-        *self.faults.lock().unwrap_or_else(|e| e.into_inner()) = faults;
+        self.controls.lock().unwrap_or_else(|e| e.into_inner()).faults = faults;
+    }
+
+    /// Switch the level, as the remote control's key sequence does on the robot.
+    pub fn set_level(&self, level: Level) {
+        self.controls.lock().unwrap_or_else(|e| e.into_inner()).level = level;
     }
 
     /// Serve until the thread ends.
@@ -77,39 +138,100 @@ impl Drop for VirtualGo1 {
     }
 }
 
-fn run(socket: UdpSocket, mut robot: SimulatedGo1, faults: &Mutex<Faults>, stop: &AtomicBool) {
+/// What arrived on one socket this cycle: the latest valid command and its sender.
+fn drain<T>(socket: &UdpSocket, length: usize, decode: impl Fn(&[u8]) -> Option<T>) -> Option<(T, SocketAddr)> {
+    let mut buf = [0u8; 2048];
+    let mut latest = None;
+    while let Ok((n, from)) = socket.recv_from(&mut buf) {
+        if n == length
+            && let Some(cmd) = decode(&buf[..n])
+        {
+            latest = Some((cmd, from));
+        }
+    }
+    latest
+}
+
+fn run(sockets: [UdpSocket; 2], mut robot: SimulatedGo1, controls: &Mutex<Controls>, stop: &AtomicBool) {
+    let [high_socket, low_socket] = sockets;
     let mut emulator = ModeEmulator::default();
     let mut outbox = Outbox::default();
-    let mut peer: Option<SocketAddr> = None;
+    let (mut high_peer, mut low_peer) = (None, None);
+    let mut low_cmd: Option<LowCmd> = None;
     let mut rng = faults::Rng::new(0x5EED);
     let start = Instant::now();
     let sim_start = robot.time();
-    let mut buf = [0u8; 2048];
+    let mut level = Level::High;
     while !stop.load(Ordering::Relaxed) {
-        while let Ok((n, from)) = socket.recv_from(&mut buf) {
-            // Only well-formed high-level commands count; the real robot drops the rest.
-            if n == HIGH_CMD_LENGTH
-                && let Ok((cmd, _)) = HighCmd::decode(&buf[..n])
-                && cmd.header.level_flag != pawlink_go1::LOW_LEVEL
-            {
-                peer = Some(from);
-                if let Some(command) = emulator.on_command(&cmd, &robot.snapshot()) {
-                    robot.apply(command);
+        let now = *controls.lock().unwrap_or_else(|e| e.into_inner());
+        if now.level != level {
+            // Entering either level, the motors start out damped, as after the remote's switch.
+            level = now.level;
+            low_cmd = None;
+            emulator = ModeEmulator::default();
+            robot.apply(pawlink_robot::RobotCommand::Damp);
+        }
+        // Frames for the other level are read and dropped, as the robot ignores them.
+        let high = drain(&high_socket, HIGH_CMD_LENGTH, |b| {
+            HighCmd::decode(b).ok().map(|(c, _)| c).filter(|c| c.header.level_flag != pawlink_go1::LOW_LEVEL)
+        });
+        let low = drain(&low_socket, LOW_CMD_LENGTH, |b| {
+            LowCmd::decode(b).ok().map(|(c, _)| c).filter(|c| c.header.level_flag == pawlink_go1::LOW_LEVEL)
+        });
+        match level {
+            Level::High => {
+                if let Some((cmd, from)) = high {
+                    high_peer = Some(from);
+                    if let Some(command) = emulator.on_command(&cmd, &robot.snapshot()) {
+                        robot.apply(command);
+                    }
+                }
+            }
+            Level::Low => {
+                if let Some((cmd, from)) = low {
+                    low_peer = Some(from);
+                    low_cmd = Some(cmd);
                 }
             }
         }
         let target = sim_start + start.elapsed().as_secs_f64();
         let mut steps = 0;
         while robot.time() < target && steps < 50 {
-            robot.step();
+            match (level, &low_cmd) {
+                (Level::High, _) => robot.step(),
+                (Level::Low, cmd) => {
+                    let s = robot.snapshot();
+                    let tau = motors::torques(&cmd.unwrap_or_else(damping), &s.joints.q, &s.joints.dq);
+                    robot.step_with_torques(&tau);
+                }
+            }
             steps += 1;
         }
+        let (packet, peer, socket) = match level {
+            Level::High => {
+                let mut state = state::high_state(&robot.snapshot(), emulator.mode());
+                now.faults.distort_high(&mut state);
+                (state.encode(CrcForm::Plain), high_peer, &high_socket)
+            }
+            Level::Low => {
+                let mut state = state::low_state(&robot.snapshot());
+                now.faults.distort_low(&mut state);
+                (state.encode(CrcForm::Plain), low_peer, &low_socket)
+            }
+        };
         if let Some(peer) = peer {
-            let f = *faults.lock().unwrap_or_else(|e| e.into_inner());
-            let packet = state::high_state(&robot.snapshot(), emulator.mode());
-            outbox.post(packet, &f, &mut rng);
-            outbox.deliver(&socket, peer);
+            outbox.post(packet, &now.faults, &mut rng);
+            outbox.deliver(socket, peer);
         }
         std::thread::sleep(PERIOD);
     }
+}
+
+/// All motors in damping mode.
+fn damping() -> LowCmd {
+    let mut cmd = LowCmd::default();
+    for motor in &mut cmd.motors {
+        motor.mode = pawlink_go1::low::MODE_DAMPING;
+    }
+    cmd
 }

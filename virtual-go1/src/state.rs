@@ -1,6 +1,6 @@
-//! HighState from the simulation.
+//! HighState and LowState from the simulation.
 
-use pawlink_go1::HighState;
+use pawlink_go1::{HighState, LowState};
 use pawlink_robot::RobotSnapshot;
 use pawlink_robot::geometry::rotate;
 
@@ -39,5 +39,15 @@ pub fn high_state(s: &RobotSnapshot, mode: u8) -> HighState {
     state.bms.soc = percent.round().clamp(0.0, 100.0) as u8;
     state.bms.cell_vol_mv = std::array::from_fn(|i| if i < 6 { cell_mv.round() as u16 } else { 0 });
     state.bms.bq_ntc = [30, 30];
+    state
+}
+
+/// The LowState the robot would send.
+pub fn low_state(s: &RobotSnapshot) -> LowState {
+    let high = high_state(s, 0);
+    let mut state = LowState { imu: high.imu, bms: high.bms, foot_force: high.foot_force, ..LowState::default() };
+    state.foot_force_est = state.foot_force;
+    state.motors = high.motors;
+    state.tick = (s.t * 1000.0) as u32;
     state
 }

@@ -114,15 +114,18 @@ struct VirtualGo1Process {
 impl VirtualGo1Process {
     fn start(binary: &Path) -> Result<Self, String> {
         let mut child = Command::new(binary)
-            .args(["virtual-go1", "--high", "127.0.0.1:0"])
+            .args(["virtual-go1", "--high", "127.0.0.1:0", "--low", "127.0.0.1:0"])
             .stdout(Stdio::piped())
             .spawn()
             .map_err(|e| format!("cannot start the virtual Go1: {e}"))?;
         let mut lines = BufReader::new(child.stdout.take().expect("piped")).lines();
         let line = lines.next().ok_or("the virtual Go1 printed nothing")?.map_err(|e| e.to_string())?;
         std::thread::spawn(move || lines.for_each(drop));
-        let addr =
-            line.strip_prefix("virtual Go1 listening on udp://").ok_or(format!("unexpected: {line}"))?.to_owned();
+        let addr = line
+            .strip_prefix("virtual Go1 listening on udp://")
+            .and_then(|rest| rest.split_whitespace().next())
+            .ok_or(format!("unexpected: {line}"))?
+            .to_owned();
         Ok(VirtualGo1Process { child, addr })
     }
 }
