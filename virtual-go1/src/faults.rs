@@ -6,7 +6,6 @@ use std::time::{Duration, Instant};
 
 use pawlink_go1::{HighState, LowState};
 
-
 /// What goes wrong on the virtual robot's side of the link.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Faults {

@@ -17,6 +17,7 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use pawlink_go1::low_driver::damping;
 use pawlink_go1::{CrcForm, HIGH_CMD_LENGTH, HighCmd, LOW_CMD_LENGTH, LowCmd};
 use pawlink_sim::{PhysicsParams, SimulatedGo1};
 
@@ -225,13 +226,4 @@ fn run(sockets: [UdpSocket; 2], mut robot: SimulatedGo1, controls: &Mutex<Contro
         }
         std::thread::sleep(PERIOD);
     }
-}
-
-/// All motors in damping mode.
-fn damping() -> LowCmd {
-    let mut cmd = LowCmd::default();
-    for motor in &mut cmd.motors {
-        motor.mode = pawlink_go1::low::MODE_DAMPING;
-    }
-    cmd
 }

@@ -1,0 +1,282 @@
+//! The low-level driver: a 500 Hz UDP loop that sends LowCmd (joint PD targets) to the Go1's
+//! motor controller and reads its LowState, with the safety layers joint control needs:
+//!
+//! - targets clamped to the project's joint limits (the URDF's range within the vendor's);
+//! - target changes rate-limited per cycle, so a jump in the targets becomes a ramp;
+//! - the vendor's power guard (Σ|τ·q̇| over the budget for more than five cycles → damping);
+//! - no LowState for 100 ms, or one with values no healthy robot reports → damping.
+//!
+//! Once the driver has damped the robot it stays damped until new targets arrive after
+//! [`LowLink::release`]. The learned gestures' runtime feeds it targets at its own rate.
+
+use std::io;
+use std::net::{SocketAddr, UdpSocket};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, mpsc};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use pawlink_robot::{JointKind, NUM_JOINTS};
+
+use crate::low::{LOW_STATE_LENGTH, LowCmd, LowState, MODE_DAMPING, MODE_SERVO, MotorCmd};
+use crate::safety::{Power, PowerGuard};
+use crate::{CrcForm, LOW_LEVEL};
+
+/// Control period.
+pub const PERIOD: Duration = Duration::from_millis(2);
+/// Without a valid state for this long the robot is damped.
+pub const STATE_TIMEOUT: Duration = Duration::from_millis(100);
+
+/// PD targets for the 12 joints (SDK order).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointTargets {
+    /// Positions, rad.
+    pub q: [f64; NUM_JOINTS],
+    /// Velocities, rad/s.
+    pub dq: [f64; NUM_JOINTS],
+    /// Position gains.
+    pub kp: [f64; NUM_JOINTS],
+    /// Velocity gains.
+    pub kd: [f64; NUM_JOINTS],
+    /// Feed-forward torques, N·m.
+    pub tau: [f64; NUM_JOINTS],
+}
+
+impl JointTargets {
+    /// Hold `q` with uniform gains.
+    pub fn hold(q: [f64; NUM_JOINTS], kp: f64, kd: f64) -> Self {
+        JointTargets { q, dq: [0.0; NUM_JOINTS], kp: [kp; NUM_JOINTS], kd: [kd; NUM_JOINTS], tau: [0.0; NUM_JOINTS] }
+    }
+}
+
+/// Settings of the low-level link.
+#[derive(Debug, Clone, Copy)]
+pub struct LowDriverConfig {
+    /// The robot's motor controller (192.168.123.10:8007).
+    pub robot: SocketAddr,
+    /// Local address.
+    pub local: SocketAddr,
+    /// Power guard factor 1–10 (budget = factor × 100 W).
+    pub power_factor: u32,
+    /// Largest change of a position target per cycle, rad.
+    pub max_step: f64,
+}
+
+/// Why the driver damped the robot.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DampReason {
+    /// No valid state for 100 ms.
+    LinkLost,
+    /// The power guard tripped.
+    Power,
+    /// A state with values no healthy robot reports.
+    BadState(String),
+}
+
+/// What the driver knows.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LowSnapshot {
+    /// The latest valid state.
+    pub state: Option<LowState>,
+    /// Why the robot is damped by the driver, if it is.
+    pub damped: Option<DampReason>,
+    /// The command sent last.
+    pub last_command: Option<LowCmd>,
+    /// Datagrams refused (CRC, length, head).
+    pub refused: u64,
+}
+
+/// The caller's end.
+pub struct LowLink {
+    targets: mpsc::Sender<Option<JointTargets>>,
+    latest: Arc<Mutex<LowSnapshot>>,
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl LowLink {
+    /// New targets (taken at the next cycle, rate-limited).
+    pub fn set(&self, targets: JointTargets) {
+        let _ = self.targets.send(Some(targets));
+    }
+
+    /// Clear a damping the driver decided, so that the next targets are followed again.
+    pub fn release(&self) {
+        let _ = self.targets.send(None);
+    }
+
+    /// What the driver knows now.
+    pub fn snapshot(&self) -> LowSnapshot {
+        self.latest.lock().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+}
+
+impl Drop for LowLink {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
+}
+
+/// Start the low-level driver.
+pub fn spawn(config: LowDriverConfig) -> io::Result<LowLink> {
+    let socket = UdpSocket::bind(config.local)?;
+    socket.connect(config.robot)?;
+    socket.set_nonblocking(true)?;
+    let (tx, rx) = mpsc::channel();
+    let latest = Arc::new(Mutex::new(LowSnapshot::default()));
+    let stop = Arc::new(AtomicBool::new(false));
+    let (thread_latest, thread_stop) = (latest.clone(), stop.clone());
+    let thread = std::thread::Builder::new()
+        .name("go1-low".into())
+        .spawn(move || LowDriver::new(config, socket, rx, thread_latest).run(&thread_stop))?;
+    Ok(LowLink { targets: tx, latest, stop, thread: Some(thread) })
+}
+
+struct LowDriver {
+    config: LowDriverConfig,
+    socket: UdpSocket,
+    inbox: mpsc::Receiver<Option<JointTargets>>,
+    latest: Arc<Mutex<LowSnapshot>>,
+    wanted: Option<JointTargets>,
+    sent_q: Option<[f64; NUM_JOINTS]>,
+    guard: PowerGuard,
+    snapshot: LowSnapshot,
+    last_state_at: Option<Instant>,
+    started: Instant,
+}
+
+/// Check a LowState for values no healthy robot reports.
+pub fn check_low_state(state: &LowState) -> Result<(), String> {
+    let norm = state.imu.quaternion.iter().map(|v| v * v).sum::<f32>().sqrt();
+    if !(0.9..=1.1).contains(&norm) {
+        return Err(format!("IMU quaternion of norm {norm}"));
+    }
+    match state.motors.iter().take(NUM_JOINTS).position(|m| !(m.q.is_finite() && m.q.abs() < 10.0 && m.dq.is_finite()))
+    {
+        Some(i) => Err(format!("joint {i} reads q {} rad, dq {} rad/s", state.motors[i].q, state.motors[i].dq)),
+        None => Ok(()),
+    }
+}
+
+impl LowDriver {
+    fn new(
+        config: LowDriverConfig,
+        socket: UdpSocket,
+        inbox: mpsc::Receiver<Option<JointTargets>>,
+        latest: Arc<Mutex<LowSnapshot>>,
+    ) -> Self {
+        LowDriver {
+            config,
+            socket,
+            inbox,
+            latest,
+            wanted: None,
+            sent_q: None,
+            guard: PowerGuard::new(),
+            snapshot: LowSnapshot::default(),
+            last_state_at: None,
+            started: Instant::now(),
+        }
+    }
+
+    fn run(mut self, stop: &AtomicBool) {
+        let mut next = Instant::now();
+        while !stop.load(Ordering::Relaxed) {
+            self.receive();
+            loop {
+                match self.inbox.try_recv() {
+                    Ok(Some(targets)) => self.wanted = Some(targets),
+                    Ok(None) => {
+                        self.snapshot.damped = None;
+                        self.guard = PowerGuard::new();
+                    }
+                    Err(mpsc::TryRecvError::Empty) => break,
+                    Err(mpsc::TryRecvError::Disconnected) => return,
+                }
+            }
+            let link_lost = match self.last_state_at {
+                Some(at) => at.elapsed() > STATE_TIMEOUT,
+                None => self.started.elapsed() > STATE_TIMEOUT * 20,
+            };
+            if link_lost && self.snapshot.damped.is_none() {
+                self.snapshot.damped = Some(DampReason::LinkLost);
+            }
+            let cmd = self.command();
+            let _ = self.socket.send(&cmd.encode(CrcForm::Plain));
+            self.snapshot.last_command = Some(cmd);
+            self.latest.lock().unwrap_or_else(|e| e.into_inner()).clone_from(&self.snapshot);
+            next += PERIOD;
+            let now = Instant::now();
+            if next > now {
+                std::thread::sleep(next - now);
+            } else {
+                next = now;
+            }
+        }
+        // Leave the robot damped.
+        let _ = self.socket.send(&damping().encode(CrcForm::Plain));
+    }
+
+    fn receive(&mut self) {
+        let mut buf = [0u8; LOW_STATE_LENGTH + 64];
+        while let Ok(n) = self.socket.recv(&mut buf) {
+            match LowState::decode(&buf[..n]) {
+                Ok((state, _)) => match check_low_state(&state) {
+                    Ok(()) => {
+                        self.snapshot.state = Some(state);
+                        self.last_state_at = Some(Instant::now());
+                    }
+                    Err(why) => self.snapshot.damped = Some(DampReason::BadState(why)),
+                },
+                Err(_) => self.snapshot.refused += 1,
+            }
+        }
+    }
+
+    /// The command for this cycle: damping, or the wanted targets limited and ramped.
+    fn command(&mut self) -> LowCmd {
+        let (Some(wanted), None) = (self.wanted, &self.snapshot.damped) else {
+            self.sent_q = None;
+            return damping();
+        };
+        let measured = self.snapshot.state.map(|s| std::array::from_fn(|i| f64::from(s.motors[i].q)));
+        let from = self.sent_q.or(measured).unwrap_or(wanted.q);
+        let mut cmd = LowCmd::default();
+        let mut sent = [0.0; NUM_JOINTS];
+        for i in 0..NUM_JOINTS {
+            let (lo, hi) = JointKind::ALL[i % 3].position_limits();
+            let target = wanted.q[i].clamp(lo, hi);
+            let step = (target - from[i]).clamp(-self.config.max_step, self.config.max_step);
+            sent[i] = (from[i] + step).clamp(lo, hi);
+            cmd.motors[i] = MotorCmd {
+                mode: MODE_SERVO,
+                q: sent[i] as f32,
+                dq: wanted.dq[i] as f32,
+                tau: wanted.tau[i].clamp(-JointKind::ALL[i % 3].torque_limit(), JointKind::ALL[i % 3].torque_limit())
+                    as f32,
+                kp: wanted.kp[i] as f32,
+                kd: wanted.kd[i] as f32,
+            };
+        }
+        self.sent_q = Some(sent);
+        if let Some(state) = &self.snapshot.state
+            && self.guard.check(&mut cmd, state, self.config.power_factor) == Power::Tripped
+        {
+            self.snapshot.damped = Some(DampReason::Power);
+        }
+        cmd
+    }
+}
+
+/// Every motor in damping mode.
+pub fn damping() -> LowCmd {
+    let mut cmd = LowCmd::default();
+    cmd.header.level_flag = LOW_LEVEL;
+    for motor in cmd.motors.iter_mut() {
+        motor.mode = MODE_DAMPING;
+    }
+    cmd
+}
