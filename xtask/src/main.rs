@@ -5,9 +5,12 @@
 //! - `cargo xtask test`: set up and run every test;
 //! - `cargo xtask bench`: run the benchmarks and rewrite BENCHMARKS.md;
 //! - `cargo xtask setup [--tests]`: only the set-up;
-//! - `cargo xtask gen-models`: render the MJCF and URDF from the robot description.
+//! - `cargo xtask gen-models`: render the MJCF and URDF from the robot description;
+//! - `cargo xtask gesture-report`: the hand rules' accuracy on ../shared/data, into
+//!   docs/gesture-accuracy.md.
 
 mod bench;
+mod gesture_report;
 mod models;
 mod setup;
 mod shell;
@@ -29,7 +32,7 @@ fn demo(root: &Path, args: &[String]) -> Result<(), String> {
     shell::run(root, &root.join("target/release/pawlink").to_string_lossy(), &serve)
 }
 
-const USAGE: &str = "usage: cargo xtask <demo [ARGS…] | test | bench | setup [--tests] | gen-models>";
+const USAGE: &str = "usage: cargo xtask <demo [ARGS…] | test | bench | setup [--tests] | gen-models | gesture-report>";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -38,6 +41,7 @@ fn main() -> ExitCode {
         Some("demo") => demo(&root, &args[1..]),
         Some("test") => test::test(&root),
         Some("bench") => bench::bench(&root),
+        Some("gesture-report") => gesture_report::report(&root),
         Some("setup") => {
             let scope = if args.iter().any(|a| a == "--tests") { setup::Scope::Tests } else { setup::Scope::Runtime };
             setup::setup(&root, scope)

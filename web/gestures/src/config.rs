@@ -1,0 +1,117 @@
+//! Every threshold of the gesture rules, in one place, with its default.
+//!
+//! Distances are in units of the hand's palm size (the mean side of the wrist–index-MCP–pinky-MCP
+//! triangle), or of the face's size (the distance between the eyes), so that they do not depend on
+//! how far the person sits from the camera. The paper's thresholds were in raw image units; the
+//! defaults here are their scale-free counterparts, tuned on the development set in
+//! `../shared/data` (see `docs/gestures.md`).
+
+use serde::{Deserialize, Serialize};
+
+/// Thresholds of the per-frame hand rules.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct HandConfig {
+    /// A finger counts as extended above this extension score (see [`crate::hand`]).
+    pub extended_above: f64,
+    /// A finger counts as flexed below this extension score.
+    pub flexed_below: f64,
+    /// Weights of the extension score per finger (index, middle, ring, pinky) over the features
+    /// (along, straightness, reach, chord, tip distance, PIP distance) and a bias.
+    pub finger_weights: [[f64; 7]; 4],
+    /// The thumb is "out" when its tip is at least this far from every other finger's joints.
+    pub thumb_out: f64,
+    /// The thumb counts as straight above this chord-to-path ratio (MCP → tip).
+    pub thumb_straight: f64,
+    /// Thumb up/down: the tip lies this far above/below the thumb's MCP.
+    pub thumb_vertical: f64,
+    /// Thumb up/down: the thumb tip at least this far from the other fingers' joints (a fist's
+    /// tucked thumb is nearer).
+    pub thumb_sticks_out: f64,
+    /// Open palm: neighbouring fingertips at least this far apart.
+    pub open_spread: f64,
+    /// Fist: every fingertip within this distance of the palm centre.
+    pub fist_tips_near_palm: f64,
+    /// Fist: the thumb tip within this distance of another finger's joints (tucked in).
+    pub fist_thumb_tucked: f64,
+    /// Pointing up: the index's MCP → tip direction within this angle of straight up, degrees.
+    pub pointing_cone_deg: f64,
+}
+
+impl Default for HandConfig {
+    fn default() -> Self {
+        HandConfig {
+            extended_above: 0.5,
+            flexed_below: -0.5,
+            finger_weights: [
+                [3.238, 5.276, 0.545, 3.904, 0.003, -4.281, -2.441],
+                [2.239, 3.258, 0.356, 0.424, 3.268, -2.474, -6.554],
+                [1.718, 4.199, 0.050, 1.106, 3.299, -0.870, -8.743],
+                [1.751, 6.048, 0.542, 0.267, 4.350, -2.167, -9.541],
+            ],
+            thumb_out: 0.3,
+            thumb_straight: 0.8,
+            thumb_vertical: 0.5,
+            thumb_sticks_out: 0.6,
+            open_spread: 0.1,
+            fist_tips_near_palm: 1.4,
+            fist_thumb_tucked: 0.5,
+            pointing_cone_deg: 45.0,
+        }
+    }
+}
+
+/// Thresholds of the head rules.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct HeadConfig {
+    /// Smallest excursion of the pitch signal between two turning points that counts (the
+    /// paper's `nose_threshold`, here in face-size units).
+    pub nod_amplitude: f64,
+    /// Smallest excursion of the yaw signal (the paper's `jaw_threshold`).
+    pub shake_amplitude: f64,
+    /// Direction changes needed within the window.
+    pub reversals: usize,
+    /// Window for the reversals, ms (the paper's 400 ms is too short for a 1 Hz nod).
+    pub window_ms: f64,
+}
+
+impl Default for HeadConfig {
+    fn default() -> Self {
+        // A 10° nod (±5°) moves the nose ≈ 0.08 eye distances across the eye line from one turn
+        // to the next; a 10° shake moves it ≈ 0.3 along it.
+        HeadConfig { nod_amplitude: 0.035, shake_amplitude: 0.10, reversals: 2, window_ms: 1500.0 }
+    }
+}
+
+/// The temporal layer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct TemporalConfig {
+    /// Exponential smoothing factor of the hand landmarks (weight of the new frame).
+    pub alpha: f64,
+    /// A hand gesture must hold this long before it counts, ms.
+    pub hold_ms: f64,
+    /// No second command within this time of the last one, ms.
+    pub cooldown_ms: f64,
+    /// A hand or face unseen for this long is gone, ms (resets the smoothing and the hold).
+    pub lost_after_ms: f64,
+}
+
+impl Default for TemporalConfig {
+    fn default() -> Self {
+        TemporalConfig { alpha: 0.6, hold_ms: 300.0, cooldown_ms: 1000.0, lost_after_ms: 300.0 }
+    }
+}
+
+/// All thresholds.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct GestureConfig {
+    /// Hand rules.
+    pub hand: HandConfig,
+    /// Head rules.
+    pub head: HeadConfig,
+    /// Temporal layer.
+    pub temporal: TemporalConfig,
+}

@@ -1,0 +1,155 @@
+//! Head gestures from face landmarks: a nod is the pitch signal turning back and forth, a shake
+//! the yaw signal, each measured relative to the face itself so that moving, leaning or drifting
+//! in the frame changes nothing.
+//!
+//! Two landmark sets feed the same rules: MediaPipe FaceDetector's 6 keypoints (right eye, left
+//! eye, nose tip, mouth, right ear tragion, left ear tragion) and the 468/478-point Face Mesh
+//! (nose tip 1, eye corners 33 and 263, face sides 234 and 454).
+//!
+//! - pitch signal: the nose tip's offset from the eyes' midpoint, across the eye line, in
+//!   inter-eye distances (it grows as the head tips forward);
+//! - yaw signal: the nose tip's offset from the ears' (face sides') midpoint, along the eye
+//!   line, in inter-eye distances (it follows the head turning).
+
+use crate::config::HeadConfig;
+use crate::gesture::Gesture;
+use crate::points::{FrameError, P};
+
+/// The points a head pose is read from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Face {
+    right_eye: P,
+    left_eye: P,
+    nose: P,
+    right_side: P,
+    left_side: P,
+}
+
+impl Face {
+    /// A face from FaceDetector's 6 keypoints or Face Mesh's 468 or 478 points.
+    pub fn new(points: &[P]) -> Result<Face, FrameError> {
+        let face = match points.len() {
+            6 => Face {
+                right_eye: points[0],
+                left_eye: points[1],
+                nose: points[2],
+                right_side: points[4],
+                left_side: points[5],
+            },
+            468 | 478 => Face {
+                right_eye: points[33],
+                left_eye: points[263],
+                nose: points[1],
+                right_side: points[234],
+                left_side: points[454],
+            },
+            got => return Err(FrameError::WrongCount { expected: "6, 468 or 478 face", got }),
+        };
+        if face.right_eye.dist(face.left_eye) < 1e-6 {
+            return Err(FrameError::Degenerate);
+        }
+        Ok(face)
+    }
+
+    /// (pitch, yaw) signals in inter-eye distances.
+    pub fn signals(&self) -> (f64, f64) {
+        let eyes = self.right_eye.to(self.left_eye);
+        let size = eyes.norm();
+        let along = P { x: eyes.x / size, y: eyes.y / size };
+        // Perpendicular to the eye line, pointing down the face (y grows downwards).
+        let across = P { x: -along.y, y: along.x };
+        let across = if across.y < 0.0 { P { x: -across.x, y: -across.y } } else { across };
+        let mid_eyes =
+            P { x: (self.right_eye.x + self.left_eye.x) / 2.0, y: (self.right_eye.y + self.left_eye.y) / 2.0 };
+        let mid_sides =
+            P { x: (self.right_side.x + self.left_side.x) / 2.0, y: (self.right_side.y + self.left_side.y) / 2.0 };
+        let pitch = mid_eyes.to(self.nose).dot(across) / size;
+        let yaw = mid_sides.to(self.nose).dot(along) / size;
+        (pitch, yaw)
+    }
+}
+
+/// Counts direction reversals of one signal, with hysteresis.
+#[derive(Debug, Clone, Default)]
+pub struct Reversals {
+    /// Direction of the current swing (+1 up, −1 down), once one is established.
+    direction: Option<f64>,
+    /// The extreme value of the current swing.
+    extreme: Option<f64>,
+    /// Times of the reversals, ms.
+    times: Vec<f64>,
+}
+
+impl Reversals {
+    /// Take a sample; a reversal counts when the signal comes back from its extreme by more
+    /// than `amplitude`.
+    pub fn push(&mut self, t_ms: f64, value: f64, amplitude: f64) {
+        let Some(extreme) = self.extreme else {
+            self.extreme = Some(value);
+            return;
+        };
+        match self.direction {
+            None => {
+                if (value - extreme).abs() > amplitude {
+                    self.direction = Some((value - extreme).signum());
+                    self.extreme = Some(value);
+                }
+            }
+            Some(dir) => {
+                if (value - extreme) * dir > 0.0 {
+                    self.extreme = Some(value);
+                } else if (extreme - value) * dir > amplitude {
+                    self.times.push(t_ms);
+                    self.direction = Some(-dir);
+                    self.extreme = Some(value);
+                }
+            }
+        }
+    }
+
+    /// Reversals within the last `window_ms` before `now_ms`.
+    pub fn within(&mut self, now_ms: f64, window_ms: f64) -> usize {
+        self.times.retain(|&t| now_ms - t <= window_ms);
+        self.times.len()
+    }
+
+    /// Forget everything.
+    pub fn reset(&mut self) {
+        *self = Reversals::default();
+    }
+}
+
+/// The head channel: nods and shakes.
+#[derive(Debug, Clone, Default)]
+pub struct HeadDetector {
+    pitch: Reversals,
+    yaw: Reversals,
+}
+
+impl HeadDetector {
+    /// Take a face at `t_ms`; returns a nod or shake when one completes.
+    pub fn push(&mut self, t_ms: f64, face: &Face, config: &HeadConfig) -> Option<Gesture> {
+        let (pitch, yaw) = face.signals();
+        self.pitch.push(t_ms, pitch, config.nod_amplitude);
+        self.yaw.push(t_ms, yaw, config.shake_amplitude);
+        let nods = self.pitch.within(t_ms, config.window_ms);
+        let shakes = self.yaw.within(t_ms, config.window_ms);
+        let gesture = if nods >= config.reversals && nods >= shakes {
+            Some(Gesture::Nod)
+        } else if shakes >= config.reversals {
+            Some(Gesture::Shake)
+        } else {
+            None
+        };
+        if gesture.is_some() {
+            self.reset();
+        }
+        gesture
+    }
+
+    /// Forget the face (it left the frame).
+    pub fn reset(&mut self) {
+        self.pitch.reset();
+        self.yaw.reset();
+    }
+}

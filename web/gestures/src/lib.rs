@@ -1,0 +1,19 @@
+//! pawlink's gesture recognition, after the landmark detector: the paper's seven gestures
+//! (open palm, fist, thumb up, thumb down, pointing up; nod, shake) from MediaPipe hand and face
+//! landmarks, and the temporal layer that turns them into commands. Pure Rust without browser
+//! dependencies, built natively (tests, `pawlink-classify`) and for wasm32 (the page).
+
+pub mod config;
+pub mod gesture;
+pub mod hand;
+pub mod head;
+pub mod input;
+pub mod points;
+pub mod temporal;
+
+pub use config::GestureConfig;
+pub use gesture::Gesture;
+pub use hand::Hand;
+pub use head::{Face, HeadDetector};
+pub use points::{FrameError, P};
+pub use temporal::{Emission, Frame, Recognizer};

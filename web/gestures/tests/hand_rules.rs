@@ -1,0 +1,104 @@
+//! The hand rules at known poses, their invariances, and malformed input.
+
+mod common;
+
+use common::{FIST, OPEN, POINT, THUMB, hand, hand_3d, place};
+use pawlink_gestures::config::HandConfig;
+use pawlink_gestures::input::{InputError, parse_line};
+use pawlink_gestures::{FrameError, Gesture, Hand};
+
+fn classify(h: &Hand) -> Option<Gesture> {
+    h.classify(&HandConfig::default())
+}
+
+#[test]
+fn each_pose_is_its_gesture() {
+    assert_eq!(classify(&hand(OPEN, 0.0)), Some(Gesture::OpenPalm));
+    assert_eq!(classify(&hand(FIST, 0.0)), Some(Gesture::Fist));
+    assert_eq!(classify(&hand(POINT, 0.0)), Some(Gesture::PointingUp));
+    // A thumb-up hand: the fist turned on its side so that the extended thumb points up.
+    assert_eq!(classify(&hand(THUMB, -38.0)), Some(Gesture::ThumbUp));
+    assert_eq!(classify(&hand(THUMB, 180.0 - 38.0)), Some(Gesture::ThumbDown));
+}
+
+#[test]
+fn position_size_mirroring_and_a_small_roll_change_nothing() {
+    for (pose, gesture, roll) in [
+        (OPEN, Gesture::OpenPalm, 0.0),
+        (FIST, Gesture::Fist, 0.0),
+        (POINT, Gesture::PointingUp, 0.0),
+        (THUMB, Gesture::ThumbUp, -38.0),
+    ] {
+        let pts = hand_3d(pose);
+        for scale in [0.05, 0.12, 0.3] {
+            for mirror in [false, true] {
+                for at in [(0.2, 0.3), (0.5, 0.6), (0.8, 0.7)] {
+                    for extra in [-10.0, 0.0, 10.0] {
+                        let roll = if mirror { -roll + extra } else { roll + extra };
+                        let h = Hand::new(place(&pts, roll, scale, mirror, at)).unwrap();
+                        assert_eq!(
+                            classify(&h),
+                            Some(gesture),
+                            "{gesture:?} at scale {scale}, mirror {mirror}, {at:?}, roll {roll}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn pointing_sideways_or_down_is_not_pointing_up() {
+    assert_eq!(classify(&hand(POINT, 70.0)), None);
+    assert_eq!(classify(&hand(POINT, -90.0)), None);
+    assert_eq!(classify(&hand(POINT, 180.0)), None);
+}
+
+#[test]
+fn an_unknown_aspect_ratio_is_tolerated() {
+    // MediaPipe divides x by the width: a 16:9 frame read as square squeezes x by 9/16.
+    for (pose, gesture) in [(OPEN, Gesture::OpenPalm), (FIST, Gesture::Fist), (POINT, Gesture::PointingUp)] {
+        let squeezed: Vec<_> = place(&hand_3d(pose), 0.0, 0.12, false, (0.5, 0.6))
+            .into_iter()
+            .map(|p| pawlink_gestures::P { x: p.x * 0.75, y: p.y })
+            .collect();
+        assert_eq!(classify(&Hand::new(squeezed).unwrap()), Some(gesture), "{gesture:?}");
+    }
+}
+
+#[test]
+fn thresholds_decide_at_their_values() {
+    let h = hand(POINT, 0.0);
+    let strict = HandConfig { pointing_cone_deg: 1.0, ..HandConfig::default() };
+    let tilted = hand(POINT, 20.0);
+    assert_eq!(classify(&tilted), Some(Gesture::PointingUp), "20° is inside the default 45° cone");
+    assert_eq!(tilted.classify(&strict), None, "but outside a 1° cone");
+    let never_extended = HandConfig { extended_above: 1e9, ..HandConfig::default() };
+    assert_eq!(h.classify(&never_extended), None);
+    let spread_demand = HandConfig { open_spread: 10.0, ..HandConfig::default() };
+    assert_eq!(hand(OPEN, 0.0).classify(&spread_demand), None, "fingertips must be apart");
+}
+
+#[test]
+fn malformed_frames_are_refused_with_a_reason_never_a_panic() {
+    assert!(matches!(Hand::new(vec![]), Err(FrameError::WrongCount { got: 0, .. })));
+    assert!(matches!(Hand::new(vec![pawlink_gestures::P::default(); 21]), Err(FrameError::Degenerate)));
+    let point = "[0.5,0.5,0.0]";
+    let line = |hand: String| format!(r#"{{"t_ms":5,"hand":{hand}}}"#);
+    let twenty = format!("[{}]", vec![point; 20].join(","));
+    assert!(matches!(
+        parse_line(&line(twenty)),
+        Err(InputError::Landmarks("hand", FrameError::WrongCount { got: 20, .. }))
+    ));
+    let with_text = format!("[{},[\"NaN\",0.5]]", vec![point; 20].join(","));
+    assert!(matches!(parse_line(&line(with_text)), Err(InputError::Landmarks("hand", FrameError::NotFinite(20)))));
+    let two_hands = format!("[[{p}],[{p}]]", p = vec![point; 21].join(","));
+    assert!(matches!(parse_line(&line(two_hands)), Err(InputError::Shape(_))));
+    assert!(matches!(parse_line("{nope"), Err(InputError::NotJson(_))));
+    assert!(matches!(parse_line(r#"{"hand":null}"#), Err(InputError::NoTime)));
+    let none = parse_line(r#"{"t_ms":1,"hand":[]}"#).unwrap();
+    assert!(none.hand.is_none(), "no hand is not an error");
+    let with_z_or_not = format!("[{}]", vec!["[0.5,0.5]"; 21].join(","));
+    assert!(matches!(parse_line(&line(with_z_or_not)), Err(InputError::Landmarks("hand", FrameError::Degenerate))));
+}
