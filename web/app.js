@@ -180,11 +180,15 @@ function addEvent(e) {
 }
 
 function send(command) {
-  if (!socket || socket.readyState !== WebSocket.OPEN || !role) return;
+  if (!socket || socket.readyState !== WebSocket.OPEN || !role) return false;
   const id = nextId++;
   pending.set(id, { command, sentAt: performance.now() });
   socket.send(JSON.stringify({ type: 'command', id, command }));
+  return true;
 }
+
+// The gesture module (gestures.js) sends through the same connection.
+window.pawlink = { send, isOperator: () => role === 'operator' };
 
 for (const button of ui.buttons) {
   button.addEventListener('click', () => send(button.dataset.command));

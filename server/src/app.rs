@@ -100,6 +100,8 @@ pub struct AppState {
     pub robot_name: String,
     /// Walk timeout, s (announced in `welcome`).
     pub walk_timeout: f64,
+    /// The folder of generated assets served under `/assets/`, when there is one.
+    pub static_dir: Option<std::path::PathBuf>,
     operator: Mutex<Option<OperatorSlot>>,
     next_client: AtomicU64,
 }
@@ -206,7 +208,8 @@ async fn healthz(
 }
 
 /// Content-Security-Policy of every response: only the page's own origin.
-const CSP: &str = "default-src 'self'; connect-src 'self'; img-src 'self' data:; style-src 'self'; script-src 'self'; frame-ancestors 'none'";
+/// (`wasm-unsafe-eval` lets the page compile WebAssembly: the gesture rules and MediaPipe.)
+const CSP: &str = "default-src 'self'; connect-src 'self'; img-src 'self' data: blob:; media-src 'self' blob:; style-src 'self'; script-src 'self' 'wasm-unsafe-eval'; worker-src 'self' blob:; frame-ancestors 'none'";
 
 /// Add the security headers every answer carries.
 async fn security_headers(mut response: axum::response::Response) -> axum::response::Response {
@@ -223,6 +226,7 @@ fn router(state: std::sync::Arc<AppState>) -> Router {
         .route("/", get(crate::assets::index))
         .route("/healthz", get(healthz))
         .route("/ws", get(crate::session::upgrade))
+        .route("/assets/{*path}", get(crate::assets::generated))
         .route("/{*path}", get(crate::assets::file))
         .with_state(state)
         .layer(axum::middleware::map_response(security_headers))
@@ -255,6 +259,7 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         tokens: tokens.clone(),
         robot_name: robot_name.to_owned(),
         walk_timeout: config.arbiter.walk_timeout,
+        static_dir: crate::assets::find_static_dir(),
         operator: Mutex::new(None),
         next_client: AtomicU64::new(0),
     });

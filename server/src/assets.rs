@@ -18,6 +18,11 @@ const ASSETS: &[Asset] = &[
         body: include_bytes!("../../web/index.html"),
     },
     Asset { path: "app.js", content_type: "text/javascript; charset=utf-8", body: include_bytes!("../../web/app.js") },
+    Asset {
+        path: "gestures.js",
+        content_type: "text/javascript; charset=utf-8",
+        body: include_bytes!("../../web/gestures.js"),
+    },
     Asset { path: "style.css", content_type: "text/css; charset=utf-8", body: include_bytes!("../../web/style.css") },
     Asset {
         path: "robots/go1/go1.urdf",
@@ -40,5 +45,76 @@ pub async fn file(Path(path): Path<String>) -> Response {
     match ASSETS.iter().find(|a| a.path == path) {
         Some(asset) => respond(asset),
         None => (StatusCode::NOT_FOUND, "not found").into_response(),
+    }
+}
+
+/// The folder of generated assets (`static/`: the gesture wasm, MediaPipe's runtime and models),
+/// searched beside the binary, two levels up from it (`target/release/` in a checkout), and in
+/// the checkout it was built from.
+pub fn find_static_dir() -> Option<std::path::PathBuf> {
+    let exe = std::env::current_exe().ok()?;
+    let dir = exe.parent()?;
+    let candidates = [
+        dir.join("static"),
+        dir.join("../../static"),
+        std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../static")),
+    ];
+    candidates.into_iter().find(|c| c.is_dir()).and_then(|c| c.canonicalize().ok())
+}
+
+fn content_type(path: &str) -> &'static str {
+    match path.rsplit('.').next() {
+        Some("js" | "mjs") => "text/javascript; charset=utf-8",
+        Some("wasm") => "application/wasm",
+        Some("urdf" | "xml") => "application/xml; charset=utf-8",
+        Some("json") => "application/json",
+        _ => "application/octet-stream",
+    }
+}
+
+/// Whether a request path may name a file: plain names only, no `..`, no absolute paths.
+fn safe_relative(path: &str) -> bool {
+    !path.is_empty()
+        && path.split('/').all(|part| {
+            !part.is_empty()
+                && part != "."
+                && part != ".."
+                && part.chars().all(|c| c.is_ascii_alphanumeric() || "._-".contains(c))
+        })
+}
+
+/// `GET /assets/{*path}`: a generated file from the static folder, or 404.
+pub async fn generated(
+    axum::extract::State(app): axum::extract::State<std::sync::Arc<crate::AppState>>,
+    Path(path): Path<String>,
+) -> Response {
+    let not_found = || (StatusCode::NOT_FOUND, "not found").into_response();
+    let Some(root) = app.static_dir.as_ref() else { return not_found() };
+    if !safe_relative(&path) {
+        return not_found();
+    }
+    let file = root.join(&path);
+    match file.canonicalize() {
+        Ok(real) if real.starts_with(root) => match tokio::fs::read(&real).await {
+            Ok(body) => ([(header::CONTENT_TYPE, content_type(&path)), (header::CACHE_CONTROL, "no-cache")], body)
+                .into_response(),
+            Err(_) => not_found(),
+        },
+        _ => not_found(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_plain_relative_paths_are_served() {
+        assert!(safe_relative("pkg/pawlink_gestures.js"));
+        assert!(safe_relative("models/hand_landmarker.task"));
+        for bad in ["", "../Cargo.toml", "pkg/../../etc/passwd", "/etc/passwd", "pkg//x", "a\\b", "pkg/./x", "%2e%2e/x"]
+        {
+            assert!(!safe_relative(bad), "{bad}");
+        }
     }
 }

@@ -15,6 +15,7 @@ mod models;
 mod setup;
 mod shell;
 mod test;
+mod web_assets;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;

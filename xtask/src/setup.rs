@@ -3,7 +3,8 @@
 //!
 //! - MuJoCo's shared library, taken from its PyPI wheel (the wheel is the registry's only
 //!   build of it), into `.cache/native/` with the unversioned name the build script links;
-//! - the wasm32 target for the browser crates;
+//! - the wasm32 target for the browser crates, and the page's generated assets (the gesture
+//!   rules as wasm, MediaPipe's runtime and models: see `web_assets`);
 //! - for tests: Debian's Chromium and the browser test's npm packages.
 
 use std::path::Path;
@@ -29,9 +30,11 @@ pub enum Scope {
 pub fn setup(root: &Path, scope: Scope) -> Result<(), String> {
     mujoco_library(root)?;
     wasm_target(root)?;
+    crate::web_assets::ensure(root)?;
     if scope == Scope::Tests {
         chromium(root)?;
         npm_packages(root)?;
+        palm_camera(root)?;
     }
     Ok(())
 }
@@ -98,6 +101,35 @@ fn chromium(root: &Path) -> Result<(), String> {
     }
     run(root, "apt-get", &["update", "-qq"])?;
     run(root, "apt-get", &["install", "-y", "-qq", "--no-install-recommends", "chromium"])
+}
+
+/// Where the fake camera video of an open palm goes.
+pub const PALM_CAMERA: &str = ".cache/media/palm.y4m";
+
+/// A fake camera for the gesture test: Debian's `opencv-doc` ships a photo of an open palm.
+fn palm_camera(root: &Path) -> Result<(), String> {
+    if root.join(PALM_CAMERA).exists() {
+        return Ok(());
+    }
+    let media = root.join(".cache/media");
+    std::fs::create_dir_all(&media).map_err(|e| e.to_string())?;
+    if !media.join("handSrc.jpg").exists() {
+        run(&media, "apt-get", &["download", "opencv-doc"])?;
+        let deb = std::fs::read_dir(&media)
+            .map_err(|e| e.to_string())?
+            .filter_map(Result::ok)
+            .map(|e| e.path())
+            .find(|p| p.extension().is_some_and(|x| x == "deb"))
+            .ok_or("apt-get left no opencv-doc package")?;
+        let script = "dpkg-deb --fsys-tarfile \"$1\" | tar -xO ./usr/share/doc/opencv-doc/opencv4/html/handSrc.jpg > handSrc.jpg";
+        run(&media, "sh", &["-c", script, "sh", &deb.to_string_lossy()])?;
+        let _ = std::fs::remove_file(deb);
+    }
+    let (_, has_pillow) = crate::shell::capture(root, "python3", &["-c", "import PIL"])?;
+    if !has_pillow {
+        run(root, "python3", &["-m", "pip", "install", "--quiet", "pillow"])?;
+    }
+    run(root, "python3", &["tests/browser/tools/make_camera.py", ".cache/media/handSrc.jpg", PALM_CAMERA, "3"])
 }
 
 fn npm_packages(root: &Path) -> Result<(), String> {

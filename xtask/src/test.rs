@@ -156,8 +156,13 @@ pub fn test(root: &Path) -> Result<(), String> {
         run_counted(
             &root.join("tests/browser"),
             "node",
-            &["--test", "--test-reporter=tap"],
-            &[("PAWLINK_BIN", &binary.to_string_lossy()), ("PAWLINK_SERVE_ARGS", serve_args)],
+            // One file at a time: with a virtual Go1, all files drive the same robot.
+            &["--test", "--test-concurrency=1", "--test-reporter=tap"],
+            &[
+                ("PAWLINK_BIN", &binary.to_string_lossy()),
+                ("PAWLINK_SERVE_ARGS", serve_args),
+                ("PAWLINK_PALM_CAMERA", &root.join(crate::setup::PALM_CAMERA).to_string_lossy()),
+            ],
             count_node,
         )
     };

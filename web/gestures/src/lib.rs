@@ -10,6 +10,8 @@ pub mod head;
 pub mod input;
 pub mod points;
 pub mod temporal;
+#[cfg(target_arch = "wasm32")]
+pub mod wasm;
 
 pub use config::GestureConfig;
 pub use gesture::Gesture;

@@ -1,0 +1,86 @@
+// Gesture control end to end: Chromium's fake camera plays a real photo of an open palm, the
+// page runs MediaPipe offline and pawlink's rules (wasm), sends MOVE_FWD, and the simulated dog
+// walks forward. Nothing leaves the page's origin.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawn } from 'node:child_process';
+import { createInterface } from 'node:readline';
+import { join } from 'node:path';
+import { chromium } from 'playwright-core';
+
+const BIN = process.env.PAWLINK_BIN;
+const CAMERA = process.env.PAWLINK_PALM_CAMERA;
+const SHOTS = process.env.PAWLINK_SCREENSHOTS;
+const SERVE_ARGS = (process.env.PAWLINK_SERVE_ARGS || '').split(' ').filter(Boolean);
+let server;
+let browser;
+let link;
+
+function startServer() {
+  return new Promise((resolve, reject) => {
+    server = spawn(BIN, ['serve', '--bind', '127.0.0.1:0', ...SERVE_ARGS], { stdio: ['ignore', 'pipe', 'inherit'], env: {} });
+    server.on('error', reject);
+    const timer = setTimeout(() => reject(new Error('the server printed no operator link')), 30000);
+    createInterface({ input: server.stdout }).on('line', (line) => {
+      const m = line.match(/^operator \(control\): (\S+)/);
+      if (m) {
+        clearTimeout(timer);
+        resolve(m[1]);
+      }
+    });
+  });
+}
+
+before(async () => {
+  assert.ok(BIN && CAMERA, 'PAWLINK_BIN and PAWLINK_PALM_CAMERA are set (cargo xtask test sets them)');
+  link = await startServer();
+  browser = await chromium.launch({
+    executablePath: '/usr/bin/chromium',
+    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync', '--use-fake-device-for-media-stream',
+      '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${CAMERA}`],
+  });
+});
+
+after(async () => {
+  await browser?.close();
+  server?.kill();
+});
+
+test('an open palm on the camera walks the simulated dog forward', async () => {
+  const origin = new URL(link).origin;
+  const context = await browser.newContext({ viewport: { width: 1280, height: 1000 } });
+  const foreign = [];
+  await context.route('**/*', (route) => {
+    if (new URL(route.request().url()).origin === origin) return route.continue();
+    foreign.push(route.request().url());
+    return route.abort();
+  });
+  const page = await context.newPage();
+  let latest = null;
+  page.on('websocket', (ws) => ws.on('framereceived', ({ payload }) => {
+    const msg = JSON.parse(payload);
+    if (msg.type === 'state') latest = msg;
+  }));
+  await page.goto(link);
+  await page.waitForFunction(() => document.getElementById('connection').dataset.state === 'connected', null, { timeout: 30000 });
+  await page.getByRole('button', { name: /Stand up/ }).click();
+  await page.waitForFunction(() => document.getElementById('mode').dataset.mode === 'standing', null, { timeout: 30000 });
+  const start = latest.base.pos[0];
+
+  await page.getByRole('button', { name: 'Camera on' }).click();
+  await page.waitForFunction(() => document.getElementById('gesture-sent').dataset.command === 'MOVE_FWD', null, { timeout: 60000 });
+  assert.match(await page.locator('#gesture-sent').innerText(), /open palm → MOVE_FWD/);
+  await page.waitForFunction(() => document.getElementById('mode').dataset.mode === 'walking', null, { timeout: 30000 });
+  const t0 = latest.t;
+  await page.waitForFunction(() => true, null, { timeout: 1000 });
+  while (latest.base.pos[0] - start < 0.3) {
+    assert.ok(latest.t - t0 < 8, `walks 0.3 m within 8 s of robot time (at ${latest.base.pos[0] - start} m)`);
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  const inference = Number(await page.locator('#gesture-infer').innerText());
+  assert.ok(inference > 0, 'the page reports its inference time');
+  if (SHOTS) await page.screenshot({ path: join(SHOTS, 'gestures.png'), fullPage: true });
+  assert.deepEqual(foreign, []);
+  await context.close();
+});

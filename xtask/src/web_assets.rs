@@ -1,0 +1,116 @@
+//! The page's generated assets under `static/` (not committed), built offline from the
+//! registries: the gesture rules as wasm (`static/pkg/`), MediaPipe's tasks-vision runtime
+//! (`static/mediapipe/`, from the npm package pinned in `web/package.json`), and the models
+//! (`static/models/`), assembled from the PyPI wheel `mediapipe==0.10.21`, which carries them.
+
+use std::path::Path;
+
+use crate::shell::{capture, run};
+
+const WASM_BINDGEN_VERSION: &str = "0.2.130";
+const MEDIAPIPE_WHEEL: &str = "mediapipe==0.10.21";
+const WHEEL_DIR: &str = ".cache/wheels";
+
+/// Build or copy everything that is missing.
+pub fn ensure(root: &Path) -> Result<(), String> {
+    wasm_bindgen_cli(root)?;
+    gestures_wasm(root)?;
+    tasks_vision(root)?;
+    models(root)
+}
+
+fn wasm_bindgen_cli(root: &Path) -> Result<(), String> {
+    let found = capture(root, "wasm-bindgen", &["--version"]).map(|(out, ok)| ok && out.contains(WASM_BINDGEN_VERSION));
+    if found.unwrap_or(false) {
+        return Ok(());
+    }
+    // Without --locked: one locked dependency version is not in the registry.
+    println!("building wasm-bindgen-cli {WASM_BINDGEN_VERSION} (once per machine, about 15 minutes)");
+    run(root, "cargo", &["install", "wasm-bindgen-cli", "--version", WASM_BINDGEN_VERSION])
+}
+
+/// The gesture crate for the browser: rebuilt every time (cargo makes it quick when unchanged).
+fn gestures_wasm(root: &Path) -> Result<(), String> {
+    run(
+        root,
+        "cargo",
+        &["build", "-p", "pawlink-gestures", "--lib", "--target", "wasm32-unknown-unknown", "--release"],
+    )?;
+    run(
+        root,
+        "wasm-bindgen",
+        &[
+            "--target",
+            "web",
+            "--no-typescript",
+            "--out-dir",
+            "static/pkg",
+            "target/wasm32-unknown-unknown/release/pawlink_gestures.wasm",
+        ],
+    )
+}
+
+fn tasks_vision(root: &Path) -> Result<(), String> {
+    let target = root.join("static/mediapipe");
+    if target.join("wasm/vision_wasm_internal.wasm").exists() && target.join("vision_bundle.mjs").exists() {
+        return Ok(());
+    }
+    let web = root.join("web");
+    if !web.join("node_modules/@mediapipe/tasks-vision").exists() {
+        run(&web, "npm", &["ci", "--no-audit", "--no-fund", "--ignore-scripts"])?;
+    }
+    let package = web.join("node_modules/@mediapipe/tasks-vision");
+    std::fs::create_dir_all(target.join("wasm")).map_err(|e| e.to_string())?;
+    for file in [
+        "vision_bundle.mjs",
+        "wasm/vision_wasm_internal.js",
+        "wasm/vision_wasm_internal.wasm",
+        "wasm/vision_wasm_nosimd_internal.js",
+        "wasm/vision_wasm_nosimd_internal.wasm",
+    ] {
+        std::fs::copy(package.join(file), target.join(file)).map_err(|e| format!("cannot copy {file}: {e}"))?;
+    }
+    println!("MediaPipe tasks-vision copied to static/mediapipe");
+    Ok(())
+}
+
+fn models(root: &Path) -> Result<(), String> {
+    let target = root.join("static/models");
+    if target.join("hand_landmarker.task").exists() && target.join("face_detection_short_range.tflite").exists() {
+        return Ok(());
+    }
+    std::fs::create_dir_all(&target).map_err(|e| e.to_string())?;
+    run(
+        root,
+        "python3",
+        &[
+            "-m",
+            "pip",
+            "download",
+            "--quiet",
+            "--no-deps",
+            "--only-binary=:all:",
+            "--python-version",
+            "3.11",
+            "--platform",
+            "manylinux_2_28_x86_64",
+            "--dest",
+            WHEEL_DIR,
+            MEDIAPIPE_WHEEL,
+        ],
+    )?;
+    // A .task file is an uncompressed zip of the detector and the landmark model; the lite palm
+    // detector lacks the metadata the task needs, so the full one goes in.
+    let script = r#"
+import glob, sys, zipfile
+wheel = zipfile.ZipFile(sorted(glob.glob(sys.argv[1] + '/mediapipe-0.10.21-*.whl'))[-1])
+out = sys.argv[2]
+with zipfile.ZipFile(out + '/hand_landmarker.task', 'w', zipfile.ZIP_STORED) as task:
+    task.writestr('hand_detector.tflite', wheel.read('mediapipe/modules/palm_detection/palm_detection_full.tflite'))
+    task.writestr('hand_landmarks_detector.tflite', wheel.read('mediapipe/modules/hand_landmark/hand_landmark_full.tflite'))
+open(out + '/face_detection_short_range.tflite', 'wb').write(wheel.read('mediapipe/modules/face_detection/face_detection_short_range.tflite'))
+"#;
+    run(root, "python3", &["-c", script, &root.join(WHEEL_DIR).to_string_lossy(), &target.to_string_lossy()])?;
+    println!("MediaPipe models assembled in static/models");
+    Ok(())
+}
