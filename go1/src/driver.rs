@@ -87,7 +87,7 @@ pub struct DriverConfig {
     pub level_flag: u8,
 }
 
-/// Link statistics, reported in snapshots' fault texts and by [`DriverHandle::stats`].
+/// Link counters, reported in the snapshots' fault texts.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct LinkStats {
     /// Commands sent.
@@ -102,14 +102,6 @@ pub struct LinkStats {
 pub struct DriverHandle {
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
-    stats: Arc<std::sync::Mutex<LinkStats>>,
-}
-
-impl DriverHandle {
-    /// Link statistics so far.
-    pub fn stats(&self) -> LinkStats {
-        *self.stats.lock().unwrap_or_else(|e| e.into_inner())
-    }
 }
 
 impl Drop for DriverHandle {
@@ -128,18 +120,16 @@ pub fn spawn(config: DriverConfig) -> io::Result<(RobotLink, DriverHandle)> {
     socket.set_nonblocking(true)?;
     let (link, end) = pawlink_robot::link();
     let stop = Arc::new(AtomicBool::new(false));
-    let stats = Arc::new(std::sync::Mutex::new(LinkStats::default()));
-    let driver = Driver::new(config, socket, end, stats.clone());
+    let driver = Driver::new(config, socket, end);
     let thread_stop = stop.clone();
     let thread = std::thread::Builder::new().name("go1-high".into()).spawn(move || driver.run(&thread_stop))?;
-    Ok((link, DriverHandle { stop, thread: Some(thread), stats }))
+    Ok((link, DriverHandle { stop, thread: Some(thread) }))
 }
 
 struct Driver {
     config: DriverConfig,
     socket: UdpSocket,
     end: BackendEnd,
-    stats: Arc<std::sync::Mutex<LinkStats>>,
     started: Instant,
     command: Option<RobotCommand>,
     command_since: f64,
@@ -154,12 +144,11 @@ struct Driver {
 }
 
 impl Driver {
-    fn new(config: DriverConfig, socket: UdpSocket, end: BackendEnd, stats: Arc<std::sync::Mutex<LinkStats>>) -> Self {
+    fn new(config: DriverConfig, socket: UdpSocket, end: BackendEnd) -> Self {
         Driver {
             config,
             socket,
             end,
-            stats,
             started: Instant::now(),
             command: None,
             command_since: 0.0,
@@ -200,7 +189,6 @@ impl Driver {
                 self.counters.sent += 1;
             }
             self.end.publish(&self.snapshot());
-            *self.stats.lock().unwrap_or_else(|e| e.into_inner()) = self.counters;
             next += PERIOD;
             let now = Instant::now();
             if next > now {

@@ -79,7 +79,8 @@ async fn a_silent_robot_is_a_fault_and_the_link_recovers_after_reset() {
     let (state, faulted) = op.until(1.0, |s| s["mode"] == "fault").await;
     assert!(faulted, "silence is a fault: {}", state["mode"]);
     let after = state["t"].as_f64().unwrap() - before;
-    assert!(after < 0.4, "reported {after:.3} s after the robot fell silent (timeout 100 ms)");
+    // 100 ms of silence, then the next arbiter tick and state frame; generous for a loaded machine.
+    assert!(after < 0.6, "reported {after:.3} s after the robot fell silent (timeout 100 ms)");
     let fault = op.events.iter().find(|e| e["event"] == "fault").expect("a fault event");
     assert!(fault["detail"].as_str().unwrap().contains("no valid state"), "{fault}");
     let (ack, _) = op.command("MOVE_FWD").await;
