@@ -5,6 +5,7 @@
 
 mod client;
 mod fanout;
+mod gestures;
 mod go1_link;
 mod latency;
 mod pd_loop;
@@ -38,12 +39,13 @@ fn main() -> ExitCode {
     };
     let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
     let mut rows = Vec::new();
-    let steps: [(&str, Box<Measurement<'_>>); 5] = [
+    let steps: [(&str, Box<Measurement<'_>>); 6] = [
         ("simulation speed", Box::new(|| runtime.block_on(sim_speed::measure()))),
         ("command latency", Box::new(|| runtime.block_on(latency::measure()))),
         ("state fan-out", Box::new(|| runtime.block_on(fanout::measure(&pawlink)))),
         ("PD loop", Box::new(|| pd_loop::measure(&python))),
         ("Go1 link", Box::new(go1_link::measure)),
+        ("gesture rules", Box::new(gestures::measure)),
     ];
     for (what, step) in steps {
         eprintln!("bench: {what}…");
