@@ -21,16 +21,15 @@
 
 use std::io;
 use std::net::{SocketAddr, UdpSocket};
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use pawlink_protocol::{BaseState, Health, JointState};
-use pawlink_robot::{Activity, BackendEnd, RobotCommand, RobotLink, RobotSnapshot};
+use pawlink_robot::{Activity, BackendEnd, RobotCommand, RobotLink, RobotSnapshot, Worker};
 
 use crate::CrcForm;
 use crate::high::{HIGH_STATE_LENGTH, HighCmd, HighState, gait, mode};
+use crate::pace::Pacer;
 
 /// Control period, s.
 pub const PERIOD: Duration = Duration::from_millis(2);
@@ -99,19 +98,7 @@ pub struct LinkStats {
 }
 
 /// A running driver thread; dropping it stops the thread (after one damping command).
-pub struct DriverHandle {
-    stop: Arc<AtomicBool>,
-    thread: Option<JoinHandle<()>>,
-}
-
-impl Drop for DriverHandle {
-    fn drop(&mut self) {
-        self.stop.store(true, Ordering::Relaxed);
-        if let Some(thread) = self.thread.take() {
-            let _ = thread.join();
-        }
-    }
-}
+pub type DriverHandle = Worker;
 
 /// Start the driver thread.
 pub fn spawn(config: DriverConfig) -> io::Result<(RobotLink, DriverHandle)> {
@@ -119,11 +106,8 @@ pub fn spawn(config: DriverConfig) -> io::Result<(RobotLink, DriverHandle)> {
     socket.connect(config.robot)?;
     socket.set_nonblocking(true)?;
     let (link, end) = pawlink_robot::link();
-    let stop = Arc::new(AtomicBool::new(false));
     let driver = Driver::new(config, socket, end);
-    let thread_stop = stop.clone();
-    let thread = std::thread::Builder::new().name("go1-high".into()).spawn(move || driver.run(&thread_stop))?;
-    Ok((link, DriverHandle { stop, thread: Some(thread) }))
+    Ok((link, Worker::spawn("go1-high", move |stop| driver.run(stop))?))
 }
 
 struct Driver {
@@ -167,7 +151,7 @@ impl Driver {
     }
 
     fn run(mut self, stop: &AtomicBool) {
-        let mut next = Instant::now();
+        let mut pacer = Pacer::new(PERIOD);
         while !stop.load(Ordering::Relaxed) {
             self.receive();
             loop {
@@ -189,13 +173,7 @@ impl Driver {
                 self.counters.sent += 1;
             }
             self.end.publish(&self.snapshot());
-            next += PERIOD;
-            let now = Instant::now();
-            if next > now {
-                std::thread::sleep(next - now);
-            } else {
-                next = now;
-            }
+            pacer.wait();
         }
         self.shut_down();
     }

@@ -13,6 +13,7 @@ pub mod error;
 pub mod high;
 pub mod low;
 pub mod low_driver;
+mod pace;
 pub mod safety;
 mod wire;
 

@@ -13,12 +13,12 @@ use std::io;
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, mpsc};
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use pawlink_robot::{JointKind, NUM_JOINTS};
+use pawlink_robot::{JointKind, NUM_JOINTS, Worker};
 
 use crate::low::{LOW_STATE_LENGTH, LowCmd, LowState, MODE_DAMPING, MODE_SERVO, MotorCmd};
+use crate::pace::Pacer;
 use crate::safety::{Power, PowerGuard};
 use crate::{CrcForm, LOW_LEVEL};
 
@@ -86,12 +86,11 @@ pub struct LowSnapshot {
     pub refused: u64,
 }
 
-/// The caller's end.
+/// The caller's end; dropping it stops the driver (after one damping command).
 pub struct LowLink {
     targets: mpsc::Sender<Option<JointTargets>>,
     latest: Arc<Mutex<LowSnapshot>>,
-    stop: Arc<AtomicBool>,
-    thread: Option<JoinHandle<()>>,
+    _worker: Worker,
 }
 
 impl LowLink {
@@ -111,15 +110,6 @@ impl LowLink {
     }
 }
 
-impl Drop for LowLink {
-    fn drop(&mut self) {
-        self.stop.store(true, Ordering::Relaxed);
-        if let Some(thread) = self.thread.take() {
-            let _ = thread.join();
-        }
-    }
-}
-
 /// Start the low-level driver.
 pub fn spawn(config: LowDriverConfig) -> io::Result<LowLink> {
     let socket = UdpSocket::bind(config.local)?;
@@ -127,12 +117,9 @@ pub fn spawn(config: LowDriverConfig) -> io::Result<LowLink> {
     socket.set_nonblocking(true)?;
     let (tx, rx) = mpsc::channel();
     let latest = Arc::new(Mutex::new(LowSnapshot::default()));
-    let stop = Arc::new(AtomicBool::new(false));
-    let (thread_latest, thread_stop) = (latest.clone(), stop.clone());
-    let thread = std::thread::Builder::new()
-        .name("go1-low".into())
-        .spawn(move || LowDriver::new(config, socket, rx, thread_latest).run(&thread_stop))?;
-    Ok(LowLink { targets: tx, latest, stop, thread: Some(thread) })
+    let thread_latest = latest.clone();
+    let worker = Worker::spawn("go1-low", move |stop| LowDriver::new(config, socket, rx, thread_latest).run(stop))?;
+    Ok(LowLink { targets: tx, latest, _worker: worker })
 }
 
 struct LowDriver {
@@ -183,7 +170,7 @@ impl LowDriver {
     }
 
     fn run(mut self, stop: &AtomicBool) {
-        let mut next = Instant::now();
+        let mut pacer = Pacer::new(PERIOD);
         while !stop.load(Ordering::Relaxed) {
             self.receive();
             loop {
@@ -208,13 +195,7 @@ impl LowDriver {
             let _ = self.socket.send(&cmd.encode(CrcForm::Plain));
             self.snapshot.last_command = Some(cmd);
             self.latest.lock().unwrap_or_else(|e| e.into_inner()).clone_from(&self.snapshot);
-            next += PERIOD;
-            let now = Instant::now();
-            if next > now {
-                std::thread::sleep(next - now);
-            } else {
-                next = now;
-            }
+            pacer.wait();
         }
         // Leave the robot damped.
         let _ = self.socket.send(&damping().encode(CrcForm::Plain));

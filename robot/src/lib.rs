@@ -9,10 +9,12 @@ pub mod joints;
 pub mod kinematics;
 pub mod mjcf;
 pub mod urdf;
+pub mod worker;
 
 pub use backend::{Activity, BackendEnd, BackendGone, RobotCommand, RobotLink, RobotSnapshot, StampedCommand, link};
 pub use description::{RobotDescription, go1};
 pub use joints::{JointKind, Leg, NUM_JOINTS, NUM_LEGS};
+pub use worker::Worker;
 
 /// Path of the generated MJCF, relative to the repository root.
 pub const MJCF_PATH: &str = "sim/models/go1.xml";

@@ -1,12 +1,10 @@
 //! Runs the simulated Go1 in real time on its own thread, behind a [`RobotLink`].
 
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use pawlink_protocol::Health;
-use pawlink_robot::{BackendEnd, NUM_JOINTS, RobotCommand, RobotLink, RobotSnapshot};
+use pawlink_robot::{BackendEnd, NUM_JOINTS, RobotCommand, RobotLink, RobotSnapshot, Worker};
 
 use crate::battery::Battery;
 use crate::controller::{Controller, Measured, lying_pose};
@@ -132,32 +130,16 @@ impl SimulatedGo1 {
 }
 
 /// A running simulation thread; dropping it stops the thread.
-pub struct SimHandle {
-    stop: Arc<AtomicBool>,
-    thread: Option<JoinHandle<()>>,
-}
-
-impl Drop for SimHandle {
-    fn drop(&mut self) {
-        self.stop.store(true, Ordering::Relaxed);
-        if let Some(thread) = self.thread.take() {
-            let _ = thread.join();
-        }
-    }
-}
+pub type SimHandle = Worker;
 
 /// Start the simulated Go1 on its own thread, paced to the wall clock.
 pub fn spawn(config: SimConfig) -> Result<(RobotLink, SimHandle), PhysicsError> {
     // Loaded here so that a broken model is reported to the caller, not lost in the thread.
     let robot = SimulatedGo1::new(config.physics)?.with_battery(config.battery_percent);
     let (link, end) = pawlink_robot::link();
-    let stop = Arc::new(AtomicBool::new(false));
-    let thread_stop = stop.clone();
-    let thread = std::thread::Builder::new()
-        .name("sim-go1".into())
-        .spawn(move || run(robot, end, config.realtime_factor, &thread_stop))
+    let worker = Worker::spawn("sim-go1", move |stop| run(robot, end, config.realtime_factor, stop))
         .expect("spawning the simulation thread");
-    Ok((link, SimHandle { stop, thread: Some(thread) }))
+    Ok((link, worker))
 }
 
 fn run(mut robot: SimulatedGo1, end: BackendEnd, realtime_factor: f64, stop: &AtomicBool) {

@@ -14,11 +14,11 @@ use std::io;
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use pawlink_go1::low_driver::damping;
 use pawlink_go1::{CrcForm, HIGH_CMD_LENGTH, HighCmd, LOW_CMD_LENGTH, LowCmd};
+use pawlink_robot::Worker;
 use pawlink_sim::{PhysicsParams, SimulatedGo1};
 
 pub use faults::Faults;
@@ -77,8 +77,7 @@ pub struct VirtualGo1 {
     high: SocketAddr,
     low: SocketAddr,
     controls: Arc<Mutex<Controls>>,
-    stop: Arc<AtomicBool>,
-    thread: Option<JoinHandle<()>>,
+    worker: Worker,
 }
 
 fn bind(addr: SocketAddr) -> io::Result<UdpSocket> {
@@ -94,12 +93,9 @@ impl VirtualGo1 {
         let (high, low) = (sockets[0].local_addr()?, sockets[1].local_addr()?);
         let robot = SimulatedGo1::new(config.physics).map_err(io::Error::other)?;
         let controls = Arc::new(Mutex::new(Controls { faults: config.faults, level: config.level }));
-        let stop = Arc::new(AtomicBool::new(false));
-        let (thread_controls, thread_stop) = (controls.clone(), stop.clone());
-        let thread = std::thread::Builder::new()
-            .name("virtual-go1".into())
-            .spawn(move || run(sockets, robot, &thread_controls, &thread_stop))?;
-        Ok(VirtualGo1 { high, low, controls, stop, thread: Some(thread) })
+        let thread_controls = controls.clone();
+        let worker = Worker::spawn("virtual-go1", move |stop| run(sockets, robot, &thread_controls, stop))?;
+        Ok(VirtualGo1 { high, low, controls, worker })
     }
 
     /// The sport-mode (high-level) address.
@@ -123,19 +119,8 @@ impl VirtualGo1 {
     }
 
     /// Serve until the thread ends.
-    pub fn wait(mut self) {
-        if let Some(thread) = self.thread.take() {
-            let _ = thread.join();
-        }
-    }
-}
-
-impl Drop for VirtualGo1 {
-    fn drop(&mut self) {
-        self.stop.store(true, Ordering::Relaxed);
-        if let Some(thread) = self.thread.take() {
-            let _ = thread.join();
-        }
+    pub fn wait(self) {
+        self.worker.wait();
     }
 }
 

@@ -9,7 +9,6 @@ use crate::shell::{capture, run};
 
 const WASM_BINDGEN_VERSION: &str = "0.2.130";
 const MEDIAPIPE_WHEEL: &str = "mediapipe==0.10.21";
-const WHEEL_DIR: &str = ".cache/wheels";
 
 /// Build or copy everything that is missing.
 pub fn ensure(root: &Path) -> Result<(), String> {
@@ -80,25 +79,7 @@ fn models(root: &Path) -> Result<(), String> {
         return Ok(());
     }
     std::fs::create_dir_all(&target).map_err(|e| e.to_string())?;
-    run(
-        root,
-        "python3",
-        &[
-            "-m",
-            "pip",
-            "download",
-            "--quiet",
-            "--no-deps",
-            "--only-binary=:all:",
-            "--python-version",
-            "3.11",
-            "--platform",
-            "manylinux_2_28_x86_64",
-            "--dest",
-            WHEEL_DIR,
-            MEDIAPIPE_WHEEL,
-        ],
-    )?;
+    crate::setup::download_wheel(root, MEDIAPIPE_WHEEL)?;
     // A .task file is an uncompressed zip of the detector and the landmark model; the lite palm
     // detector lacks the metadata the task needs, so the full one goes in.
     let script = r#"
@@ -110,7 +91,11 @@ with zipfile.ZipFile(out + '/hand_landmarker.task', 'w', zipfile.ZIP_STORED) as 
     task.writestr('hand_landmarks_detector.tflite', wheel.read('mediapipe/modules/hand_landmark/hand_landmark_full.tflite'))
 open(out + '/face_detection_short_range.tflite', 'wb').write(wheel.read('mediapipe/modules/face_detection/face_detection_short_range.tflite'))
 "#;
-    run(root, "python3", &["-c", script, &root.join(WHEEL_DIR).to_string_lossy(), &target.to_string_lossy()])?;
+    run(
+        root,
+        "python3",
+        &["-c", script, &root.join(crate::setup::WHEEL_DIR).to_string_lossy(), &target.to_string_lossy()],
+    )?;
     println!("MediaPipe models assembled in static/models");
     Ok(())
 }
