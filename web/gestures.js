@@ -23,6 +23,15 @@ const SPOKEN = {
   STOP: 'stop', STAND: 'stand up', SIT: 'sit down',
 };
 
+// Per-frame timings (ms), the last 600 frames, for the benchmarks and for curious helpers.
+const STATS_FRAMES = 600;
+const stats = { hand: [], face: [], rules: [], frameToCommand: [] };
+window.pawlinkGestureStats = stats;
+function record(list, value) {
+  list.push(value);
+  if (list.length > STATS_FRAMES) list.shift();
+}
+
 let hands = null;
 let faces = null;
 let engine = null;
@@ -67,14 +76,18 @@ function frame() {
     lastVideoTime = video.currentTime;
     const t = performance.now();
     const handResult = hands.detectForVideo(video, t);
+    const tHand = performance.now();
     const faceResult = faces.detectForVideo(video, t);
     const t1 = performance.now();
+    record(stats.hand, tHand - t);
+    record(stats.face, t1 - tHand);
     const hand = handResult.landmarks[0];
     const face = faceResult.detections[0]?.keypoints;
     const handFlat = new Float32Array(hand ? hand.flatMap((p) => [p.x, p.y, p.z]) : []);
     const faceFlat = new Float32Array(face ? face.flatMap((p) => [p.x, p.y]) : []);
     const out = JSON.parse(engine.push(t, handFlat, 3, faceFlat, 2, video.videoWidth / video.videoHeight));
     const t2 = performance.now();
+    record(stats.rules, t2 - t1);
     ui.infer.textContent = (t1 - t).toFixed(0);
     ui.rules.textContent = (t2 - t1).toFixed(2);
     ui.seen.textContent = out.candidate ? out.candidate.replace('_', ' ').toLowerCase() : (face ? 'face' : 'nothing');
@@ -85,6 +98,7 @@ function frame() {
     for (const e of out.emitted) {
       const practice = ui.practice.checked || !ui.send.checked;
       const sent = !practice && window.pawlink.isOperator() && window.pawlink.send(e.command);
+      if (sent) record(stats.frameToCommand, performance.now() - t);
       ui.sent.textContent = `${e.gesture.replace('_', ' ').toLowerCase()} → ${e.command}${sent ? '' : ' (not sent)'}`;
       ui.sent.dataset.command = sent ? e.command : '';
       speak(SPOKEN[e.command] || e.command);
@@ -108,6 +122,8 @@ async function startCamera() {
 
 function stopCamera() {
   running = false;
+  // Forget what was seen: a gesture shown after the camera comes back counts anew.
+  engine = new GestureEngine(settings.holdMs, settings.cooldownMs);
   for (const track of ui.video.srcObject?.getTracks() || []) track.stop();
   ui.video.srcObject = null;
   ui.camera.textContent = 'Camera on';

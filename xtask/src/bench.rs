@@ -39,14 +39,23 @@ fn machine() -> String {
 
 /// Run the benchmarks and rewrite BENCHMARKS.md.
 pub fn bench(root: &Path) -> Result<(), String> {
-    crate::setup::setup(root, crate::setup::Scope::Runtime)?;
+    crate::setup::setup(root, crate::setup::Scope::Tests)?;
     let python = python(root)?;
     run(root, "cargo", &["build", "--release", "-p", "pawlink-server", "-p", "pawlink-bench"])?;
-    let (rows, ok) =
+    let (mut rows, ok) =
         capture(root, "target/release/pawlink-bench", &["--pawlink", "target/release/pawlink", "--python", &python])?;
     if !ok {
         return Err("pawlink-bench failed".into());
     }
+    let (browser_rows, ok) = capture(
+        root,
+        "node",
+        &["bench/browser_gestures.mjs", "target/release/pawlink", crate::setup::PALM_CAMERA, "20"],
+    )?;
+    if !ok {
+        return Err("the browser gesture benchmark failed".into());
+    }
+    rows.push_str(&browser_rows);
     let date = capture(root, "date", &["-u", "+%Y-%m-%d %H:%M UTC"])?.0.trim().to_owned();
     let machine = machine();
     let table: String = rows
