@@ -73,6 +73,12 @@ async function openPage(url) {
 
 const text = (page, id) => page.locator(`#${id}`).innerText();
 
+/** Wait until the page shows `value` in element `id` (the page draws each state a moment after
+ * this test has seen it in the stream). */
+async function waitForText(page, id, value) {
+  await page.waitForFunction(([i, v]) => document.getElementById(i).innerText === v, [id, value], { timeout: 10000 });
+}
+
 async function waitForMode(page, mode) {
   await page.waitForFunction((m) => document.getElementById('mode').dataset.mode === m, mode, { timeout: 30000 });
 }
@@ -118,32 +124,35 @@ test('the operator page drives the simulated dog: stand, forward, stop, turn, si
   await click(/Stand up/);
   const stood = await stream.until('stand', 3.5, (s) => s.mode === 'standing' && s.base.pos[2] >= 0.27 && s.base.pos[2] <= 0.31);
   await waitForMode(page, 'standing');
-  const shown = Number(await text(page, 'height'));
-  assert.ok(shown >= 0.27 && shown <= 0.31, `the page shows the standing height: ${shown}`);
+  await page.waitForFunction(() => {
+    const h = Number(document.getElementById('height').innerText);
+    return h >= 0.27 && h <= 0.31;
+  }, null, { timeout: 10000 });
 
   await click(/Forward/);
   const walked = await stream.until('forward', 5, (s) => s.base.pos[0] - stood.base.pos[0] >= 0.3);
   assert.ok(Math.abs(walked.base.rpy[0]) < 0.3 && Math.abs(walked.base.rpy[1]) < 0.3);
-  assert.equal(await text(page, 'mode'), 'walking');
-  assert.equal(await text(page, 'motion'), 'walk forward');
+  await waitForText(page, 'mode', 'walking');
+  await waitForText(page, 'motion', 'walk forward');
   if (SHOTS) await page.screenshot({ path: join(SHOTS, 'operator-walking.png') });
 
   await click(/^Stop/);
   await stream.until('stop', 1, (s) => speedOf(s) < 0.05);
   await waitForMode(page, 'standing');
-  assert.equal(await text(page, 'motion'), 'none');
+  await waitForText(page, 'motion', 'none');
 
   const before = stream.latest;
   await click(/Turn left/);
   const turned = await stream.until('turn left', 5, (s) => s.base.rpy[2] - before.base.rpy[2] > 0.3);
   const moved = Math.hypot(turned.base.pos[0] - before.base.pos[0], turned.base.pos[1] - before.base.pos[1]);
   assert.ok(moved < 0.3, `turned in place (moved ${moved} m)`);
-  assert.equal(await text(page, 'motion'), 'turn left');
+  await waitForText(page, 'motion', 'turn left');
 
   await click(/Sit down/);
   await stream.until('sit', 4, (s) => s.mode === 'lying' && s.base.pos[2] < 0.15);
   await waitForMode(page, 'lying');
-  assert.ok(Number(await text(page, 'height')) < 0.15);
+  // The page draws the same stream a moment after this test sees it: wait for it to show it.
+  await page.waitForFunction(() => Number(document.getElementById('height').innerText) < 0.15, null, { timeout: 10000 });
 
   await page.keyboard.press('u');
   await stream.until('stand by key', 4, (s) => s.mode === 'standing');
