@@ -192,9 +192,10 @@ impl LowDriver {
                 self.snapshot.damped = Some(DampReason::LinkLost);
             }
             let cmd = self.command();
-            let _ = self.socket.send(&cmd.encode(CrcForm::Plain));
+            // Publish first, so that whoever sees this command on the wire sees why, too.
             self.snapshot.last_command = Some(cmd);
             self.latest.lock().unwrap_or_else(|e| e.into_inner()).clone_from(&self.snapshot);
+            let _ = self.socket.send(&cmd.encode(CrcForm::Plain));
             pacer.wait();
         }
         // Leave the robot damped.

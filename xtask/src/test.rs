@@ -143,7 +143,8 @@ pub fn test(root: &Path) -> Result<(), String> {
     crate::setup::setup(root, crate::setup::Scope::Tests)?;
     run(root, "cargo", &["fmt", "--all", "--", "--check"])?;
     run(root, "cargo", &["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"])?;
-    let mut total = run_counted(root, "cargo", &["test", "--workspace"], &[], count_cargo)?;
+    // --no-fail-fast: one failing test binary must not hide the results of the others.
+    let mut total = run_counted(root, "cargo", &["test", "--workspace", "--no-fail-fast"], &[], count_cargo)?;
     run(root, "cargo", &["build", "--release", "-p", "pawlink-server"])?;
     let bare = release_binary_runs_bare(root);
     total.passed += u64::from(bare.is_ok());
