@@ -59,16 +59,7 @@ enum SafetyStop {
 
 /// Check a state for values no healthy robot reports.
 pub fn check_state(state: &HighState) -> Result<(), String> {
-    let q = state.imu.quaternion;
-    let norm = q.iter().map(|v| v * v).sum::<f32>().sqrt();
-    if !(0.9..=1.1).contains(&norm) {
-        return Err(format!("IMU quaternion of norm {norm}"));
-    }
-    for (i, m) in state.motors.iter().take(12).enumerate() {
-        if !(m.q.is_finite() && m.q.abs() < 10.0 && m.dq.is_finite() && m.dq.abs() < 100.0) {
-            return Err(format!("joint {i} at q {} rad, dq {} rad/s", m.q, m.dq));
-        }
-    }
+    crate::safety::check_body(&state.imu, &state.motors)?;
     if !(state.body_height.is_finite() && (-0.1..1.0).contains(&state.body_height)) {
         return Err(format!("body height {} m", state.body_height));
     }

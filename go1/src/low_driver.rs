@@ -137,15 +137,7 @@ struct LowDriver {
 
 /// Check a LowState for values no healthy robot reports.
 pub fn check_low_state(state: &LowState) -> Result<(), String> {
-    let norm = state.imu.quaternion.iter().map(|v| v * v).sum::<f32>().sqrt();
-    if !(0.9..=1.1).contains(&norm) {
-        return Err(format!("IMU quaternion of norm {norm}"));
-    }
-    match state.motors.iter().take(NUM_JOINTS).position(|m| !(m.q.is_finite() && m.q.abs() < 10.0 && m.dq.is_finite()))
-    {
-        Some(i) => Err(format!("joint {i} reads q {} rad, dq {} rad/s", state.motors[i].q, state.motors[i].dq)),
-        None => Ok(()),
-    }
+    crate::safety::check_body(&state.imu, &state.motors)
 }
 
 impl LowDriver {

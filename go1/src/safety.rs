@@ -1,6 +1,7 @@
 //! The vendor SDK's safety helpers for low-level control, reimplemented: `PositionLimit` and
 //! `PowerProtect` (Go1 figures).
 
+use crate::common::{Imu, MotorState};
 use crate::low::{LowCmd, LowState, MODE_DAMPING};
 
 /// Joint position limits the vendor enforces on the Go1, per joint kind (hip, thigh, calf), rad.
@@ -9,6 +10,22 @@ pub const VENDOR_LIMITS: [(f32, f32); 3] = [(-1.047, 1.047), (-0.663, 2.966), (-
 const WATT_LIMIT: f32 = 1000.0;
 /// Overloaded ticks tolerated before damping.
 const OVERLOAD_TICKS: u32 = 5;
+
+/// Check what both state messages report for values no healthy robot reports: the IMU's
+/// quaternion must have unit norm, the 12 leg joints finite positions within ±10 rad and speeds
+/// within ±100 rad/s.
+pub fn check_body(imu: &Imu, motors: &[MotorState]) -> Result<(), String> {
+    let norm = imu.quaternion.iter().map(|v| v * v).sum::<f32>().sqrt();
+    if !(0.9..=1.1).contains(&norm) {
+        return Err(format!("IMU quaternion of norm {norm}"));
+    }
+    for (i, m) in motors.iter().take(12).enumerate() {
+        if !(m.q.is_finite() && m.q.abs() < 10.0 && m.dq.is_finite() && m.dq.abs() < 100.0) {
+            return Err(format!("joint {i} at q {} rad, dq {} rad/s", m.q, m.dq));
+        }
+    }
+    Ok(())
+}
 
 /// Clamp the 12 leg motors' position targets to the vendor limits, as `Safety::PositionLimit`
 /// does (including its clamping of the "no position" sentinel).
