@@ -3,25 +3,11 @@
 // camera plays a photo of an open palm; practice mode is off, so every recognised palm sends.
 // Usage: node bench/browser_gestures.mjs PAWLINK_BINARY CAMERA.y4m SECONDS
 // Prints Markdown rows `| benchmark | figure | notes |`.
-import { spawn } from 'node:child_process';
-import { createInterface } from 'node:readline';
-import { createRequire } from 'node:module';
+import { launchChromium, startServer } from '../tests/browser/harness.mjs';
 
-const require = createRequire(new URL('../tests/browser/package.json', import.meta.url));
-const { chromium } = require('playwright-core');
 const [bin, camera, seconds = '20'] = process.argv.slice(2);
-
-const server = spawn(bin, ['serve', '--bind', '127.0.0.1:0', '--walk-timeout', '1'], { stdio: ['ignore', 'pipe', 'ignore'] });
-const link = await new Promise((resolve) => createInterface({ input: server.stdout }).on('line', (line) => {
-  const m = line.match(/^operator \(control\): (\S+)/);
-  if (m) resolve(m[1]);
-}));
-const browser = await chromium.launch({
-  executablePath: '/usr/bin/chromium',
-  args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
-    '--disable-component-update', '--disable-sync', '--use-fake-device-for-media-stream',
-    '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${camera}`],
-});
+const { server, link } = await startServer(bin, ['--walk-timeout', '1']);
+const browser = await launchChromium(camera);
 const page = await browser.newPage();
 await page.goto(link);
 await page.waitForFunction(() => document.getElementById('connection').dataset.state === 'connected');

@@ -3,10 +3,8 @@
 // walks forward. Nothing leaves the page's origin.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { createInterface } from 'node:readline';
 import { join } from 'node:path';
-import { chromium } from 'playwright-core';
+import { launchChromium, startServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 const CAMERA = process.env.PAWLINK_PALM_CAMERA;
@@ -16,30 +14,10 @@ let server;
 let browser;
 let link;
 
-function startServer() {
-  return new Promise((resolve, reject) => {
-    server = spawn(BIN, ['serve', '--bind', '127.0.0.1:0', ...SERVE_ARGS], { stdio: ['ignore', 'pipe', 'inherit'], env: {} });
-    server.on('error', reject);
-    const timer = setTimeout(() => reject(new Error('the server printed no operator link')), 30000);
-    createInterface({ input: server.stdout }).on('line', (line) => {
-      const m = line.match(/^operator \(control\): (\S+)/);
-      if (m) {
-        clearTimeout(timer);
-        resolve(m[1]);
-      }
-    });
-  });
-}
-
 before(async () => {
   assert.ok(BIN && CAMERA, 'PAWLINK_BIN and PAWLINK_PALM_CAMERA are set (cargo xtask test sets them)');
-  link = await startServer();
-  browser = await chromium.launch({
-    executablePath: '/usr/bin/chromium',
-    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync', '--use-fake-device-for-media-stream',
-      '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${CAMERA}`],
-  });
+  ({ server, link } = await startServer(BIN, SERVE_ARGS));
+  browser = await launchChromium(CAMERA);
 });
 
 after(async () => {

@@ -2,10 +2,8 @@
 // keys drive the robot, the page shows what the state stream says, and nothing leaves loopback.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { createInterface } from 'node:readline';
 import { join } from 'node:path';
-import { chromium } from 'playwright-core';
+import { launchChromium, startServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 // Extra `pawlink serve` arguments, e.g. `--robot go1 --go1-high 127.0.0.1:PORT` for the virtual Go1.
@@ -17,32 +15,11 @@ let origin;
 let browser;
 const foreign = [];
 
-function startServer() {
-  return new Promise((resolve, reject) => {
-    server = spawn(BIN, ['serve', '--bind', '127.0.0.1:0', ...SERVE_ARGS], { stdio: ['ignore', 'pipe', 'inherit'], env: {} });
-    server.on('error', reject);
-    const timer = setTimeout(() => reject(new Error('the server printed no operator link')), 30000);
-    const lines = createInterface({ input: server.stdout });
-    lines.on('line', (line) => {
-      const m = line.match(/^operator \(control\): (\S+)/);
-      if (m) {
-        clearTimeout(timer);
-        resolve(m[1]);
-      }
-    });
-  });
-}
-
 before(async () => {
   assert.ok(BIN, 'PAWLINK_BIN names the pawlink binary (cargo xtask test sets it)');
-  operatorLink = await startServer();
+  ({ server, link: operatorLink } = await startServer(BIN, SERVE_ARGS));
   origin = new URL(operatorLink).origin;
-  // Playwright gives every launch a fresh, empty profile.
-  browser = await chromium.launch({
-    executablePath: '/usr/bin/chromium',
-    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync'],
-  });
+  browser = await launchChromium();
 });
 
 after(async () => {

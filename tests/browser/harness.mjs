@@ -1,0 +1,32 @@
+// What every browser test (and the browser benchmark) needs: the real server started from its
+// binary, and Debian's Chromium launched with the flags that work offline as root here.
+import { spawn } from 'node:child_process';
+import { createInterface } from 'node:readline';
+import { chromium } from 'playwright-core';
+
+/** Start `pawlink serve` on a free loopback port; resolves with the process and operator link. */
+export function startServer(bin, extraArgs = []) {
+  return new Promise((resolve, reject) => {
+    const server = spawn(bin, ['serve', '--bind', '127.0.0.1:0', ...extraArgs], { stdio: ['ignore', 'pipe', 'inherit'], env: {} });
+    server.on('error', reject);
+    const timer = setTimeout(() => reject(new Error('the server printed no operator link')), 30000);
+    createInterface({ input: server.stdout }).on('line', (line) => {
+      const m = line.match(/^operator \(control\): (\S+)/);
+      if (m) {
+        clearTimeout(timer);
+        resolve({ server, link: m[1] });
+      }
+    });
+  });
+}
+
+/** Headless Chromium with no background traffic; `camera` (a y4m file) becomes its webcam.
+ * Playwright gives every launch a fresh, empty profile. */
+export function launchChromium(camera) {
+  const args = ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+    '--disable-component-update', '--disable-sync'];
+  if (camera) {
+    args.push('--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${camera}`);
+  }
+  return chromium.launch({ executablePath: '/usr/bin/chromium', args });
+}
