@@ -1,0 +1,279 @@
+"""Every constant of the training pipeline in one place: robot, MDP, rewards, curriculum, PPO.
+
+The values that the Rust runtime must agree with (joint order, default pose, gains, control
+period, action and observation conventions) are written into each exported policy's manifest,
+and the runtime refuses a manifest that disagrees with the robot.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, asdict
+from pathlib import Path
+
+REPO_ROOT = Path(__file__).resolve().parents[3]
+#: The project's Go1 MJCF: the very file the Rust simulation embeds.
+MJCF_PATH = REPO_ROOT / "sim" / "models" / "go1.xml"
+
+#: Leg order of the Unitree SDK (and of every array here).
+LEGS = ("FR", "FL", "RR", "RL")
+#: Joint order of the Unitree SDK.
+JOINT_NAMES = tuple(f"{leg}_{part}_joint" for leg in LEGS for part in ("hip", "thigh", "calf"))
+#: Index of the lifted leg (front left) in `LEGS`.
+LIFT_LEG = 1
+#: The three support legs when FL is lifted: FR, RR, RL.
+SUPPORT_LEGS = (0, 2, 3)
+
+# Robot geometry (the same figures as robot/src/description.rs).
+LEG_SEGMENT_LENGTH = 0.213
+THIGH_OFFSET_Y = 0.08
+FOOT_RADIUS = 0.022
+#: Hip-to-foot height of the default (balanced stand) pose, m: sim/src/controller.rs STAND_LEG_HEIGHT.
+STAND_LEG_HEIGHT = 0.28
+#: Position limits the policy's targets are clamped to (the SDK's safe limits), per joint kind.
+POSITION_LIMITS = {"hip": (-0.863, 0.863), "thigh": (-0.663, 2.966), "calf": (-2.721, -0.888)}
+TORQUE_LIMITS = {"hip": 23.7, "thigh": 23.7, "calf": 35.55}
+
+
+def stand_leg_angles() -> tuple[float, float, float]:
+    """Joint angles (hip, thigh, calf) that put the foot straight below the thigh joint at
+    STAND_LEG_HEIGHT: the analytic inverse of the two-link leg."""
+    cos_half = STAND_LEG_HEIGHT / (2.0 * LEG_SEGMENT_LENGTH)
+    half = math.acos(cos_half)
+    return (0.0, half, -2.0 * half)
+
+
+def default_pose() -> list[float]:
+    """The 12 joint angles of the default pose, SDK order."""
+    return list(stand_leg_angles()) * 4
+
+
+def joint_kind(i: int) -> str:
+    """`hip`, `thigh` or `calf` for SDK joint index `i`."""
+    return ("hip", "thigh", "calf")[i % 3]
+
+
+@dataclass(frozen=True)
+class ControlConfig:
+    """How actions become torques: identical in the Python env and the Rust runtime."""
+
+    #: Policy period, s (50 Hz).
+    control_period: float = 0.02
+    #: PD gains of the joint position controller, N·m/rad and N·m·s/rad.
+    kp: float = 40.0
+    kd: float = 1.0
+    #: Raw policy outputs are clipped to ±action_clip, then scaled.
+    action_clip: float = 3.0
+    #: Joint target = default pose + action_scale · clipped action, rad.
+    action_scale: float = 0.25
+    #: Low-pass on targets: new = smoothing·raw + (1 − smoothing)·previous.
+    smoothing: float = 0.8
+    #: Largest change of a target per control period, rad (≈ 10 rad/s).
+    max_target_step: float = 0.2
+
+
+@dataclass(frozen=True)
+class ObservationConfig:
+    """Layout and scales of the observation vector (see `observation.py`)."""
+
+    gyro_scale: float = 0.25
+    accel_scale: float = 0.1
+    joint_pos_scale: float = 1.0
+    joint_vel_scale: float = 0.05
+    foot_force_scale: float = 0.01
+    #: Named blocks in order, with their lengths.
+    layout: tuple[tuple[str, int], ...] = (
+        ("projected_gravity", 3),
+        ("gyro", 3),
+        ("accelerometer", 3),
+        ("joint_pos_rel", 12),
+        ("joint_vel", 12),
+        ("foot_force", 4),
+        ("last_action", 12),
+    )
+
+    @property
+    def size(self) -> int:
+        """Length of the observation vector."""
+        return sum(n for _, n in self.layout)
+
+
+@dataclass(frozen=True)
+class RewardConstants:
+    """Constants of the paper's reward terms (names as in ../shared/paper-facts.md)."""
+
+    #: r_distribute: target force ratios α* on (FR, RR, RL) and sharpness k_d.
+    alpha_target: tuple[float, float, float] = (1 / 3, 1 / 3, 1 / 3)
+    k_d: float = 3.0
+    #: r_cop: sharpness k_c (1/m) and safety margin δ inside the anchor edge (m).
+    k_c: float = 40.0
+    delta: float = 0.03
+    #: r_unload: target front-left force fraction φ* and sharpness k_u.
+    phi_target: float = 0.08
+    k_u: float = 10.0
+    #: r_support: support feet should carry more than F_min (N), slope k_s (1/N).
+    f_min: float = 15.0
+    k_s: float = 0.4
+    #: r_no-contact: the lifted foot should carry less than F_thresh (N), slope k_n (1/N).
+    f_thresh: float = 5.0
+    k_n: float = 1.0
+    #: r_clearance: foot height above the ground beyond z* (m), capped at clearance_cap (m).
+    z_clear: float = 0.04
+    clearance_cap: float = 0.04
+    #: r_air-time: air time beyond t* (s), normalised by Δt (s).
+    t_air: float = 0.2
+    dt_air: float = 1.0
+    #: r'_clearance (stage 3): target foot height z* (m), sharpness k_h (1/m²).
+    z_extend: float = 0.10
+    k_h: float = 400.0
+    #: r_extend (stage 3): forward offset of the foot from its nominal stance xy (m), k_p (1/m²).
+    extend_offset_x: float = 0.12
+    k_p: float = 200.0
+    #: Target height: sharpness (1/m²).
+    k_height: float = 800.0
+    #: Stability gate: orientation (|g_xy|², gravity projected in the body) and CoP speed scales.
+    gate_tilt: float = 0.06
+    gate_cop_speed: float = 2.5
+
+
+@dataclass(frozen=True)
+class RegulariserWeights:
+    """Penalties (subtracted), each multiplied by the control period like the task terms."""
+
+    torque: float = 5e-5
+    default_pose: float = 0.2
+    slip: float = 0.5
+    torque_excess: float = 0.05
+    action_rate: float = 0.005
+    ang_vel: float = 0.02
+
+
+@dataclass(frozen=True)
+class TerminationConfig:
+    """When an episode ends early (a fall)."""
+
+    max_tilt: float = 0.8
+    min_height: float = 0.15
+    max_height: float = 0.45
+    #: Penalty on a fall (a terminal reward).
+    fall_penalty: float = 10.0
+
+
+@dataclass(frozen=True)
+class RandomisationConfig:
+    """Domain randomisation and random initial states."""
+
+    added_trunk_mass: tuple[float, float] = (-0.5, 1.5)
+    friction: tuple[float, float] = (0.5, 1.2)
+    motor_strength: tuple[float, float] = (0.9, 1.1)
+    kp_scale: tuple[float, float] = (0.9, 1.1)
+    kd_scale: tuple[float, float] = (0.8, 1.2)
+    #: Actuation latency, physics steps of 2 ms (drawn per episode).
+    latency_steps: tuple[int, int] = (0, 4)
+    init_joint_noise: float = 0.08
+    init_height_noise: float = 0.02
+    init_tilt_noise: float = 0.05
+    init_velocity_noise: float = 0.1
+    #: Sensor noise added to observations (standard deviations, observation units).
+    obs_noise: float = 0.01
+
+
+@dataclass(frozen=True)
+class StageConfig:
+    """One curriculum stage: its reward weights, target height and PPO discount."""
+
+    name: str
+    description: str
+    weights: dict[str, float]
+    target_height: float
+    gamma: float
+    entropy_coef: float
+    #: Fixed budget of environment steps for the shipped policy.
+    budget_steps: int
+
+
+STAGES: dict[int, StageConfig] = {
+    1: StageConfig(
+        name="stage1_preload",
+        description="four-leg stance that pre-loads the tripod (FR, RR, RL) and unloads FL",
+        weights={"distribute": 1.0, "cop": 1.0, "unload": 1.0, "height": 1.0},
+        target_height=0.30,
+        gamma=0.998,
+        entropy_coef=0.01,
+        budget_steps=600_000,
+    ),
+    2: StageConfig(
+        name="stage2_lift",
+        description="three-leg balance with the front-left paw lifted (G1)",
+        weights={
+            "distribute": 0.5,
+            "cop": 1.0,
+            "support": 1.0,
+            "no_contact": 1.5,
+            "clearance": 2.0,
+            "air_time": 1.0,
+            "height": 1.0,
+        },
+        target_height=0.27,
+        gamma=0.995,
+        entropy_coef=0.01,
+        budget_steps=4_000_000,
+    ),
+    3: StageConfig(
+        name="stage3_extend",
+        description="the lifted front-left leg extended forward (pointing, G2)",
+        weights={
+            "distribute": 0.5,
+            "cop": 1.0,
+            "support": 1.0,
+            "no_contact": 1.0,
+            "clearance_extend": 1.0,
+            "extend": 1.5,
+            "height": 1.0,
+        },
+        target_height=0.27,
+        gamma=0.995,
+        entropy_coef=0.015,
+        budget_steps=4_000_000,
+    ),
+}
+
+
+@dataclass(frozen=True)
+class PpoConfig:
+    """PPO hyper-parameters (the paper's where it gives them)."""
+
+    num_envs: int = 64
+    #: 64 × 50 = 3,200 steps per iteration (the paper: ≈ 3,000–4,000).
+    steps_per_env: int = 50
+    actor_hidden: tuple[int, ...] = (256, 128, 64)
+    critic_hidden: tuple[int, ...] = (256, 128, 64)
+    activation: str = "elu"
+    clip_param: float = 0.15
+    lam: float = 0.95
+    learning_rate: float = 1e-3
+    num_learning_epochs: int = 5
+    num_mini_batches: int = 4
+    desired_kl: float = 0.01
+    max_grad_norm: float = 1.0
+    value_loss_coef: float = 1.0
+    init_noise_std: float = 0.5
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Everything an environment needs."""
+
+    control: ControlConfig = field(default_factory=ControlConfig)
+    obs: ObservationConfig = field(default_factory=ObservationConfig)
+    rewards: RewardConstants = field(default_factory=RewardConstants)
+    regularisers: RegulariserWeights = field(default_factory=RegulariserWeights)
+    termination: TerminationConfig = field(default_factory=TerminationConfig)
+    randomisation: RandomisationConfig = field(default_factory=RandomisationConfig)
+    #: Episode length for training, s.
+    episode_seconds: float = 20.0
+
+
+def as_dict(cfg) -> dict:
+    """A JSON-friendly copy of a config dataclass."""
+    return asdict(cfg)

@@ -1,0 +1,282 @@
+"""A vectorised MuJoCo environment of the Go1 for the social-gesture curriculum.
+
+One `mujoco.MjModel` copy per environment (for domain randomisation) over the project's own MJCF,
+12 joint position targets per 20 ms through PD control at the physics rate (2 ms), rewards from
+`rewards.py` weighted per curriculum stage. Pure NumPy; `vecenv.py` wraps it for rsl_rl.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from . import rewards as R
+from .config import (
+    FOOT_RADIUS,
+    LEGS,
+    LIFT_LEG,
+    MJCF_PATH,
+    SUPPORT_LEGS,
+    TORQUE_LIMITS,
+    EnvConfig,
+    StageConfig,
+    default_pose,
+    joint_kind,
+)
+from .observation import build_observation, clip_action, joint_targets, pd_torque, projected_gravity
+
+#: Nominal body-frame xy of the FL foot in the default pose (hip offset + thigh offset).
+FL_NOMINAL_XY = (0.1881, 0.04675 + 0.08)
+
+
+@dataclass
+class StepInfo:
+    """Per-environment quantities of the last step, for logging and evaluation."""
+
+    reward_terms: dict[str, np.ndarray]
+    success: np.ndarray
+    base_height: np.ndarray
+    foot_force: np.ndarray
+    roll_pitch: np.ndarray
+
+
+class Layout:
+    """Addresses in the Go1 model that the environment reads."""
+
+    def __init__(self, model: mujoco.MjModel):
+        def sensor(name: str) -> int:
+            return int(model.sensor_adr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, name)])
+
+        self.quat = sensor("imu_quat")
+        self.gyro = sensor("imu_gyro")
+        self.acc = sensor("imu_acc")
+        self.touch = np.array([sensor(f"{leg}_touch") for leg in LEGS])
+        self.foot_sites = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"{leg}_foot") for leg in LEGS])
+        self.trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "trunk")
+        self.floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        body_geoms = ["trunk_body"] + [f"{leg}_{part}" for leg in LEGS for part in ("hip_motor", "thigh_shank")]
+        self.forbidden = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, g) for g in body_geoms])
+        self.friction_geoms = [g for g in range(model.ngeom) if g == self.floor or model.geom_priority[g] > 0]
+        if model.nu != 12 or model.nq != 19:
+            raise ValueError("the Go1 model must have 12 motors on 12 joints after a free joint")
+
+
+class Go1GestureEnv:
+    """N Go1s learning one curriculum stage."""
+
+    def __init__(self, num_envs: int, stage: StageConfig, cfg: EnvConfig | None = None, seed: int = 0,
+                 randomise: bool = True, mjcf_path=MJCF_PATH):
+        self.cfg = cfg or EnvConfig()
+        self.stage = stage
+        self.num_envs = num_envs
+        self.randomise = randomise
+        self.rng = np.random.default_rng(seed)
+        base = mujoco.MjModel.from_xml_path(str(mjcf_path))
+        self.layout = Layout(base)
+        self.timestep = base.opt.timestep
+        self.decimation = int(round(self.cfg.control.control_period / self.timestep))
+        if abs(self.decimation * self.timestep - self.cfg.control.control_period) > 1e-9:
+            raise ValueError("the control period must be a whole number of physics steps")
+        self.nominal_mass = float(base.body_mass[self.layout.trunk])
+        self.nominal_inertia = base.body_inertia[self.layout.trunk].copy()
+        self.models = [mujoco.MjModel.from_xml_path(str(mjcf_path)) for _ in range(num_envs)]
+        self.datas = [mujoco.MjData(m) for m in self.models]
+        self.q_default = np.array(default_pose())
+        self.torque_limits = np.array([TORQUE_LIMITS[joint_kind(i)] for i in range(12)])
+        self.max_steps = int(round(self.cfg.episode_seconds / self.cfg.control.control_period))
+        n = num_envs
+        self.episode_step = np.zeros(n, dtype=np.int64)
+        self.last_action = np.zeros((n, 12))
+        self.targets = np.zeros((n, 12))
+        self.kp = np.full(n, self.cfg.control.kp)
+        self.kd = np.full(n, self.cfg.control.kd)
+        self.strength = np.ones(n)
+        self.latency = np.zeros(n, dtype=np.int64)
+        self.air_time = np.zeros(n)
+        self.last_cop = np.zeros((n, 2))
+        self.last_feet_xy = np.zeros((n, 4, 2))
+        self.tau = np.zeros((n, 12))
+        self.support_mask = np.ones(12)
+        if "no_contact" in stage.weights:
+            self.support_mask[3 * LIFT_LEG : 3 * LIFT_LEG + 3] = 0.0
+        for i in range(n):
+            self.reset_env(i)
+        self.obs = self.observe(noise=False)
+
+    # ----- state ---------------------------------------------------------------------------
+    def read(self):
+        """Sensor readings and positions of all environments, stacked."""
+        L = self.layout
+        s = np.stack([d.sensordata for d in self.datas])
+        qpos = np.stack([d.qpos for d in self.datas])
+        qvel = np.stack([d.qvel for d in self.datas])
+        feet = np.stack([d.site_xpos[L.foot_sites] for d in self.datas])
+        trunk_rot = np.stack([d.xmat[L.trunk].reshape(3, 3) for d in self.datas])
+        return {
+            "quat": s[:, L.quat : L.quat + 4],
+            "gyro": s[:, L.gyro : L.gyro + 3],
+            "acc": s[:, L.acc : L.acc + 3],
+            "force": s[:, L.touch],
+            "q": qpos[:, 7:],
+            "dq": qvel[:, 6:],
+            "base_pos": qpos[:, :3],
+            "feet": feet,
+            "trunk_rot": trunk_rot,
+        }
+
+    def observe(self, noise: bool = True) -> np.ndarray:
+        """The policy's observation of every environment."""
+        r = self.read()
+        obs = build_observation(
+            self.cfg.obs, r["quat"], r["gyro"], r["acc"], r["q"], r["dq"], r["force"], self.last_action, self.q_default
+        )
+        if noise and self.randomise and self.cfg.randomisation.obs_noise > 0:
+            obs = obs + self.rng.normal(0.0, self.cfg.randomisation.obs_noise, obs.shape)
+        return obs.astype(np.float32)
+
+    # ----- reset ---------------------------------------------------------------------------
+    def reset_env(self, i: int) -> None:
+        """New episode for environment i: randomised physics and a random stand-like state."""
+        rz = self.cfg.randomisation
+        m, d = self.models[i], self.datas[i]
+        u = self.rng.uniform if self.randomise else (lambda lo, hi, *a: (lo + hi) / 2 if not a else np.full(a, 0.0))
+        if self.randomise:
+            added = self.rng.uniform(*rz.added_trunk_mass)
+            m.body_mass[self.layout.trunk] = self.nominal_mass + added
+            m.body_inertia[self.layout.trunk] = self.nominal_inertia * (self.nominal_mass + added) / self.nominal_mass
+            friction = self.rng.uniform(*rz.friction)
+            for g in self.layout.friction_geoms:
+                m.geom_friction[g, 0] = friction
+            self.strength[i] = self.rng.uniform(*rz.motor_strength)
+            self.kp[i] = self.cfg.control.kp * self.rng.uniform(*rz.kp_scale)
+            self.kd[i] = self.cfg.control.kd * self.rng.uniform(*rz.kd_scale)
+            self.latency[i] = self.rng.integers(rz.latency_steps[0], rz.latency_steps[1] + 1)
+        mujoco.mj_resetData(m, d)
+        q = self.q_default.copy()
+        if self.randomise:
+            q += self.rng.uniform(-rz.init_joint_noise, rz.init_joint_noise, 12)
+            roll, pitch = self.rng.uniform(-rz.init_tilt_noise, rz.init_tilt_noise, 2)
+            yaw = self.rng.uniform(-np.pi, np.pi)
+        else:
+            roll = pitch = yaw = 0.0
+        quat = np.zeros(4)
+        mujoco.mju_euler2Quat(quat, np.array([roll, pitch, yaw]), "xyz")
+        d.qpos[:3] = [0.0, 0.0, 0.4]
+        d.qpos[3:7] = quat
+        d.qpos[7:] = q
+        mujoco.mj_kinematics(m, d)
+        lowest = d.site_xpos[self.layout.foot_sites, 2].min() - FOOT_RADIUS
+        d.qpos[2] -= lowest + 0.002
+        if self.randomise:
+            d.qpos[2] += self.rng.uniform(0.0, rz.init_height_noise)
+            d.qvel[:6] = self.rng.normal(0.0, rz.init_velocity_noise * 0.5, 6)
+            d.qvel[6:] = self.rng.normal(0.0, rz.init_velocity_noise, 12)
+        mujoco.mj_forward(m, d)
+        self.targets[i] = q
+        self.last_action[i] = 0.0
+        self.episode_step[i] = 0
+        self.air_time[i] = 0.0
+        del u
+
+    # ----- step ----------------------------------------------------------------------------
+    def step(self, actions: np.ndarray):
+        """Apply actions (N, 12) for one control period; returns obs, reward, terminated,
+        timed_out, info. Environments that end are reset (obs is the new episode's first)."""
+        c = self.cfg.control
+        clipped = clip_action(c, np.asarray(actions, dtype=np.float64))
+        previous = self.targets.copy()
+        self.targets = joint_targets(c, clipped, previous, self.q_default)
+        before = self.read()
+        for i, (m, d) in enumerate(zip(self.models, self.datas)):
+            kp, kd, strength, lat = self.kp[i], self.kd[i], self.strength[i], self.latency[i]
+            new, old = self.targets[i], previous[i]
+            for sub in range(self.decimation):
+                target = new if sub >= lat else old
+                tau = np.clip(strength * (kp * (target - d.qpos[7:]) - kd * d.qvel[6:]), -self.torque_limits,
+                              self.torque_limits)
+                d.ctrl[:] = tau
+                mujoco.mj_step(m, d)
+            self.tau[i] = tau
+        after = self.read()
+        reward, info = self.compute_rewards(before, after, clipped)
+        self.last_action = clipped
+        self.episode_step += 1
+        terminated = self.fallen(after)
+        timed_out = (self.episode_step >= self.max_steps) & ~terminated
+        reward = reward - terminated * self.cfg.termination.fall_penalty
+        for i in np.nonzero(terminated | timed_out)[0]:
+            self.reset_env(int(i))
+        self.obs = self.observe()
+        return self.obs, reward.astype(np.float32), terminated, timed_out, info
+
+    def fallen(self, r) -> np.ndarray:
+        """Roll/pitch beyond the limit, the base out of its height band, or the body on the floor."""
+        t = self.cfg.termination
+        g = projected_gravity(r["quat"])
+        tilt = np.arcsin(np.clip(np.linalg.norm(g[:, :2], axis=1), 0.0, 1.0))
+        h = r["base_pos"][:, 2]
+        body_contact = np.zeros(self.num_envs, dtype=bool)
+        for i, d in enumerate(self.datas):
+            if d.ncon:
+                geoms = d.contact.geom[: d.ncon]
+                body_contact[i] = np.isin(geoms, self.layout.forbidden).any()
+        return (tilt > t.max_tilt) | (h < t.min_height) | (h > t.max_height) | body_contact
+
+    def compute_rewards(self, before, after, clipped):
+        """The stage's weighted reward terms and regularisers for one control period."""
+        k = self.cfg.rewards
+        w = self.stage.weights
+        dt = self.cfg.control.control_period
+        force = after["force"]
+        feet_xy = after["feet"][:, :, :2]
+        cop = R.centre_of_pressure(force, feet_xy)
+        cop_speed = np.linalg.norm(cop - self.last_cop, axis=1) / dt
+        cop_speed = np.where(self.episode_step == 0, 0.0, cop_speed)
+        self.last_cop = cop
+        edge = R.anchor_edge_distance(cop, feet_xy)
+        foot_height = after["feet"][:, LIFT_LEG, 2] - FOOT_RADIUS
+        lifted = force[:, LIFT_LEG] < k.f_thresh
+        self.air_time = np.where(lifted, self.air_time + dt, 0.0)
+        rel = after["feet"][:, LIFT_LEG] - after["base_pos"]
+        fl_body = np.einsum("nji,nj->ni", after["trunk_rot"], rel)[:, :2]
+        h = after["base_pos"][:, 2]
+        grav = projected_gravity(after["quat"])
+        terms = {
+            "distribute": lambda: R.r_distribute(force, k.alpha_target, k.k_d),
+            "cop": lambda: R.r_cop(edge, k.k_c, k.delta),
+            "unload": lambda: R.r_unload(force, k.phi_target, k.k_u),
+            "support": lambda: R.r_support(force, k.f_min, k.k_s),
+            "no_contact": lambda: R.r_no_contact(force, k.f_thresh, k.k_n),
+            "clearance": lambda: R.r_clearance(foot_height, k.z_clear, k.clearance_cap) / k.clearance_cap,
+            "air_time": lambda: R.r_air_time(self.air_time, k.t_air, k.dt_air),
+            "clearance_extend": lambda: R.r_clearance_extend(foot_height, k.z_extend, k.k_h),
+            "extend": lambda: R.r_extend(fl_body, (FL_NOMINAL_XY[0] + k.extend_offset_x, FL_NOMINAL_XY[1]), k.k_p),
+            "height": lambda: R.r_height(h, self.stage.target_height, k.k_height),
+        }
+        gate = R.stability_gate(grav, cop_speed, k.gate_tilt, k.gate_cop_speed)
+        values = {name: terms[name]() for name in w}
+        task = gate * sum(w[name] * values[name] for name in w)
+        reg = self.cfg.regularisers
+        feet_speed = np.linalg.norm(feet_xy - before["feet"][:, :, :2], axis=2) / dt
+        penalties = (
+            reg.torque * R.p_torque(self.tau)
+            + reg.default_pose * R.p_default_pose(after["q"], self.q_default, self.support_mask)
+            + reg.slip * R.p_slip(feet_speed, force)
+            + reg.torque_excess * R.p_torque_excess(self.tau, self.torque_limits)
+            + reg.action_rate * R.p_action_rate(clipped, self.last_action)
+            + reg.ang_vel * R.p_ang_vel(after["gyro"])
+        )
+        values["gate"] = gate
+        values["penalties"] = penalties
+        roll_pitch = np.stack([np.arctan2(-grav[:, 1], -grav[:, 2]), np.arcsin(np.clip(grav[:, 0], -1, 1))], axis=1)
+        success = (
+            (force[:, LIFT_LEG] < 5.0)
+            & (force[:, list(SUPPORT_LEGS)] > 10.0).all(axis=1)
+            & (h > 0.20)
+            & (h < 0.36)
+            & (np.abs(roll_pitch) < 0.5).all(axis=1)
+        )
+        info = StepInfo(values, success, h, force, roll_pitch)
+        return dt * (task - penalties), info

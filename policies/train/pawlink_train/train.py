@@ -1,0 +1,203 @@
+"""Train one curriculum stage or the whole curriculum with rsl_rl's PPO.
+
+    python -m pawlink_train.train --stage all --run-dir runs/g1 --seed 1
+
+Each stage runs for a fixed budget of environment steps, writes `log.csv` and a learning-curve
+PNG, and checkpoints every few iterations to `<run-dir>/stage<k>/checkpoint.pt`; running the
+same command again resumes where it stopped. Stage k > 1 starts from stage k − 1's final policy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from .config import STAGES, EnvConfig, PpoConfig, as_dict
+from .env import Go1GestureEnv
+from .vecenv import RslVecEnv
+
+LOG_FIELDS = [
+    "iteration", "env_steps", "step_reward", "episode_return", "episode_seconds", "episodes", "falls",
+    "success", "value_loss", "surrogate_loss", "entropy", "action_std", "steps_per_second",
+]
+
+
+def rsl_config(ppo: PpoConfig, gamma: float, entropy_coef: float) -> dict:
+    """The runner-style configuration dictionary rsl_rl's PPO is built from."""
+    dist = {"class_name": "GaussianDistribution", "init_std": ppo.init_noise_std, "std_type": "scalar"}
+    return {
+        "num_steps_per_env": ppo.steps_per_env,
+        "obs_groups": {"actor": ["policy"], "critic": ["policy", "privileged"]},
+        "actor": {"class_name": "MLPModel", "hidden_dims": list(ppo.actor_hidden), "activation": ppo.activation,
+                  "obs_normalization": True, "distribution_cfg": dist},
+        "critic": {"class_name": "MLPModel", "hidden_dims": list(ppo.critic_hidden), "activation": ppo.activation,
+                   "obs_normalization": True},
+        "algorithm": {
+            "class_name": "PPO",
+            "num_learning_epochs": ppo.num_learning_epochs,
+            "num_mini_batches": ppo.num_mini_batches,
+            "clip_param": ppo.clip_param,
+            "gamma": gamma,
+            "lam": ppo.lam,
+            "value_loss_coef": ppo.value_loss_coef,
+            "entropy_coef": entropy_coef,
+            "learning_rate": ppo.learning_rate,
+            "max_grad_norm": ppo.max_grad_norm,
+            "schedule": "adaptive",
+            "desired_kl": ppo.desired_kl,
+        },
+        "multi_gpu": None,
+    }
+
+
+def build(stage_id: int, num_envs: int, seed: int, ppo: PpoConfig, env_cfg: EnvConfig, randomise: bool = True):
+    """Environment, its rsl_rl adapter and a fresh PPO for one stage."""
+    from rsl_rl.algorithms import PPO
+
+    stage = STAGES[stage_id]
+    env = Go1GestureEnv(num_envs, stage, env_cfg, seed=seed, randomise=randomise)
+    venv = RslVecEnv(env)
+    cfg = rsl_config(ppo, stage.gamma, stage.entropy_coef)
+    alg = PPO.construct_algorithm(venv.get_observations(), venv, cfg, "cpu")
+    return env, venv, alg, cfg
+
+
+def save_checkpoint(path: Path, alg, state: dict) -> None:
+    """Write a checkpoint atomically (a crash mid-write keeps the previous one)."""
+    tmp = path.with_suffix(".tmp")
+    torch.save({"alg": alg.save(), **state, "torch_rng": torch.get_rng_state()}, tmp)
+    os.replace(tmp, path)
+
+
+def train_stage(stage_id: int, run_dir: Path, seed: int, budget_steps: int | None, num_envs: int,
+                init_from: Path | None, ppo: PpoConfig | None = None, env_cfg: EnvConfig | None = None,
+                checkpoint_every: int = 10, quiet: bool = False) -> Path:
+    """Train one stage to its step budget (resuming a checkpoint if there is one); returns the
+    path of the stage's final checkpoint."""
+    ppo = ppo or PpoConfig(num_envs=num_envs)
+    env_cfg = env_cfg or EnvConfig()
+    stage = STAGES[stage_id]
+    budget = budget_steps if budget_steps is not None else stage.budget_steps
+    out = run_dir / f"stage{stage_id}"
+    out.mkdir(parents=True, exist_ok=True)
+    ckpt_path = out / "checkpoint.pt"
+    final_path = out / "final.pt"
+    if final_path.exists():
+        if not quiet:
+            print(f"stage {stage_id}: already finished ({final_path})")
+        return final_path
+    torch.manual_seed(seed + 1000 * stage_id)
+    env, venv, alg, cfg = build(stage_id, ppo.num_envs, seed + 1000 * stage_id, ppo, env_cfg)
+    per_iter = ppo.num_envs * ppo.steps_per_env
+    iterations = max(1, math.ceil(budget / per_iter))
+    start_it = 0
+    if ckpt_path.exists():
+        saved = torch.load(ckpt_path, weights_only=False)
+        alg.load(saved["alg"], None, strict=True)
+        torch.set_rng_state(saved["torch_rng"])
+        start_it = saved["iteration"] + 1
+        if not quiet:
+            print(f"stage {stage_id}: resuming at iteration {start_it}/{iterations}")
+    elif init_from is not None:
+        saved = torch.load(init_from, weights_only=False)
+        alg.load(saved["alg"], {"actor": True, "critic": True}, strict=True)
+        alg.get_policy().distribution.std_param.data[:] = ppo.init_noise_std * 0.6
+        if not quiet:
+            print(f"stage {stage_id}: starting from {init_from}")
+    (out / "config.json").write_text(json.dumps(
+        {"stage": stage_id, "stage_config": as_dict(stage), "env": as_dict(env_cfg), "ppo": as_dict(ppo),
+         "seed": seed, "budget_steps": budget, "iterations": iterations}, indent=1))
+    log_path = out / "log.csv"
+    new_log = not log_path.exists() or start_it == 0
+    log = open(log_path, "w" if new_log else "a", newline="")
+    writer = csv.DictWriter(log, fieldnames=LOG_FIELDS)
+    if new_log:
+        writer.writeheader()
+    obs = venv.get_observations()
+    alg.train_mode()
+    for it in range(start_it, iterations):
+        t0 = time.time()
+        reward_sum = 0.0
+        with torch.inference_mode():
+            for _ in range(ppo.steps_per_env):
+                actions = alg.act(obs)
+                obs, rewards, dones, extras = venv.step(actions)
+                alg.process_env_step(obs, rewards, dones, extras)
+                reward_sum += float(rewards.mean())
+            alg.compute_returns(obs)
+        losses = alg.update()
+        elapsed = time.time() - t0
+        stats = venv.take_stats()
+        row = {
+            "iteration": it,
+            "env_steps": (it + 1) * per_iter,
+            "step_reward": reward_sum / ppo.steps_per_env,
+            **{k: stats[k] for k in ("episode_return", "episode_seconds", "episodes", "falls", "success")},
+            "value_loss": losses.get("value", losses.get("value_function", float("nan"))),
+            "surrogate_loss": losses.get("surrogate", float("nan")),
+            "entropy": losses.get("entropy", float("nan")),
+            "action_std": float(alg.get_policy().output_std.mean()),
+            "steps_per_second": per_iter / elapsed,
+        }
+        writer.writerow(row)
+        log.flush()
+        if not quiet:
+            print(
+                f"stage {stage_id} it {it + 1}/{iterations} steps {row['env_steps']} reward/step {row['step_reward']:.4f} "
+                f"ep {row['episode_seconds']:.1f}s falls {row['falls']} success {row['success']:.3f} "
+                f"std {row['action_std']:.2f} {row['steps_per_second']:.0f} steps/s",
+                flush=True,
+            )
+        if (it + 1) % checkpoint_every == 0 or it + 1 == iterations:
+            save_checkpoint(ckpt_path, alg, {"iteration": it, "stage": stage_id, "seed": seed})
+    log.close()
+    save_checkpoint(final_path, alg, {"iteration": iterations - 1, "stage": stage_id, "seed": seed})
+    try:
+        from .plot import learning_curve
+
+        learning_curve(log_path, out / "learning_curve.png", f"stage {stage_id}: {stage.description}")
+    except Exception as e:  # a missing plot must not lose a finished stage
+        print(f"stage {stage_id}: no learning curve ({e})", file=sys.stderr)
+    return final_path
+
+
+def main(argv=None) -> int:
+    """Command line."""
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--stage", default="all", help="1, 2, 3, or all (1 → 2 → 3); `2` needs stage 1's result unless --init-from")
+    p.add_argument("--until", type=int, default=3, help="with --stage all: the last stage to train")
+    p.add_argument("--run-dir", type=Path, required=True)
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--budget-steps", type=int, default=None, help="environment steps per stage (default: the stage's)")
+    p.add_argument("--num-envs", type=int, default=64)
+    p.add_argument("--steps-per-env", type=int, default=None)
+    p.add_argument("--init-from", type=Path, default=None)
+    p.add_argument("--threads", type=int, default=1, help="torch threads (1 is fastest on a small machine)")
+    a = p.parse_args(argv)
+    torch.set_num_threads(a.threads)
+    ppo = PpoConfig(num_envs=a.num_envs)
+    if a.steps_per_env:
+        ppo = PpoConfig(num_envs=a.num_envs, steps_per_env=a.steps_per_env)
+    stages = list(range(1, a.until + 1)) if a.stage == "all" else [int(a.stage)]
+    previous = a.init_from
+    if previous is None and stages[0] > 1:
+        candidate = a.run_dir / f"stage{stages[0] - 1}" / "final.pt"
+        if not candidate.exists():
+            p.error(f"stage {stages[0]} starts from stage {stages[0] - 1}'s policy: {candidate} is missing")
+        previous = candidate
+    for s in stages:
+        previous = train_stage(s, a.run_dir, a.seed, a.budget_steps, a.num_envs, previous, ppo=ppo)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
