@@ -281,7 +281,11 @@ impl Driver {
             Some(RobotCommand::Damp) => cmd.mode = mode::DAMPING,
             Some(RobotCommand::LieDown) => cmd.mode = mode::STAND_DOWN,
             Some(RobotCommand::StandUp) if self.activity() == Activity::Transition => cmd.mode = mode::STAND_UP,
-            Some(RobotCommand::StandUp | RobotCommand::BalanceStand | RobotCommand::HoldPose) => {
+            // Sport mode has no joint-level gestures (the server does not send one to this
+            // driver): should one arrive, the robot keeps standing.
+            Some(
+                RobotCommand::StandUp | RobotCommand::BalanceStand | RobotCommand::HoldPose | RobotCommand::Gesture(_),
+            ) => {
                 cmd.mode = mode::FORCE_STAND;
             }
             Some(RobotCommand::Walk { vx, yaw_rate }) => {

@@ -8,6 +8,8 @@ use std::time::{Duration, Instant};
 
 use pawlink_protocol::{BaseState, Health, JointState};
 
+use crate::gesture::{Gesture, GestureStatus};
+
 /// A high-level behaviour request, the vocabulary shared by the simulated and the real Go1.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum RobotCommand {
@@ -28,6 +30,8 @@ pub enum RobotCommand {
     },
     /// Motors passive with joint damping only: the robot folds down softly.
     Damp,
+    /// Run a social gesture from the stand (settle → active → return, then stand).
+    Gesture(Gesture),
 }
 
 /// A command with the moment the server received the request that caused it.
@@ -51,6 +55,8 @@ pub enum Activity {
     Holding,
     /// Walking.
     Walking,
+    /// Running a social gesture.
+    Gesturing,
 }
 
 /// A consistent sample of the robot's state.
@@ -77,6 +83,8 @@ pub struct RobotSnapshot {
     pub last_command_latency: Option<Duration>,
     /// Battery, temperatures, link.
     pub health: Health,
+    /// The running social gesture, if any.
+    pub gesture: Option<GestureStatus>,
 }
 
 /// The server's end of a running backend.

@@ -5,14 +5,17 @@
 pub mod backend;
 pub mod description;
 pub mod geometry;
+pub mod gesture;
 pub mod joints;
 pub mod kinematics;
 pub mod mjcf;
+pub mod poses;
 pub mod urdf;
 pub mod worker;
 
 pub use backend::{Activity, BackendEnd, BackendGone, RobotCommand, RobotLink, RobotSnapshot, StampedCommand, link};
 pub use description::{RobotDescription, go1};
+pub use gesture::{Gesture, GestureController, GestureLibrary, GesturePhase, GestureStatus, GestureTiming, JointCommand, JointSensors};
 pub use joints::{JointKind, Leg, NUM_JOINTS, NUM_LEGS};
 pub use worker::Worker;
 

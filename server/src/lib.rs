@@ -11,6 +11,7 @@ pub mod arbiter;
 pub mod assets;
 pub mod auth;
 pub mod control;
+pub mod eval;
 pub mod limits;
 pub mod session;
 

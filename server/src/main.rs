@@ -48,6 +48,27 @@ enum CliCommand {
         #[arg(long, default_value = "0.0.0.0:8090")]
         go1_local: SocketAddr,
     },
+    /// Evaluate a deployed gesture policy in the simulation and print its metrics.
+    Eval {
+        /// The gesture (G1 … G5).
+        #[arg(long, default_value = "G1")]
+        gesture: String,
+        /// Number of episodes.
+        #[arg(long, default_value_t = 100)]
+        episodes: usize,
+        /// Active seconds per episode.
+        #[arg(long, default_value_t = 30.0)]
+        seconds: f64,
+        /// Seed of the initial-state randomisation.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Folder of policy manifests and ONNX files.
+        #[arg(long)]
+        policies: Option<std::path::PathBuf>,
+        /// Print only the JSON report.
+        #[arg(long)]
+        json: bool,
+    },
     /// Serve the Go1's UDP protocol from the simulation (a robot to test with).
     VirtualGo1 {
         /// Address of the sport-mode (high-level) controller.
@@ -82,6 +103,9 @@ fn main() -> ExitCode {
     let (robot, bind, operator_token, walk_timeout, go1) = match Cli::parse().command {
         CliCommand::Serve { robot, bind, operator_token, walk_timeout, go1_high, go1_local } => {
             (robot, bind, operator_token, walk_timeout, pawlink_server::Go1Config { high: go1_high, local: go1_local })
+        }
+        CliCommand::Eval { gesture, episodes, seconds, seed, policies, json } => {
+            return eval(&gesture, episodes, seconds, seed, policies, json);
         }
         CliCommand::VirtualGo1 { high, low, level, loss, delay_ms, corrupt } => {
             let level = match level {
@@ -156,6 +180,46 @@ fn virtual_go1(config: pawlink_virtual_go1::VirtualConfig, loss: f64, corrupt: f
         }
         Err(e) => {
             eprintln!("pawlink: cannot start the virtual Go1 on {} / {}: {e}", config.high, config.low);
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// `pawlink eval`: measure a gesture policy in the simulation.
+fn eval(gesture: &str, episodes: usize, seconds: f64, seed: u64, dir: Option<std::path::PathBuf>, json: bool) -> ExitCode {
+    let Some(gesture) = pawlink_robot::Gesture::from_name(gesture) else {
+        eprintln!("pawlink: unknown gesture {gesture:?} (G1 … G5)");
+        return ExitCode::FAILURE;
+    };
+    let dir = dir.unwrap_or_else(pawlink_policies::library::shipped_models_dir);
+    let robot = pawlink_policies::RobotSpec::go1(Some(pawlink_sim::GO1_MJCF));
+    let library = match pawlink_policies::PolicyLibrary::load_dir(&dir, &robot) {
+        Ok(library) => library,
+        Err(e) => {
+            eprintln!("pawlink: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    for warning in library.warnings() {
+        eprintln!("pawlink: warning: {warning}");
+    }
+    let Some(policy) = library.policy(gesture) else {
+        eprintln!("pawlink: no policy for {gesture} in {}", dir.display());
+        return ExitCode::FAILURE;
+    };
+    let target_height = policy.lock().unwrap_or_else(|e| e.into_inner()).manifest().target_height;
+    let config = pawlink_server::eval::EvalConfig { gesture, episodes, seconds, seed, target_height };
+    match pawlink_server::eval::evaluate(std::sync::Arc::new(library), &config) {
+        Ok((report, _)) => {
+            let mut out = std::io::stdout();
+            if !json {
+                let _ = writeln!(out, "{}", pawlink_server::eval::table(&report));
+            }
+            let _ = writeln!(out, "{}", serde_json::to_string(&report).expect("a report serialises"));
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("pawlink: {e}");
             ExitCode::FAILURE
         }
     }

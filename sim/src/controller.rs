@@ -4,7 +4,8 @@
 //! velocity and gravity support on the feet; targets are clamped to the joint limits.
 
 use pawlink_robot::joints::{clamp_to_limits, uniform_pose};
-use pawlink_robot::kinematics::{inverse, torques_for_foot_force};
+use pawlink_robot::kinematics::torques_for_foot_force;
+pub use pawlink_robot::poses::{STAND_LEG_HEIGHT, stand_pose};
 use pawlink_robot::{Activity, JointKind, Leg, NUM_JOINTS, RobotCommand};
 
 use crate::gait::Trot;
@@ -15,8 +16,6 @@ pub const KP: f64 = 100.0;
 pub const KD: f64 = 3.0;
 /// Derivative gain in damping mode, N·m·s/rad.
 pub const KD_DAMP: f64 = 3.0;
-/// Hip-to-foot height of the balanced stand, m (the base then stands ≈ 0.29–0.30 m high).
-pub const STAND_LEG_HEIGHT: f64 = 0.28;
 /// Joint pose of the folded legs (lying), per leg (hip, thigh, calf), rad.
 pub const LYING_LEG_POSE: [f64; 3] = [0.0, 1.2, -2.7];
 /// Fastest joint speed a posture transition asks for, rad/s.
@@ -24,17 +23,6 @@ const TRANSITION_SPEED: f64 = 1.5;
 const GRAVITY: f64 = 9.81;
 /// Every foot in stance.
 const ALL_FEET: [bool; 4] = [true; 4];
-
-/// The joint pose of the balanced stand: feet straight under the thigh joints.
-pub fn stand_pose() -> [f64; NUM_JOINTS] {
-    let mut q = [0.0; NUM_JOINTS];
-    for leg in Leg::ALL {
-        let foot = [0.0, leg.side_sign() * pawlink_robot::description::THIGH_OFFSET_Y, -STAND_LEG_HEIGHT];
-        let angles = inverse(leg, foot).expect("the stand pose is reachable");
-        q[3 * leg.index()..3 * leg.index() + 3].copy_from_slice(&angles);
-    }
-    q
-}
 
 /// The joint pose of the folded legs.
 pub fn lying_pose() -> [f64; NUM_JOINTS] {
@@ -164,7 +152,8 @@ impl Controller {
         let (q_now, support_now) = self.current_targets(m);
         self.behaviour = match command {
             RobotCommand::Damp => Behaviour::Damp,
-            RobotCommand::HoldPose => Behaviour::Hold { q: q_now, support: support_now },
+            // Gestures are run by the caller (the runner); holding is this controller's part.
+            RobotCommand::HoldPose | RobotCommand::Gesture(_) => Behaviour::Hold { q: q_now, support: support_now },
             RobotCommand::StandUp => {
                 let mut segments = Vec::new();
                 let lying = lying_pose();

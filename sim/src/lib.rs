@@ -9,8 +9,9 @@
 pub mod battery;
 pub mod controller;
 pub mod gait;
+pub mod gesture_run;
 pub mod physics;
 pub mod runner;
 
 pub use physics::{GO1_MJCF, Physics, PhysicsError, PhysicsParams};
-pub use runner::{SimConfig, SimHandle, SimulatedGo1, spawn};
+pub use runner::{SimConfig, SimHandle, SimulatedGo1, spawn, spawn_with_gestures};

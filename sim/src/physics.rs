@@ -38,6 +38,7 @@ pub enum PhysicsError {
 struct SensorLayout {
     quat: usize,
     gyro: usize,
+    accel: usize,
     linvel: usize,
     touch: [usize; 4],
 }
@@ -66,6 +67,7 @@ impl Physics {
         let sensors = SensorLayout {
             quat: sensor_address(&model, "imu_quat")?,
             gyro: sensor_address(&model, "imu_gyro")?,
+            accel: sensor_address(&model, "imu_acc")?,
             linvel: sensor_address(&model, "base_linvel")?,
             touch: [
                 sensor_address(&model, "FR_touch")?,
@@ -156,6 +158,26 @@ impl Physics {
             rpy: pawlink_robot::geometry::quat_to_rpy(quat),
             vel: [s[self.sensors.linvel], s[self.sensors.linvel + 1], s[self.sensors.linvel + 2]],
             gyro: [s[self.sensors.gyro], s[self.sensors.gyro + 1], s[self.sensors.gyro + 2]],
+        }
+    }
+
+    /// The IMU's specific force (accelerometer), body frame, m/s².
+    pub fn imu_accel(&self) -> [f64; 3] {
+        let s = self.data.sensordata();
+        [s[self.sensors.accel], s[self.sensors.accel + 1], s[self.sensors.accel + 2]]
+    }
+
+    /// Everything a joint-level controller may read, as the real Go1 reports it.
+    pub fn joint_sensors(&self) -> pawlink_robot::JointSensors {
+        let base = self.base();
+        pawlink_robot::JointSensors {
+            t: self.time(),
+            quat: base.quat,
+            gyro: base.gyro,
+            accel: self.imu_accel(),
+            q: self.joint_positions(),
+            dq: self.joint_velocities(),
+            foot_force: self.foot_forces(),
         }
     }
 

@@ -3,11 +3,16 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use std::sync::Arc;
+
 use pawlink_protocol::Health;
-use pawlink_robot::{BackendEnd, NUM_JOINTS, RobotCommand, RobotLink, RobotSnapshot, Worker};
+use pawlink_robot::{
+    Activity, BackendEnd, GestureLibrary, GestureTiming, NUM_JOINTS, RobotCommand, RobotLink, RobotSnapshot, Worker,
+};
 
 use crate::battery::Battery;
 use crate::controller::{Controller, Measured, lying_pose};
+use crate::gesture_run::GestureRun;
 use crate::physics::{Physics, PhysicsError, PhysicsParams};
 
 /// Roll or pitch beyond which the robot counts as fallen, rad.
@@ -26,11 +31,18 @@ pub struct SimConfig {
     pub realtime_factor: f64,
     /// Battery charge at start, %.
     pub battery_percent: f64,
+    /// How long a gesture's phases last.
+    pub gesture_timing: GestureTiming,
 }
 
 impl Default for SimConfig {
     fn default() -> Self {
-        SimConfig { physics: PhysicsParams::default(), realtime_factor: 1.0, battery_percent: 100.0 }
+        SimConfig {
+            physics: PhysicsParams::default(),
+            realtime_factor: 1.0,
+            battery_percent: 100.0,
+            gesture_timing: GestureTiming::default(),
+        }
     }
 }
 
@@ -41,6 +53,9 @@ pub struct SimulatedGo1 {
     fault: Option<String>,
     commands_applied: u64,
     battery: Battery,
+    gestures: Option<Arc<dyn GestureLibrary>>,
+    gesture_timing: GestureTiming,
+    gesture: Option<GestureRun>,
 }
 
 impl SimulatedGo1 {
@@ -49,7 +64,38 @@ impl SimulatedGo1 {
         let mut physics = Physics::new(params)?;
         physics.place(START_HEIGHT, &lying_pose());
         let controller = Controller::new(physics.total_mass());
-        Ok(SimulatedGo1 { physics, controller, fault: None, commands_applied: 0, battery: Battery::new(100.0) })
+        Ok(SimulatedGo1 {
+            physics,
+            controller,
+            fault: None,
+            commands_applied: 0,
+            battery: Battery::new(100.0),
+            gestures: None,
+            gesture_timing: GestureTiming::default(),
+            gesture: None,
+        })
+    }
+
+    /// The same robot able to run the gestures of `library`, with phases lasting `timing`.
+    pub fn with_gestures(mut self, library: Arc<dyn GestureLibrary>, timing: GestureTiming) -> Self {
+        self.gestures = Some(library);
+        self.gesture_timing = timing;
+        self
+    }
+
+    /// Place the robot standing (base at `height`, joints at `q`, at rest) and hold that pose:
+    /// a start for tests and evaluations that skips standing up.
+    pub fn place_standing(&mut self, height: f64, q: &[f64; NUM_JOINTS]) {
+        self.physics.place(height, q);
+        self.gesture = None;
+        self.fault = None;
+        let m = self.measured();
+        self.controller.apply(RobotCommand::HoldPose, &m);
+    }
+
+    /// The physics (read-only), for measurements.
+    pub fn physics(&self) -> &Physics {
+        &self.physics
     }
 
     /// The same robot with its battery charged to `percent`.
@@ -68,28 +114,69 @@ impl SimulatedGo1 {
         }
     }
 
-    /// Start executing a command.
+    /// Start executing a command. While a gesture runs, any command but `Damp` first returns
+    /// the gesture to the stand and then takes effect.
     pub fn apply(&mut self, command: RobotCommand) {
         if command != RobotCommand::Damp {
             self.fault = None;
         }
-        let m = self.measured();
-        self.controller.apply(command, &m);
         self.commands_applied += 1;
+        if let Some(run) = &mut self.gesture {
+            if command != RobotCommand::Damp {
+                run.finish_then(command);
+                return;
+            }
+            self.gesture = None;
+        }
+        self.start(command);
     }
 
-    /// One physics step (2 ms) under the controller; damps the robot if it has fallen.
+    fn start(&mut self, command: RobotCommand) {
+        let m = self.measured();
+        if let RobotCommand::Gesture(gesture) = command {
+            let started = match &self.gestures {
+                Some(library) => library.start(gesture, self.gesture_timing, &self.physics.joint_sensors()),
+                None => Err("this simulation has no gesture policies".to_owned()),
+            };
+            match started {
+                Ok(controller) => self.gesture = Some(GestureRun::new(controller, m.t)),
+                Err(why) => self.fail(format!("gesture {gesture} could not start ({why}): motors damped")),
+            }
+        }
+        self.controller.apply(command, &m);
+    }
+
+    fn fail(&mut self, why: String) {
+        self.fault = Some(why);
+        self.gesture = None;
+        let m = self.measured();
+        self.controller.apply(RobotCommand::Damp, &m);
+    }
+
+    /// One physics step (2 ms) under the controller or the running gesture; damps the robot
+    /// if it has fallen.
     pub fn step(&mut self) {
         let m = self.measured();
-        let tau = self.controller.torques(&m, self.physics.timestep());
+        let tau = match self.gesture.as_mut().map(|run| run.torques(&self.physics)) {
+            Some(Ok(Some(tau))) => tau,
+            Some(Ok(None)) => {
+                // The gesture has returned to the stand: the behaviour controller takes over.
+                let next = self.gesture.take().and_then(GestureRun::into_pending).unwrap_or(RobotCommand::BalanceStand);
+                self.start(next);
+                self.controller.torques(&m, self.physics.timestep())
+            }
+            Some(Err(why)) => {
+                self.fail(format!("gesture failed ({why}): motors damped"));
+                self.controller.torques(&m, self.physics.timestep())
+            }
+            None => self.controller.torques(&m, self.physics.timestep()),
+        };
         self.physics.step(&tau);
         self.battery.drain(&tau, &m.dq, self.physics.timestep());
-        if self.controller.command() != Some(RobotCommand::Damp) {
+        if self.controller.command() != Some(RobotCommand::Damp) || self.gesture.is_some() {
             let [roll, pitch, _] = self.physics.base().rpy;
             if roll.abs() > FALL_ANGLE || pitch.abs() > FALL_ANGLE {
-                self.fault = Some(format!("fall detected (roll {roll:.2} rad, pitch {pitch:.2} rad): motors damped"));
-                let m = self.measured();
-                self.controller.apply(RobotCommand::Damp, &m);
+                self.fail(format!("fall detected (roll {roll:.2} rad, pitch {pitch:.2} rad): motors damped"));
             }
         }
     }
@@ -114,8 +201,15 @@ impl SimulatedGo1 {
             base: self.physics.base(),
             joints: self.physics.joints(),
             foot_force: self.physics.foot_forces(),
-            command: self.controller.command(),
-            activity: self.controller.activity(self.physics.time()),
+            command: match &self.gesture {
+                Some(run) => Some(run.command()),
+                None => self.controller.command(),
+            },
+            activity: match &self.gesture {
+                Some(_) => Activity::Gesturing,
+                None => self.controller.activity(self.physics.time()),
+            },
+            gesture: self.gesture.as_ref().map(GestureRun::status),
             fault: self.fault.clone(),
             commands_applied: self.commands_applied,
             last_command_latency: None,
@@ -135,7 +229,18 @@ pub type SimHandle = Worker;
 /// Start the simulated Go1 on its own thread, paced to the wall clock.
 pub fn spawn(config: SimConfig) -> Result<(RobotLink, SimHandle), PhysicsError> {
     // Loaded here so that a broken model is reported to the caller, not lost in the thread.
-    let robot = SimulatedGo1::new(config.physics)?.with_battery(config.battery_percent);
+    spawn_with_gestures(config, None)
+}
+
+/// Start the simulated Go1 with gesture policies from `library`.
+pub fn spawn_with_gestures(
+    config: SimConfig,
+    library: Option<Arc<dyn GestureLibrary>>,
+) -> Result<(RobotLink, SimHandle), PhysicsError> {
+    let mut robot = SimulatedGo1::new(config.physics)?.with_battery(config.battery_percent);
+    if let Some(library) = library {
+        robot = robot.with_gestures(library, config.gesture_timing);
+    }
     let (link, end) = pawlink_robot::link();
     let worker = Worker::spawn("sim-go1", move |stop| run(robot, end, config.realtime_factor, stop))
         .expect("spawning the simulation thread");

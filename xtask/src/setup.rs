@@ -3,6 +3,7 @@
 //!
 //! - MuJoCo's shared library, taken from its PyPI wheel (the wheel is the registry's only
 //!   build of it), into `.cache/native/` with the unversioned name the build script links;
+//!   ONNX Runtime's likewise, for the policies (loaded at run time);
 //! - the wasm32 target for the browser crates, and the page's generated assets (the gesture
 //!   rules as wasm, MediaPipe's runtime and models: see `web_assets`);
 //! - for tests: Debian's Chromium and the browser test's npm packages.
@@ -13,6 +14,8 @@ use crate::shell::{available, run};
 
 /// MuJoCo version the `mujoco-rs` binding is built for.
 const MUJOCO_VERSION: &str = "3.17.0";
+/// ONNX Runtime version whose C API `ort` is built for (`api-31` and later).
+const ONNXRUNTIME_VERSION: &str = "1.32.0";
 /// Where the native libraries go (see `.cargo/config.toml`).
 pub const NATIVE_DIR: &str = ".cache/native";
 /// Where downloaded wheels are kept.
@@ -30,6 +33,7 @@ pub enum Scope {
 /// Set up for `scope`.
 pub fn setup(root: &Path, scope: Scope) -> Result<(), String> {
     mujoco_library(root)?;
+    onnxruntime_library(root)?;
     wasm_target(root)?;
     crate::web_assets::ensure(root)?;
     if scope == Scope::Tests {
@@ -46,26 +50,44 @@ fn mujoco_library(root: &Path) -> Result<(), String> {
     if native.join(&versioned).exists() && native.join("libmujoco.so").exists() {
         return Ok(());
     }
-    std::fs::create_dir_all(&native).map_err(|e| format!("cannot create {NATIVE_DIR}: {e}"))?;
-    let wheels = root.join(WHEEL_DIR);
-    download_wheel(root, &format!("mujoco=={MUJOCO_VERSION}"))?;
-    let wheel = std::fs::read_dir(&wheels)
-        .map_err(|e| format!("cannot read {WHEEL_DIR}: {e}"))?
-        .filter_map(Result::ok)
-        .map(|e| e.path())
-        .find(|p| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with(&format!("mujoco-{MUJOCO_VERSION}-"))))
-        .ok_or_else(|| format!("pip left no mujoco {MUJOCO_VERSION} wheel in {WHEEL_DIR}"))?;
-    // A wheel is a zip file; Python's zipfile module extracts the one member we need.
-    let script = format!(
-        "import sys, zipfile; open(sys.argv[2], 'wb').write(zipfile.ZipFile(sys.argv[1]).read('mujoco/{versioned}'))"
-    );
-    let target = native.join(&versioned);
-    run(root, "python3", &["-c", &script, &wheel.to_string_lossy(), &target.to_string_lossy()])?;
+    library_from_wheel(root, "mujoco", MUJOCO_VERSION, &format!("mujoco/{versioned}"))?;
     let link = native.join("libmujoco.so");
     let _ = std::fs::remove_file(&link);
     std::os::unix::fs::symlink(&versioned, &link).map_err(|e| format!("cannot link libmujoco.so: {e}"))?;
     println!("MuJoCo {MUJOCO_VERSION} library ready in {NATIVE_DIR}");
     Ok(())
+}
+
+/// ONNX Runtime for the policies' inference, loaded at run time by `ort` (`load-dynamic`).
+fn onnxruntime_library(root: &Path) -> Result<(), String> {
+    let versioned = format!("libonnxruntime.so.{ONNXRUNTIME_VERSION}");
+    if root.join(NATIVE_DIR).join(&versioned).exists() {
+        return Ok(());
+    }
+    library_from_wheel(root, "onnxruntime", ONNXRUNTIME_VERSION, &format!("onnxruntime/capi/{versioned}"))?;
+    println!("ONNX Runtime {ONNXRUNTIME_VERSION} library ready in {NATIVE_DIR}");
+    Ok(())
+}
+
+/// Extract `member` of the PyPI wheel `package==version` into `.cache/native` under its own
+/// file name (the wheel is the registry's only build of these native libraries).
+fn library_from_wheel(root: &Path, package: &str, version: &str, member: &str) -> Result<(), String> {
+    let native = root.join(NATIVE_DIR);
+    std::fs::create_dir_all(&native).map_err(|e| format!("cannot create {NATIVE_DIR}: {e}"))?;
+    let wheels = root.join(WHEEL_DIR);
+    download_wheel(root, &format!("{package}=={version}"))?;
+    let prefix = format!("{package}-{version}-");
+    let wheel = std::fs::read_dir(&wheels)
+        .map_err(|e| format!("cannot read {WHEEL_DIR}: {e}"))?
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .find(|p| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with(&prefix)))
+        .ok_or_else(|| format!("pip left no {package} {version} wheel in {WHEEL_DIR}"))?;
+    let file = member.rsplit('/').next().unwrap_or(member);
+    // A wheel is a zip file; Python's zipfile module extracts the one member we need.
+    let script = "import sys, zipfile; open(sys.argv[2], 'wb').write(zipfile.ZipFile(sys.argv[1]).read(sys.argv[3]))";
+    let target = native.join(file);
+    run(root, "python3", &["-c", script, &wheel.to_string_lossy(), &target.to_string_lossy(), member])
 }
 
 /// Fetch one wheel (no dependencies) for CPython 3.11 on x86-64 Linux into `.cache/wheels`: the

@@ -217,7 +217,7 @@ STAGES: dict[int, StageConfig] = {
         target_height=0.27,
         gamma=0.995,
         entropy_coef=0.01,
-        budget_steps=4_000_000,
+        budget_steps=1_600_000,
     ),
     3: StageConfig(
         name="stage3_extend",

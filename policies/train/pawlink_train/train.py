@@ -117,11 +117,15 @@ def train_stage(stage_id: int, run_dir: Path, seed: int, budget_steps: int | Non
         {"stage": stage_id, "stage_config": as_dict(stage), "env": as_dict(env_cfg), "ppo": as_dict(ppo),
          "seed": seed, "budget_steps": budget, "iterations": iterations}, indent=1))
     log_path = out / "log.csv"
-    new_log = not log_path.exists() or start_it == 0
-    log = open(log_path, "w" if new_log else "a", newline="")
+    kept = []
+    if log_path.exists() and start_it > 0:
+        # Rows written after the checkpoint being resumed are redone: drop them.
+        with open(log_path, newline="") as f:
+            kept = [r for r in csv.DictReader(f) if int(r["iteration"]) < start_it]
+    log = open(log_path, "w", newline="")
     writer = csv.DictWriter(log, fieldnames=LOG_FIELDS)
-    if new_log:
-        writer.writeheader()
+    writer.writeheader()
+    writer.writerows(kept)
     obs = venv.get_observations()
     alg.train_mode()
     for it in range(start_it, iterations):

@@ -1,0 +1,257 @@
+//! `pawlink eval`: run a deployed gesture policy in the Rust simulation (the same code path as
+//! `pawlink serve`: physics, gesture schedule, ONNX runtime) and measure it with the paper's
+//! metrics. Episodes start from randomised stands; nothing runs against the wall clock.
+
+use std::sync::Arc;
+
+use pawlink_robot::{Gesture, GestureLibrary, GestureTiming, Leg, RobotCommand};
+use pawlink_sim::{PhysicsParams, SimulatedGo1};
+use serde::Serialize;
+
+/// How to evaluate.
+#[derive(Debug, Clone, Copy)]
+pub struct EvalConfig {
+    /// The gesture.
+    pub gesture: Gesture,
+    /// Number of episodes.
+    pub episodes: usize,
+    /// Active time of each episode's gesture, s (the episode length).
+    pub seconds: f64,
+    /// Seed of the initial-state randomisation.
+    pub seed: u64,
+    /// Base height the policy holds, m (from its manifest).
+    pub target_height: f64,
+}
+
+/// Lift success is counted from this long after the command, s (the paper's rule).
+pub const LIFT_GRACE: f64 = 1.5;
+/// The lifted foot carries less than this, N.
+pub const LIFTED_FORCE: f64 = 5.0;
+/// Each support foot carries more than this, N.
+pub const SUPPORT_FORCE: f64 = 10.0;
+/// A foot is in contact above this force, N.
+pub const CONTACT_FORCE: f64 = 5.0;
+const FL: usize = Leg::FrontLeft as usize;
+
+/// The figures of one episode.
+#[derive(Debug, Clone, Copy, Serialize, Default)]
+pub struct EpisodeMetrics {
+    /// Fraction of states (from 1.5 s after the command to the end of the active phase) with
+    /// the FL foot < 5 N, every other foot > 10 N, base height 0.20–0.36 m, |roll|, |pitch| < 0.5.
+    pub lift_success: f64,
+    /// Mean base height over those states, m.
+    pub mean_height: f64,
+    /// Mean number of feet in contact (> 5 N).
+    pub mean_contacts: f64,
+    /// Mean FL foot force, N.
+    pub fl_force: f64,
+    /// Root mean square of roll, degrees.
+    pub roll_rms_deg: f64,
+    /// Time until the first state with the paw lifted, s after the command (None: never).
+    pub first_lift: Option<f64>,
+    /// Whether the robot fell.
+    pub fell: bool,
+    /// Seconds from the command to the end of the active phase or the fall.
+    pub duration: f64,
+}
+
+/// The figures over all episodes.
+#[derive(Debug, Clone, Serialize)]
+pub struct EvalReport {
+    /// The gesture.
+    pub gesture: String,
+    /// Episodes run.
+    pub episodes: usize,
+    /// Active seconds per episode.
+    pub seconds: f64,
+    /// The seed.
+    pub seed: u64,
+    /// Mean lift success.
+    pub lift_success: f64,
+    /// Lowest lift success of an episode.
+    pub lift_success_min: f64,
+    /// Mean base height, m.
+    pub mean_height: f64,
+    /// The policy's target height, m.
+    pub target_height: f64,
+    /// |mean height − target|, m.
+    pub height_error: f64,
+    /// Mean feet in contact.
+    pub mean_contacts: f64,
+    /// Mean FL force, N.
+    pub fl_force: f64,
+    /// Roll RMS, degrees.
+    pub roll_rms_deg: f64,
+    /// Mean time to the first lift, s.
+    pub first_lift_mean: Option<f64>,
+    /// Slowest first lift, s.
+    pub first_lift_max: Option<f64>,
+    /// Episodes that fell.
+    pub falls: usize,
+    /// Mean episode duration, s.
+    pub episode_duration: f64,
+}
+
+/// A small deterministic generator (SplitMix64) for the initial states.
+struct SplitMix(u64);
+
+impl SplitMix {
+    fn next_f64(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+}
+
+/// Run one episode.
+pub fn episode(
+    library: Arc<dyn GestureLibrary>,
+    config: &EvalConfig,
+    rng_seed: u64,
+) -> Result<EpisodeMetrics, String> {
+    let mut rng = SplitMix(rng_seed);
+    let timing = GestureTiming { active: config.seconds, ..GestureTiming::default() };
+    let mut robot =
+        SimulatedGo1::new(PhysicsParams::default()).map_err(|e| e.to_string())?.with_gestures(library, timing);
+    // A randomised stand: joints off the stand pose, then the stand controller settles it.
+    let mut q = pawlink_robot::poses::stand_pose();
+    for x in &mut q {
+        *x += rng.uniform(-0.08, 0.08);
+    }
+    robot.place_standing(0.31, &q);
+    robot.apply(RobotCommand::BalanceStand);
+    let settle_until = robot.time() + rng.uniform(1.0, 1.5);
+    while robot.time() < settle_until {
+        robot.step();
+    }
+    robot.apply(RobotCommand::Gesture(config.gesture));
+    let t0 = robot.time();
+    let active_end = t0 + timing.settle + timing.active;
+    let steps_per_state = 10;
+    let mut m = EpisodeMetrics::default();
+    let (mut n, mut successes, mut roll_sq) = (0usize, 0usize, 0.0);
+    let mut step = 0usize;
+    while robot.time() < active_end - 1e-9 {
+        robot.step();
+        step += 1;
+        let s = robot.snapshot();
+        if s.fault.is_some() {
+            m.fell = true;
+            break;
+        }
+        if step % steps_per_state != 0 {
+            continue;
+        }
+        let f = s.foot_force;
+        let lifted = f[FL] < LIFTED_FORCE;
+        if lifted && m.first_lift.is_none() {
+            m.first_lift = Some(s.t - t0);
+        }
+        if s.t - t0 < LIFT_GRACE {
+            continue;
+        }
+        let [roll, pitch, _] = s.base.rpy;
+        let h = s.base.pos[2];
+        let supported = f.iter().enumerate().all(|(i, &x)| i == FL || x > SUPPORT_FORCE);
+        if lifted && supported && (0.20..=0.36).contains(&h) && roll.abs() < 0.5 && pitch.abs() < 0.5 {
+            successes += 1;
+        }
+        n += 1;
+        m.mean_height += h;
+        m.mean_contacts += f.iter().filter(|&&x| x > CONTACT_FORCE).count() as f64;
+        m.fl_force += f[FL];
+        roll_sq += roll * roll;
+    }
+    m.duration = robot.time() - t0;
+    if n > 0 {
+        let n = n as f64;
+        m.lift_success = successes as f64 / n;
+        m.mean_height /= n;
+        m.mean_contacts /= n;
+        m.fl_force /= n;
+        m.roll_rms_deg = (roll_sq / n).sqrt().to_degrees();
+    }
+    if m.fell {
+        // States after a fall count as failures.
+        let expected = ((active_end - t0 - LIFT_GRACE) / 0.02).max(1.0);
+        m.lift_success = successes as f64 / expected;
+    }
+    Ok(m)
+}
+
+/// Run every episode and summarise.
+pub fn evaluate(library: Arc<dyn GestureLibrary>, config: &EvalConfig) -> Result<(EvalReport, Vec<EpisodeMetrics>), String> {
+    if config.episodes == 0 || !(config.seconds > LIFT_GRACE) {
+        return Err(format!("need at least one episode and more than {LIFT_GRACE} s"));
+    }
+    if !library.available().contains(&config.gesture) {
+        return Err(format!("no policy for {} is loaded", config.gesture));
+    }
+    let mut episodes = Vec::with_capacity(config.episodes);
+    for i in 0..config.episodes {
+        let seed = config.seed.wrapping_mul(1_000_003).wrapping_add(i as u64);
+        episodes.push(episode(library.clone(), config, seed)?);
+    }
+    let n = episodes.len() as f64;
+    let mean = |f: fn(&EpisodeMetrics) -> f64| episodes.iter().map(f).sum::<f64>() / n;
+    let lifts: Vec<f64> = episodes.iter().filter_map(|e| e.first_lift).collect();
+    let mean_height = mean(|e| e.mean_height);
+    let report = EvalReport {
+        gesture: config.gesture.to_string(),
+        episodes: episodes.len(),
+        seconds: config.seconds,
+        seed: config.seed,
+        lift_success: mean(|e| e.lift_success),
+        lift_success_min: episodes.iter().map(|e| e.lift_success).fold(f64::INFINITY, f64::min),
+        mean_height,
+        target_height: config.target_height,
+        height_error: (mean_height - config.target_height).abs(),
+        mean_contacts: mean(|e| e.mean_contacts),
+        fl_force: mean(|e| e.fl_force),
+        roll_rms_deg: mean(|e| e.roll_rms_deg),
+        first_lift_mean: (!lifts.is_empty()).then(|| lifts.iter().sum::<f64>() / lifts.len() as f64),
+        first_lift_max: lifts.iter().copied().reduce(f64::max),
+        falls: episodes.iter().filter(|e| e.fell).count(),
+        episode_duration: mean(|e| e.duration),
+    };
+    Ok((report, episodes))
+}
+
+/// The report as a table for people.
+pub fn table(r: &EvalReport) -> String {
+    let opt = |x: Option<f64>| x.map_or("never".to_owned(), |v| format!("{v:.2} s"));
+    format!(
+        "gesture {g}: {n} episodes of {s} s active, seed {seed}\n\
+         | metric | value |\n|---|---|\n\
+         | lift success | {ls:.1} % (worst episode {lmin:.1} %) |\n\
+         | base height | {h:.3} m (target {t:.3} m, error {e:.3} m) |\n\
+         | feet in contact | {c:.2} / 4 |\n\
+         | FL force | {fl:.1} N |\n\
+         | roll RMS | {roll:.1}° |\n\
+         | first lift | mean {fm}, slowest {fx} |\n\
+         | falls | {falls} |\n\
+         | episode duration | {d:.1} s |",
+        g = r.gesture,
+        n = r.episodes,
+        s = r.seconds,
+        seed = r.seed,
+        ls = 100.0 * r.lift_success,
+        lmin = 100.0 * r.lift_success_min,
+        h = r.mean_height,
+        t = r.target_height,
+        e = r.height_error,
+        c = r.mean_contacts,
+        fl = r.fl_force,
+        roll = r.roll_rms_deg,
+        fm = opt(r.first_lift_mean),
+        fx = opt(r.first_lift_max),
+        falls = r.falls,
+        d = r.episode_duration,
+    )
+}
