@@ -21,6 +21,8 @@ const ui = {
   pitch: document.getElementById('pitch'),
   groundSpeed: document.getElementById('ground-speed'),
   feet: document.getElementById('feet'),
+  gesture: document.getElementById('gesture'),
+  pawHeight: document.getElementById('paw-height'),
   time: document.getElementById('time'),
   latency: document.getElementById('latency'),
   robotLatency: document.getElementById('robot-latency'),
@@ -38,6 +40,7 @@ let nextId = 1;
 const pending = new Map(); // command id -> { command, sentAt }
 let lastStateAt = 0;
 let retryMs = 500;
+let gestures = [];        // social gestures the robot can perform (from `welcome`)
 
 function setConnection(state, text) {
   ui.connection.dataset.state = state;
@@ -53,7 +56,11 @@ function updateButtons() {
   for (const button of ui.buttons) {
     const connected = socket && socket.readyState === WebSocket.OPEN && role;
     const allowed = role === 'operator' || button.dataset.viewer === 'yes';
-    button.disabled = !(connected && allowed);
+    const possible = button.dataset.gesture !== 'yes' || gestures.includes(button.dataset.command);
+    button.disabled = !(connected && allowed && possible);
+    if (button.dataset.gesture === 'yes' && !gestures.includes(button.dataset.command)) {
+      button.title = `${button.dataset.command}: this robot has no trained policy for it yet`;
+    }
   }
 }
 
@@ -100,6 +107,7 @@ function handle(msg) {
       setConnection('connected', 'Connected');
       ui.role.textContent = role === 'operator' ? 'You have control' : 'Watching (viewer)';
       ui.robot.textContent = `robot: ${msg.robot}`;
+      gestures = Array.isArray(msg.gestures) ? msg.gestures : [];
       if (role === 'operator') showNotice('');
       else if (!operatorToken) showNotice('Viewer page: you can watch and press E-STOP. Open the operator link to control the robot.');
       updateButtons();
@@ -134,6 +142,9 @@ function showState(s) {
   ui.pitch.textContent = fmt(s.base.rpy[1] * DEG, 1);
   ui.groundSpeed.textContent = fmt(Math.hypot(s.base.vel[0], s.base.vel[1]), 2);
   ui.feet.textContent = s.foot_force.map((f) => f.toFixed(0)).join(' · ');
+  ui.gesture.textContent = s.gesture ? `${s.gesture.gesture}: ${s.gesture.phase}` : 'none';
+  ui.gesture.dataset.phase = s.gesture ? s.gesture.phase : '';
+  ui.pawHeight.textContent = s.feet ? fmt(s.feet[1].height, 3) : '—';
   ui.time.textContent = fmt(s.t, 1);
   ui.robotLatency.textContent = s.command_latency_ms == null ? '—' : fmt(s.command_latency_ms, 1);
   showHealth(s.health || {});
@@ -142,7 +153,8 @@ function showState(s) {
     const c = button.dataset.command;
     const active = (c === 'MOVE_FWD' && s.motion === 'walk_forward') || (c === 'MOVE_BWD' && s.motion === 'walk_backward')
       || (c === 'TURN_LEFT' && s.motion === 'turn_left') || (c === 'TURN_RIGHT' && s.motion === 'turn_right')
-      || (c === 'STAND' && s.motion === 'stand_up') || (c === 'SIT' && s.motion === 'sit_down');
+      || (c === 'STAND' && s.motion === 'stand_up') || (c === 'SIT' && s.motion === 'sit_down')
+      || (s.gesture != null && c === s.gesture.gesture);
     button.classList.toggle('active', active);
   }
 }

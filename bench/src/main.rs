@@ -9,6 +9,7 @@ mod gestures;
 mod go1_link;
 mod latency;
 mod pd_loop;
+mod policy;
 mod sim_speed;
 
 use std::path::PathBuf;
@@ -39,13 +40,14 @@ fn main() -> ExitCode {
     };
     let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
     let mut rows = Vec::new();
-    let steps: [(&str, Box<Measurement<'_>>); 6] = [
+    let steps: [(&str, Box<Measurement<'_>>); 7] = [
         ("simulation speed", Box::new(|| runtime.block_on(sim_speed::measure()))),
         ("command latency", Box::new(|| runtime.block_on(latency::measure()))),
         ("state fan-out", Box::new(|| runtime.block_on(fanout::measure(&pawlink)))),
         ("PD loop", Box::new(|| pd_loop::measure(&python))),
         ("Go1 link", Box::new(go1_link::measure)),
         ("gesture rules", Box::new(gestures::measure)),
+        ("policy inference", Box::new(policy::measure)),
     ];
     for (what, step) in steps {
         eprintln!("bench: {what}…");

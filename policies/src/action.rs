@@ -52,8 +52,8 @@ impl ActionFilter {
         if raw.len() != NUM_JOINTS || raw.iter().any(|x| !x.is_finite()) {
             return Err(format!("the policy produced an invalid action {raw:?}"));
         }
-        for i in 0..NUM_JOINTS {
-            let a = f64::from(raw[i]).clamp(-self.clip, self.clip);
+        for (i, &out) in raw.iter().enumerate() {
+            let a = f64::from(out).clamp(-self.clip, self.clip);
             let wanted = self.default_pose[i] + self.scale * a;
             let previous = self.targets[i];
             let smoothed = self.smoothing * wanted + (1.0 - self.smoothing) * previous;

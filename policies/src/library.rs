@@ -40,7 +40,11 @@ impl PolicyLibrary {
         for path in paths {
             let policy = Policy::load(&path, robot)?;
             let Some(gesture) = Gesture::from_name(&policy.manifest().gesture) else {
-                warnings.push(format!("{}: gesture {:?} is unknown; skipped", path.display(), policy.manifest().gesture));
+                warnings.push(format!(
+                    "{}: gesture {:?} is unknown; skipped",
+                    path.display(),
+                    policy.manifest().gesture
+                ));
                 continue;
             };
             warnings.extend(policy.warnings().iter().cloned());

@@ -218,7 +218,10 @@ impl Manifest {
             return Err(fail(format!("joint order {:?} is not the robot's {:?}", self.joint_names, robot.joint_names)));
         }
         if !close(&self.default_pose, &robot.default_pose) {
-            return Err(fail(format!("default pose {:?} is not the robot's stand {:?}", self.default_pose, robot.default_pose)));
+            return Err(fail(format!(
+                "default pose {:?} is not the robot's stand {:?}",
+                self.default_pose, robot.default_pose
+            )));
         }
         let limits: Vec<f64> = self.position_limits.iter().flatten().copied().collect();
         let robot_limits: Vec<f64> = robot.position_limits.iter().flatten().copied().collect();
@@ -244,7 +247,12 @@ impl Manifest {
         }
         crate::observation::check_layout(&self.observation).map_err(|why| fail(why.to_owned()))?;
         let a = &self.action;
-        if !(a.clip > 0.0 && a.scale > 0.0 && (0.0..=1.0).contains(&a.smoothing) && a.smoothing > 0.0 && a.max_target_step > 0.0) {
+        if !(a.clip > 0.0
+            && a.scale > 0.0
+            && (0.0..=1.0).contains(&a.smoothing)
+            && a.smoothing > 0.0
+            && a.max_target_step > 0.0)
+        {
             return Err(fail("action post-processing parameters out of range".into()));
         }
         let mut warnings = Vec::new();

@@ -51,10 +51,8 @@ pub fn library_candidates() -> Vec<PathBuf> {
 fn environment() -> Result<&'static Environment, OnnxError> {
     static ENV: OnceLock<Result<Environment, String>> = OnceLock::new();
     ENV.get_or_init(|| {
-        let path = library_candidates()
-            .into_iter()
-            .find(|p| p.exists())
-            .ok_or_else(|| format!("{ORT_LIBRARY} not found"))?;
+        let path =
+            library_candidates().into_iter().find(|p| p.exists()).ok_or_else(|| format!("{ORT_LIBRARY} not found"))?;
         ort::init_from(&path)
             .map_err(|e| format!("{}: {e}", path.display()))?
             .with_name("pawlink")
@@ -100,9 +98,14 @@ impl OnnxModel {
     /// Run the network on one observation.
     pub fn run(&mut self, obs: &[f32]) -> Result<Vec<f32>, OnnxError> {
         if obs.len() != self.input_size {
-            return Err(OnnxError::Run(format!("{} observation values for an input of {}", obs.len(), self.input_size)));
+            return Err(OnnxError::Run(format!(
+                "{} observation values for an input of {}",
+                obs.len(),
+                self.input_size
+            )));
         }
-        let input = TensorRef::from_array_view(([1usize, obs.len()], obs)).map_err(|e| OnnxError::Run(e.to_string()))?;
+        let input =
+            TensorRef::from_array_view(([1usize, obs.len()], obs)).map_err(|e| OnnxError::Run(e.to_string()))?;
         let outputs =
             self.session.run(ort::inputs![self.input.as_str() => input]).map_err(|e| OnnxError::Run(e.to_string()))?;
         let (_, values) =

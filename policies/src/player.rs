@@ -83,7 +83,8 @@ impl GestureController for GesturePlayer {
         let elapsed = sensors.t - self.start_t;
         // Half a period of slack so that a phase of N periods lasts exactly N calls.
         let slack = 0.5 * self.period;
-        if self.return_t.is_none() && (self.finish_requested || elapsed + slack >= self.timing.settle + self.timing.active)
+        if self.return_t.is_none()
+            && (self.finish_requested || elapsed + slack >= self.timing.settle + self.timing.active)
         {
             self.return_t = Some(sensors.t);
         }

@@ -11,7 +11,8 @@ pub use messages::{
     AckStatus, ClientMessage, DecodeError, ErrorCode, Event, EventKind, Role, ServerMessage, Welcome, decode_client,
 };
 pub use state::{
-    BaseState, CRITICAL_BATTERY_PERCENT, Health, JointState, LOW_BATTERY_PERCENT, Mode, Motion, StateMessage,
+    BaseState, CRITICAL_BATTERY_PERCENT, FootState, GestureState, Health, JointState, LOW_BATTERY_PERCENT, Mode,
+    Motion, StateMessage,
 };
 
 /// Protocol version announced in `welcome`.
@@ -35,6 +36,8 @@ mod tests {
             base: BaseState::default(),
             joints: JointState::default(),
             foot_force: [0.0; 4],
+            feet: [FootState::default(); 4],
+            gesture: None,
             operator_connected: true,
             robot: "sim".into(),
             command_latency_ms: Some(1.5),

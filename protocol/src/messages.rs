@@ -145,6 +145,9 @@ pub struct Welcome {
     pub speed_levels: Vec<f64>,
     /// Seconds after which a walk without a renewed command stops by itself.
     pub walk_timeout_s: f64,
+    /// The social gestures this robot can perform (`G1` …).
+    #[serde(default)]
+    pub gestures: Vec<String>,
 }
 
 /// Contents of `event`.

@@ -49,6 +49,8 @@ pub enum Mode {
     Standing,
     /// Walking or turning.
     Walking,
+    /// Performing a social gesture (joint-level control by a learned policy).
+    Gesturing,
     /// Emergency stop latched: damped, motion refused until RESET.
     Estop,
     /// A fault (fall, lost robot) latched: damped, motion refused until RESET.
@@ -71,6 +73,28 @@ pub enum Motion {
     TurnLeft,
     /// Turning right in place.
     TurnRight,
+    /// A social gesture (G1 … G5); the state's `gesture` says which and where it is.
+    Gesture,
+}
+
+/// One foot, from the joint angles and the base pose.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct FootState {
+    /// Centre of the foot in the body (trunk) frame, m.
+    pub pos_body: [f64; 3],
+    /// Height of the foot's sole above the ground plane (z = 0), m.
+    pub height: f64,
+}
+
+/// The social gesture being performed.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct GestureState {
+    /// `G1` … `G5`.
+    pub gesture: String,
+    /// The policy performing it.
+    pub policy: String,
+    /// `settling`, `active` or `returning`.
+    pub phase: String,
 }
 
 /// The robot's health: battery, temperatures, link quality. `None` where the backend cannot tell.
@@ -110,6 +134,10 @@ pub struct StateMessage {
     pub joints: JointState,
     /// Vertical foot contact forces, N, in leg order FR, FL, RR, RL.
     pub foot_force: [f64; 4],
+    /// Foot positions (body frame) and heights above the ground, leg order FR, FL, RR, RL.
+    pub feet: [FootState; 4],
+    /// The social gesture being performed, if any.
+    pub gesture: Option<GestureState>,
     /// Whether an operator is connected.
     pub operator_connected: bool,
     /// Which robot backend drives this state (`sim` or `go1`).

@@ -64,6 +64,25 @@ pub fn inverse(leg: Leg, p: [f64; 3]) -> Result<[f64; 3], Unreachable> {
     Ok([q0, q1, q2])
 }
 
+/// Centre of each foot in the body (trunk) frame for joint angles `q` (SDK order).
+pub fn feet_in_body(q: &[f64; crate::NUM_JOINTS]) -> [[f64; 3]; 4] {
+    Leg::ALL.map(|leg| {
+        let i = 3 * leg.index();
+        let p = foot_position(leg, [q[i], q[i + 1], q[i + 2]]);
+        let hip = crate::description::HIP_OFFSET;
+        [p[0] + leg.fore_aft_sign() * hip[0], p[1] + leg.side_sign() * hip[1], p[2]]
+    })
+}
+
+/// Height of each foot's sole above the ground plane z = 0, for the base at `pos` with
+/// orientation `quat` (w, x, y, z) and joint angles `q`.
+pub fn foot_heights(pos: [f64; 3], quat: [f64; 4], q: &[f64; crate::NUM_JOINTS]) -> [f64; 4] {
+    let [w, x, y, z] = quat;
+    // Third row of the rotation matrix: the world z of a body-frame vector.
+    let row = [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)];
+    feet_in_body(q).map(|p| pos[2] + row[0] * p[0] + row[1] * p[1] + row[2] * p[2] - crate::description::FOOT_RADIUS)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -115,5 +134,21 @@ mod tests {
     fn out_of_reach_targets_are_refused() {
         assert_eq!(inverse(Leg::FrontRight, [0.0, -0.08, -0.5]), Err(Unreachable));
         assert_eq!(inverse(Leg::FrontRight, [0.0, -0.0, 0.0]), Err(Unreachable));
+    }
+
+    #[test]
+    fn standing_feet_lie_under_the_thigh_joints_on_the_ground() {
+        let q = crate::poses::stand_pose();
+        let feet = feet_in_body(&q);
+        assert!((feet[0][0] - 0.1881).abs() < 1e-9 && (feet[0][1] + 0.12675).abs() < 1e-9, "{:?}", feet[0]);
+        assert!((feet[3][0] + 0.1881).abs() < 1e-9 && (feet[3][1] - 0.12675).abs() < 1e-9, "{:?}", feet[3]);
+        let base = crate::poses::STAND_LEG_HEIGHT + crate::description::FOOT_RADIUS;
+        for h in foot_heights([0.0, 0.0, base], [1.0, 0.0, 0.0, 0.0], &q) {
+            assert!(h.abs() < 1e-9, "{h}");
+        }
+        // Rolled 0.1 rad to the left: the left feet rise, the right ones sink.
+        let (s, c) = (0.05f64.sin(), 0.05f64.cos());
+        let h = foot_heights([0.0, 0.0, base], [c, s, 0.0, 0.0], &q);
+        assert!(h[1] > 0.01 && h[0] < -0.01, "{h:?}");
     }
 }

@@ -15,7 +15,9 @@ pub mod worker;
 
 pub use backend::{Activity, BackendEnd, BackendGone, RobotCommand, RobotLink, RobotSnapshot, StampedCommand, link};
 pub use description::{RobotDescription, go1};
-pub use gesture::{Gesture, GestureController, GestureLibrary, GesturePhase, GestureStatus, GestureTiming, JointCommand, JointSensors};
+pub use gesture::{
+    Gesture, GestureController, GestureLibrary, GesturePhase, GestureStatus, GestureTiming, JointCommand, JointSensors,
+};
 pub use joints::{JointKind, Leg, NUM_JOINTS, NUM_LEGS};
 pub use worker::Worker;
 

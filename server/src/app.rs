@@ -8,6 +8,7 @@ use std::time::SystemTime;
 use axum::Router;
 use axum::http::{HeaderValue, header};
 use axum::routing::get;
+use pawlink_robot::GestureLibrary;
 use pawlink_sim::SimConfig;
 use tokio::task::JoinHandle;
 
@@ -67,6 +68,9 @@ pub struct ServerConfig {
     pub sim: SimConfig,
     /// Go1 link settings.
     pub go1: Go1Config,
+    /// Folder of gesture policies. `None`: the shipped ones in this checkout, if present;
+    /// a folder given explicitly must load.
+    pub policies: Option<std::path::PathBuf>,
 }
 
 impl Default for ServerConfig {
@@ -78,6 +82,7 @@ impl Default for ServerConfig {
             arbiter: ArbiterConfig::default(),
             sim: SimConfig::default(),
             go1: Go1Config::default(),
+            policies: None,
         }
     }
 }
@@ -102,6 +107,8 @@ pub struct AppState {
     pub walk_timeout: f64,
     /// The folder of generated assets served under `/assets/`, when there is one.
     pub static_dir: Option<std::path::PathBuf>,
+    /// The social gestures the robot can perform, by name.
+    pub gestures: Vec<String>,
     operator: Mutex<Option<OperatorSlot>>,
     next_client: AtomicU64,
 }
@@ -189,6 +196,9 @@ pub enum StartError {
         /// Why.
         source: std::io::Error,
     },
+    /// Gesture policies given explicitly could not be loaded.
+    #[error(transparent)]
+    Policies(#[from] pawlink_policies::policy::PolicyError),
     /// The address could not be bound.
     #[error("cannot listen on {addr}: {source}")]
     Bind {
@@ -232,11 +242,42 @@ fn router(state: std::sync::Arc<AppState>) -> Router {
         .layer(axum::middleware::map_response(security_headers))
 }
 
+/// The gesture policies for the simulated Go1: from `dir` (which must load), or the shipped
+/// ones (a checkout without them runs without gestures, with a warning).
+fn load_policies(
+    dir: Option<&std::path::Path>,
+) -> Result<Option<std::sync::Arc<pawlink_policies::PolicyLibrary>>, StartError> {
+    let robot = pawlink_policies::RobotSpec::go1(Some(pawlink_sim::GO1_MJCF));
+    let library = match dir {
+        Some(dir) => pawlink_policies::PolicyLibrary::load_dir(dir, &robot)?,
+        None => {
+            match pawlink_policies::PolicyLibrary::load_dir(&pawlink_policies::library::shipped_models_dir(), &robot) {
+                Ok(library) => library,
+                Err(e) => {
+                    tracing::warn!("social gestures are off: {e}");
+                    return Ok(None);
+                }
+            }
+        }
+    };
+    for warning in library.warnings() {
+        tracing::warn!("{warning}");
+    }
+    tracing::info!(gestures = ?library.available(), "gesture policies loaded");
+    Ok(Some(std::sync::Arc::new(library)))
+}
+
 /// Start the robot backend, the control actor and the listener.
 pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
+    let mut gestures = Vec::new();
     let (robot, backend): (_, Box<dyn std::any::Any + Send>) = match config.robot {
         RobotKind::Sim => {
-            let (link, handle) = pawlink_sim::spawn(config.sim)?;
+            let library = load_policies(config.policies.as_deref())?;
+            if let Some(library) = &library {
+                gestures = library.available();
+            }
+            let library = library.map(|l| l as std::sync::Arc<dyn GestureLibrary>);
+            let (link, handle) = pawlink_sim::spawn_with_gestures(config.sim, library)?;
             (link, Box::new(handle))
         }
         RobotKind::Go1 => {
@@ -251,7 +292,8 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         }
     };
     let robot_name = config.robot.name();
-    let control = control::spawn(Arbiter::new(config.arbiter), robot, robot_name);
+    let arbiter = Arbiter::new(config.arbiter).with_gestures(gestures.clone());
+    let control = control::spawn(arbiter, robot, robot_name);
     let viewer = (!config.bind.ip().is_loopback()).then(generate_token);
     let tokens = Tokens { operator: config.operator_token.clone().unwrap_or_else(generate_token), viewer };
     let state = std::sync::Arc::new(AppState {
@@ -260,6 +302,7 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         robot_name: robot_name.to_owned(),
         walk_timeout: config.arbiter.walk_timeout,
         static_dir: crate::assets::find_static_dir(),
+        gestures: gestures.iter().map(|g| g.to_string()).collect(),
         operator: Mutex::new(None),
         next_client: AtomicU64::new(0),
     });

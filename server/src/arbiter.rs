@@ -5,7 +5,7 @@
 //! the control actor feeds it and carries out its decisions.
 
 use pawlink_protocol::{CRITICAL_BATTERY_PERCENT, Command, EventKind, LOW_BATTERY_PERCENT, Mode, Motion, Role};
-use pawlink_robot::{Activity, RobotCommand, RobotSnapshot};
+use pawlink_robot::{Activity, Gesture, RobotCommand, RobotSnapshot};
 
 /// Tunable limits of the arbiter.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -133,6 +133,8 @@ pub struct Arbiter {
     fault_seen: Option<String>,
     /// How far the battery warnings have gone.
     battery: BatteryLevel,
+    /// The social gestures the robot backend can perform.
+    gestures: Vec<Gesture>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -169,7 +171,14 @@ impl Arbiter {
             robot_commands: 0,
             fault_seen: None,
             battery: BatteryLevel::Normal,
+            gestures: Vec::new(),
         }
+    }
+
+    /// The same arbiter, for a robot that can perform `gestures`.
+    pub fn with_gestures(mut self, gestures: Vec<Gesture>) -> Self {
+        self.gestures = gestures;
+        self
     }
 
     /// The configuration.
@@ -183,6 +192,7 @@ impl Arbiter {
             (Some(Latch::Estop), _) => Mode::Estop,
             (Some(Latch::Fault(_)), _) => Mode::Fault,
             (None, Some(r)) if is_walk(r.motion) => Mode::Walking,
+            (None, Some(r)) if r.motion == Motion::Gesture => Mode::Gesturing,
             (None, Some(_)) => Mode::Transition,
             (None, None) if self.damped => Mode::Damped,
             (None, None) => match self.posture {
@@ -224,7 +234,9 @@ impl Arbiter {
     fn interrupt(&mut self, decision: &mut Decision, why: &str) {
         if let Some(r) = self.running.take() {
             decision.happen(EventKind::MotionInterrupted, Some(r.motion), Some(why.to_owned()));
-            self.posture = if is_walk(r.motion) { Posture::Standing } else { Posture::Between };
+            // Walks and gestures end in the stand (a gesture returns to it by itself).
+            self.posture =
+                if is_walk(r.motion) || r.motion == Motion::Gesture { Posture::Standing } else { Posture::Between };
         }
     }
 
@@ -256,7 +268,16 @@ impl Arbiter {
         }
         let moves = matches!(
             command,
-            Command::Stand | Command::MoveFwd | Command::MoveBwd | Command::TurnLeft | Command::TurnRight
+            Command::Stand
+                | Command::MoveFwd
+                | Command::MoveBwd
+                | Command::TurnLeft
+                | Command::TurnRight
+                | Command::G1
+                | Command::G2
+                | Command::G3
+                | Command::G4
+                | Command::G5
         );
         if moves && self.battery == BatteryLevel::Critical {
             return Decision::reject(Rejection::Battery(format!(
@@ -268,9 +289,11 @@ impl Arbiter {
             Command::Sit => self.sit(now),
             Command::Stop => self.stop(),
             Command::SpeedUp | Command::SpeedDown => self.change_speed(command == Command::SpeedUp),
-            Command::G1 | Command::G2 | Command::G3 | Command::G4 | Command::G5 => Decision::reject(
-                Rejection::Unsupported(format!("{command}: social gestures are not available on this server yet")),
-            ),
+            Command::G1 => self.gesture(Gesture::G1, now),
+            Command::G2 => self.gesture(Gesture::G2, now),
+            Command::G3 => self.gesture(Gesture::G3, now),
+            Command::G4 => self.gesture(Gesture::G4, now),
+            Command::G5 => self.gesture(Gesture::G5, now),
             walk => self.walk(walk_motion(walk).expect("every other command is handled above"), now),
         }
     }
@@ -341,8 +364,38 @@ impl Arbiter {
             Some(motion) => {
                 let mut d = Decision::accept(None);
                 self.interrupt(&mut d, "STOP");
-                let robot = if is_walk(motion) { RobotCommand::BalanceStand } else { RobotCommand::HoldPose };
+                // A walk stops in the stand and a gesture returns to it; a posture transition
+                // freezes where it is.
+                let robot = if is_walk(motion) || motion == Motion::Gesture {
+                    RobotCommand::BalanceStand
+                } else {
+                    RobotCommand::HoldPose
+                };
                 self.robot(d, robot)
+            }
+        }
+    }
+
+    fn gesture(&mut self, gesture: Gesture, now: f64) -> Decision {
+        if !self.gestures.contains(&gesture) {
+            return Decision::reject(Rejection::Unsupported(format!(
+                "{gesture}: this robot has no policy for that gesture"
+            )));
+        }
+        match self.running.map(|r| r.motion) {
+            Some(Motion::StandUp | Motion::SitDown) => Decision::reject(Rejection::Busy(
+                "a posture transition is running: gestures start from the stand".into(),
+            )),
+            None if self.posture != Posture::Standing || self.damped => Decision::reject(Rejection::NotStanding),
+            running => {
+                // A walk stops and the gesture starts from the stand; a running gesture returns
+                // to the stand first (the backend sequences both).
+                let mut d = Decision::accept(None);
+                if running.is_some() {
+                    self.interrupt(&mut d, gesture.name());
+                }
+                self.start(&mut d, Motion::Gesture, now);
+                self.robot(d, RobotCommand::Gesture(gesture))
             }
         }
     }
@@ -353,7 +406,7 @@ impl Arbiter {
                 self.running = Some(Running { motion, deadline: Some(now + self.config.walk_timeout) });
                 Decision::accept(Some("renewed"))
             }
-            Some(r) if !is_walk(r.motion) => {
+            Some(r) if !is_walk(r.motion) && r.motion != Motion::Gesture => {
                 Decision::reject(Rejection::Busy(format!("{:?} in progress: wait until it finishes", r.motion)))
             }
             Some(_) => {
@@ -411,9 +464,11 @@ impl Arbiter {
         let Some(running) = self.running else { return d };
         let current = snapshot.commands_applied == self.robot_commands;
         match running.motion {
-            Motion::StandUp | Motion::SitDown if current && snapshot.activity == Activity::Holding => {
+            Motion::StandUp | Motion::SitDown | Motion::Gesture
+                if current && snapshot.activity == Activity::Holding =>
+            {
                 self.running = None;
-                self.posture = if running.motion == Motion::StandUp { Posture::Standing } else { Posture::Lying };
+                self.posture = if running.motion == Motion::SitDown { Posture::Lying } else { Posture::Standing };
                 d.happen(EventKind::MotionFinished, Some(running.motion), None);
                 d
             }

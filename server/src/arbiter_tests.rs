@@ -23,6 +23,7 @@ impl Backend {
                 RobotCommand::Damp => Activity::Damped,
                 RobotCommand::HoldPose => Activity::Holding,
                 RobotCommand::Walk { .. } => Activity::Walking,
+                RobotCommand::Gesture(_) => Activity::Gesturing,
                 _ => Activity::Transition,
             };
             self.since = self.snapshot.t;
@@ -32,6 +33,10 @@ impl Backend {
     fn advance(&mut self, dt: f64) {
         self.snapshot.t += dt;
         if self.snapshot.activity == Activity::Transition && self.snapshot.t - self.since > 2.0 {
+            self.snapshot.activity = Activity::Holding;
+        }
+        // A gesture: settle, active, return, then the short move to the stand.
+        if self.snapshot.activity == Activity::Gesturing && self.snapshot.t - self.since > 7.0 {
             self.snapshot.activity = Activity::Holding;
         }
     }
@@ -61,7 +66,7 @@ fn accepted(d: &Decision) -> bool {
 /// Named starting states, reached through the public interface.
 fn states() -> Vec<(&'static str, Arbiter, Backend)> {
     let mut out = Vec::new();
-    let fresh = || (Arbiter::new(ArbiterConfig::default()), Backend::new());
+    let fresh = || (Arbiter::new(ArbiterConfig::default()).with_gestures(vec![Gesture::G1]), Backend::new());
     let (a, b) = fresh();
     out.push(("damped", a, b));
     let (mut a, mut b) = fresh();
@@ -69,6 +74,9 @@ fn states() -> Vec<(&'static str, Arbiter, Backend)> {
     out.push(("standing_up", a.clone(), Backend { ..clone_backend(&b) }));
     wait(&mut a, &mut b, 3.0);
     out.push(("standing", a.clone(), clone_backend(&b)));
+    let mut gesturing = (a.clone(), clone_backend(&b));
+    send(&mut gesturing.0, &mut gesturing.1, Command::G1, OP);
+    out.push(("gesturing", gesturing.0, gesturing.1));
     send(&mut a, &mut b, Command::MoveFwd, OP);
     out.push(("walking", a.clone(), clone_backend(&b)));
     send(&mut a, &mut b, Command::Sit, OP);
@@ -99,6 +107,7 @@ fn starting_states_have_the_expected_modes() {
             ("damped", Mode::Damped, None),
             ("standing_up", Mode::Transition, Some(Motion::StandUp)),
             ("standing", Mode::Standing, None),
+            ("gesturing", Mode::Gesturing, Some(Motion::Gesture)),
             ("walking", Mode::Walking, Some(Motion::WalkForward)),
             ("sitting_down", Mode::Transition, Some(Motion::SitDown)),
             ("lying", Mode::Lying, None),
@@ -122,9 +131,13 @@ fn check_decision(state: &str, what: &str, d: &Decision, a: &Arbiter) {
     }
     match (a.mode(), a.motion()) {
         (Mode::Walking, Some(m)) => assert!(is_walk(m), "{ctx}"),
-        (Mode::Transition, Some(m)) => assert!(!is_walk(m), "{ctx}"),
+        (Mode::Gesturing, Some(m)) => assert_eq!(m, Motion::Gesture, "{ctx}"),
+        (Mode::Gesturing, None) => panic!("{ctx}: gesturing without a gesture motion"),
+        (Mode::Transition, Some(m)) => assert!(!is_walk(m) && m != Motion::Gesture, "{ctx}"),
         (Mode::Walking, None) => panic!("{ctx}: walking without a walk motion"),
-        (_, Some(_)) if a.mode() != Mode::Transition => panic!("{ctx}: motion in mode {:?}", a.mode()),
+        (_, Some(_)) if !matches!(a.mode(), Mode::Transition | Mode::Gesturing) => {
+            panic!("{ctx}: motion in mode {:?}", a.mode())
+        }
         _ => {}
     }
 }
@@ -394,5 +407,63 @@ fn racing_operators_viewers_and_robot_reports_keep_the_invariants() {
             }
             assert_eq!(a.robot_commands, b.snapshot.commands_applied);
         }
+    }
+}
+
+#[test]
+fn gestures_start_only_from_the_stand() {
+    let mut a = Arbiter::new(ArbiterConfig::default()).with_gestures(vec![Gesture::G1]);
+    let mut b = Backend::new();
+    let d = send(&mut a, &mut b, Command::G1, OP);
+    assert_eq!(d.verdict, Some(Err(Rejection::NotStanding)), "not while damped");
+    send(&mut a, &mut b, Command::Stand, OP);
+    let d = send(&mut a, &mut b, Command::G1, OP);
+    assert!(matches!(d.verdict, Some(Err(Rejection::Busy(_)))), "not while standing up");
+    wait(&mut a, &mut b, 3.0);
+    let d = send(&mut a, &mut b, Command::G1, OP);
+    assert!(accepted(&d));
+    assert_eq!(d.robot, Some(RobotCommand::Gesture(Gesture::G1)));
+    assert_eq!((a.mode(), a.motion()), (Mode::Gesturing, Some(Motion::Gesture)));
+    wait(&mut a, &mut b, 8.0);
+    assert_eq!((a.mode(), a.motion()), (Mode::Standing, None), "the gesture ends in the stand");
+}
+
+#[test]
+fn a_gesture_without_a_policy_is_refused_and_changes_nothing() {
+    let mut a = Arbiter::new(ArbiterConfig::default()).with_gestures(vec![Gesture::G1]);
+    let mut b = Backend::new();
+    send(&mut a, &mut b, Command::Stand, OP);
+    wait(&mut a, &mut b, 3.0);
+    let d = send(&mut a, &mut b, Command::G2, OP);
+    assert!(matches!(d.verdict, Some(Err(Rejection::Unsupported(_)))));
+    assert!(d.robot.is_none() && d.happenings.is_empty());
+    assert_eq!(a.mode(), Mode::Standing);
+}
+
+#[test]
+fn stop_or_a_lost_operator_returns_a_gesture_to_the_stand_and_estop_damps_it() {
+    for how in ["stop", "operator lost", "estop", "walk"] {
+        let mut a = Arbiter::new(ArbiterConfig::default()).with_gestures(vec![Gesture::G1]);
+        let mut b = Backend::new();
+        send(&mut a, &mut b, Command::Stand, OP);
+        wait(&mut a, &mut b, 3.0);
+        send(&mut a, &mut b, Command::G1, OP);
+        wait(&mut a, &mut b, 1.0);
+        let d = match how {
+            "stop" => send(&mut a, &mut b, Command::Stop, OP),
+            "operator lost" => a.operator_lost(),
+            "walk" => send(&mut a, &mut b, Command::MoveFwd, OP),
+            _ => send(&mut a, &mut b, Command::Estop, OP),
+        };
+        let expected = match how {
+            "estop" => RobotCommand::Damp,
+            "walk" => RobotCommand::Walk { vx: 0.2, yaw_rate: 0.0 },
+            _ => RobotCommand::BalanceStand,
+        };
+        assert_eq!(d.robot, Some(expected), "{how}");
+        assert!(
+            d.happenings.iter().any(|h| h.kind == EventKind::MotionInterrupted && h.motion == Some(Motion::Gesture)),
+            "{how}: the gesture is reported interrupted"
+        );
     }
 }

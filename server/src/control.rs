@@ -5,7 +5,9 @@
 use std::time::{Duration, Instant};
 
 use axum::extract::ws::Utf8Bytes;
-use pawlink_protocol::{AckStatus, Command, Event, EventKind, Role, STATE_RATE_HZ, ServerMessage, StateMessage};
+use pawlink_protocol::{
+    AckStatus, Command, Event, EventKind, FootState, GestureState, Role, STATE_RATE_HZ, ServerMessage, StateMessage,
+};
 use pawlink_robot::{RobotLink, RobotSnapshot};
 use tokio::sync::{broadcast, mpsc, oneshot};
 
@@ -168,6 +170,12 @@ impl Actor {
             base: self.snapshot.base,
             joints: self.snapshot.joints,
             foot_force: self.snapshot.foot_force,
+            feet: feet(&self.snapshot),
+            gesture: self.snapshot.gesture.as_ref().map(|g| GestureState {
+                gesture: g.gesture.to_string(),
+                policy: g.policy.clone(),
+                phase: g.phase.name().to_owned(),
+            }),
             operator_connected: self.operator.is_some(),
             robot: self.robot_name.clone(),
             command_latency_ms: self.snapshot.last_command_latency.map(|d| d.as_secs_f64() * 1e3),
@@ -198,4 +206,13 @@ impl Actor {
         // No subscriber is fine: nobody is watching.
         let _ = self.updates.send(text.into());
     }
+}
+
+/// Foot positions in the body frame and heights above the ground, from the joint angles and
+/// the base pose (the same for every backend).
+fn feet(snapshot: &RobotSnapshot) -> [FootState; 4] {
+    let q = &snapshot.joints.q;
+    let body = pawlink_robot::kinematics::feet_in_body(q);
+    let heights = pawlink_robot::kinematics::foot_heights(snapshot.base.pos, snapshot.base.quat, q);
+    std::array::from_fn(|i| FootState { pos_body: body[i], height: heights[i] })
 }

@@ -45,6 +45,8 @@ pub struct EpisodeMetrics {
     pub mean_contacts: f64,
     /// Mean FL foot force, N.
     pub fl_force: f64,
+    /// Mean height of the FL foot's sole above the ground, m.
+    pub fl_height: f64,
     /// Root mean square of roll, degrees.
     pub roll_rms_deg: f64,
     /// Time until the first state with the paw lifted, s after the command (None: never).
@@ -80,6 +82,8 @@ pub struct EvalReport {
     pub mean_contacts: f64,
     /// Mean FL force, N.
     pub fl_force: f64,
+    /// Mean FL foot height, m.
+    pub fl_height: f64,
     /// Roll RMS, degrees.
     pub roll_rms_deg: f64,
     /// Mean time to the first lift, s.
@@ -110,11 +114,7 @@ impl SplitMix {
 }
 
 /// Run one episode.
-pub fn episode(
-    library: Arc<dyn GestureLibrary>,
-    config: &EvalConfig,
-    rng_seed: u64,
-) -> Result<EpisodeMetrics, String> {
+pub fn episode(library: Arc<dyn GestureLibrary>, config: &EvalConfig, rng_seed: u64) -> Result<EpisodeMetrics, String> {
     let mut rng = SplitMix(rng_seed);
     let timing = GestureTiming { active: config.seconds, ..GestureTiming::default() };
     let mut robot =
@@ -145,7 +145,7 @@ pub fn episode(
             m.fell = true;
             break;
         }
-        if step % steps_per_state != 0 {
+        if !step.is_multiple_of(steps_per_state) {
             continue;
         }
         let f = s.foot_force;
@@ -166,6 +166,7 @@ pub fn episode(
         m.mean_height += h;
         m.mean_contacts += f.iter().filter(|&&x| x > CONTACT_FORCE).count() as f64;
         m.fl_force += f[FL];
+        m.fl_height += pawlink_robot::kinematics::foot_heights(s.base.pos, s.base.quat, &s.joints.q)[FL];
         roll_sq += roll * roll;
     }
     m.duration = robot.time() - t0;
@@ -175,6 +176,7 @@ pub fn episode(
         m.mean_height /= n;
         m.mean_contacts /= n;
         m.fl_force /= n;
+        m.fl_height /= n;
         m.roll_rms_deg = (roll_sq / n).sqrt().to_degrees();
     }
     if m.fell {
@@ -186,8 +188,11 @@ pub fn episode(
 }
 
 /// Run every episode and summarise.
-pub fn evaluate(library: Arc<dyn GestureLibrary>, config: &EvalConfig) -> Result<(EvalReport, Vec<EpisodeMetrics>), String> {
-    if config.episodes == 0 || !(config.seconds > LIFT_GRACE) {
+pub fn evaluate(
+    library: Arc<dyn GestureLibrary>,
+    config: &EvalConfig,
+) -> Result<(EvalReport, Vec<EpisodeMetrics>), String> {
+    if config.episodes == 0 || config.seconds.is_nan() || config.seconds <= LIFT_GRACE {
         return Err(format!("need at least one episode and more than {LIFT_GRACE} s"));
     }
     if !library.available().contains(&config.gesture) {
@@ -214,6 +219,7 @@ pub fn evaluate(library: Arc<dyn GestureLibrary>, config: &EvalConfig) -> Result
         height_error: (mean_height - config.target_height).abs(),
         mean_contacts: mean(|e| e.mean_contacts),
         fl_force: mean(|e| e.fl_force),
+        fl_height: mean(|e| e.fl_height),
         roll_rms_deg: mean(|e| e.roll_rms_deg),
         first_lift_mean: (!lifts.is_empty()).then(|| lifts.iter().sum::<f64>() / lifts.len() as f64),
         first_lift_max: lifts.iter().copied().reduce(f64::max),
@@ -233,6 +239,7 @@ pub fn table(r: &EvalReport) -> String {
          | base height | {h:.3} m (target {t:.3} m, error {e:.3} m) |\n\
          | feet in contact | {c:.2} / 4 |\n\
          | FL force | {fl:.1} N |\n\
+         | FL foot height | {flh:.3} m |\n\
          | roll RMS | {roll:.1}° |\n\
          | first lift | mean {fm}, slowest {fx} |\n\
          | falls | {falls} |\n\
@@ -248,6 +255,7 @@ pub fn table(r: &EvalReport) -> String {
         e = r.height_error,
         c = r.mean_contacts,
         fl = r.fl_force,
+        flh = r.fl_height,
         roll = r.roll_rms_deg,
         fm = opt(r.first_lift_mean),
         fx = opt(r.first_lift_max),

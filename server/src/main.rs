@@ -47,6 +47,12 @@ enum CliCommand {
         /// With `--robot go1`: the local address to talk to the robot from.
         #[arg(long, default_value = "0.0.0.0:8090")]
         go1_local: SocketAddr,
+        /// Folder of gesture policies (manifests and ONNX files; default: the shipped ones).
+        #[arg(long)]
+        policies: Option<std::path::PathBuf>,
+        /// Seconds a social gesture stays active before it returns to the stand.
+        #[arg(long, default_value_t = 5.0)]
+        gesture_seconds: f64,
     },
     /// Evaluate a deployed gesture policy in the simulation and print its metrics.
     Eval {
@@ -100,9 +106,19 @@ fn main() -> ExitCode {
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
-    let (robot, bind, operator_token, walk_timeout, go1) = match Cli::parse().command {
-        CliCommand::Serve { robot, bind, operator_token, walk_timeout, go1_high, go1_local } => {
-            (robot, bind, operator_token, walk_timeout, pawlink_server::Go1Config { high: go1_high, local: go1_local })
+    let (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds) = match Cli::parse().command {
+        CliCommand::Serve {
+            robot,
+            bind,
+            operator_token,
+            walk_timeout,
+            go1_high,
+            go1_local,
+            policies,
+            gesture_seconds,
+        } => {
+            let go1 = pawlink_server::Go1Config { high: go1_high, local: go1_local };
+            (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds)
         }
         CliCommand::Eval { gesture, episodes, seconds, seed, policies, json } => {
             return eval(&gesture, episodes, seconds, seed, policies, json);
@@ -126,13 +142,20 @@ fn main() -> ExitCode {
         eprintln!("pawlink: --walk-timeout must be a positive number of seconds");
         return ExitCode::FAILURE;
     }
+    if !(gesture_seconds > 0.0 && gesture_seconds <= 600.0) {
+        eprintln!("pawlink: --gesture-seconds must be between 0 and 600 seconds");
+        return ExitCode::FAILURE;
+    }
+    let mut sim = pawlink_sim::SimConfig::default();
+    sim.gesture_timing.active = gesture_seconds;
     let config = ServerConfig {
         bind,
         robot,
         operator_token,
         arbiter: ArbiterConfig { walk_timeout, ..ArbiterConfig::default() },
         go1,
-        ..ServerConfig::default()
+        sim,
+        policies,
     };
     let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
     runtime.block_on(async move {
@@ -186,7 +209,14 @@ fn virtual_go1(config: pawlink_virtual_go1::VirtualConfig, loss: f64, corrupt: f
 }
 
 /// `pawlink eval`: measure a gesture policy in the simulation.
-fn eval(gesture: &str, episodes: usize, seconds: f64, seed: u64, dir: Option<std::path::PathBuf>, json: bool) -> ExitCode {
+fn eval(
+    gesture: &str,
+    episodes: usize,
+    seconds: f64,
+    seed: u64,
+    dir: Option<std::path::PathBuf>,
+    json: bool,
+) -> ExitCode {
     let Some(gesture) = pawlink_robot::Gesture::from_name(gesture) else {
         eprintln!("pawlink: unknown gesture {gesture:?} (G1 … G5)");
         return ExitCode::FAILURE;

@@ -132,6 +132,7 @@ impl Session {
             robot: self.app.robot_name.clone(),
             speed_levels: SPEED_LEVELS.to_vec(),
             walk_timeout_s: self.app.walk_timeout,
+            gestures: self.app.gestures.clone(),
         });
         if !self.send(to_text(&welcome)).await {
             self.app.release_operator(self.client);

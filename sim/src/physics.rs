@@ -181,6 +181,14 @@ impl Physics {
         }
     }
 
+    /// World positions of the foot sites (foot centres), SDK leg order.
+    pub fn foot_site_positions(&self) -> [[f64; 3]; 4] {
+        let model = self.data.model();
+        let xpos = self.data.site_xpos();
+        ["FR_foot", "FL_foot", "RR_foot", "RL_foot"]
+            .map(|name| model.name_to_id(MjtObjBase::mjOBJ_SITE, name).map_or([f64::NAN; 3], |id| xpos[id]))
+    }
+
     /// Normal contact force on each foot, N, SDK leg order.
     pub fn foot_forces(&self) -> [f64; 4] {
         let s = self.data.sensordata();

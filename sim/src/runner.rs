@@ -7,7 +7,8 @@ use std::sync::Arc;
 
 use pawlink_protocol::Health;
 use pawlink_robot::{
-    Activity, BackendEnd, GestureLibrary, GestureTiming, NUM_JOINTS, RobotCommand, RobotLink, RobotSnapshot, Worker,
+    Activity, BackendEnd, Gesture, GestureLibrary, GestureTiming, NUM_JOINTS, RobotCommand, RobotLink, RobotSnapshot,
+    Worker,
 };
 
 use crate::battery::Battery;
@@ -56,6 +57,8 @@ pub struct SimulatedGo1 {
     gestures: Option<Arc<dyn GestureLibrary>>,
     gesture_timing: GestureTiming,
     gesture: Option<GestureRun>,
+    /// A gesture waiting for the robot to reach the stand (it came while walking).
+    queued_gesture: Option<Gesture>,
 }
 
 impl SimulatedGo1 {
@@ -73,6 +76,7 @@ impl SimulatedGo1 {
             gestures: None,
             gesture_timing: GestureTiming::default(),
             gesture: None,
+            queued_gesture: None,
         })
     }
 
@@ -121,6 +125,7 @@ impl SimulatedGo1 {
             self.fault = None;
         }
         self.commands_applied += 1;
+        self.queued_gesture = None;
         if let Some(run) = &mut self.gesture {
             if command != RobotCommand::Damp {
                 run.finish_then(command);
@@ -133,6 +138,14 @@ impl SimulatedGo1 {
 
     fn start(&mut self, command: RobotCommand) {
         let m = self.measured();
+        if let RobotCommand::Gesture(gesture) = command
+            && self.controller.activity(m.t) != Activity::Holding
+        {
+            // Gestures start from the stand: get there first.
+            self.controller.apply(RobotCommand::BalanceStand, &m);
+            self.queued_gesture = Some(gesture);
+            return;
+        }
         if let RobotCommand::Gesture(gesture) = command {
             let started = match &self.gestures {
                 Some(library) => library.start(gesture, self.gesture_timing, &self.physics.joint_sensors()),
@@ -149,6 +162,7 @@ impl SimulatedGo1 {
     fn fail(&mut self, why: String) {
         self.fault = Some(why);
         self.gesture = None;
+        self.queued_gesture = None;
         let m = self.measured();
         self.controller.apply(RobotCommand::Damp, &m);
     }
@@ -156,6 +170,12 @@ impl SimulatedGo1 {
     /// One physics step (2 ms) under the controller or the running gesture; damps the robot
     /// if it has fallen.
     pub fn step(&mut self) {
+        if let Some(gesture) = self.queued_gesture
+            && self.controller.activity(self.physics.time()) == Activity::Holding
+        {
+            self.queued_gesture = None;
+            self.start(RobotCommand::Gesture(gesture));
+        }
         let m = self.measured();
         let tau = match self.gesture.as_mut().map(|run| run.torques(&self.physics)) {
             Some(Ok(Some(tau))) => tau,
@@ -201,13 +221,15 @@ impl SimulatedGo1 {
             base: self.physics.base(),
             joints: self.physics.joints(),
             foot_force: self.physics.foot_forces(),
-            command: match &self.gesture {
-                Some(run) => Some(run.command()),
-                None => self.controller.command(),
+            command: match (&self.gesture, self.queued_gesture) {
+                (Some(run), _) => Some(run.command()),
+                (None, Some(gesture)) => Some(RobotCommand::Gesture(gesture)),
+                (None, None) => self.controller.command(),
             },
-            activity: match &self.gesture {
-                Some(_) => Activity::Gesturing,
-                None => self.controller.activity(self.physics.time()),
+            activity: if self.gesture.is_some() || self.queued_gesture.is_some() {
+                Activity::Gesturing
+            } else {
+                self.controller.activity(self.physics.time())
             },
             gesture: self.gesture.as_ref().map(GestureRun::status),
             fault: self.fault.clone(),

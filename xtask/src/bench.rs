@@ -56,6 +56,14 @@ pub fn bench(root: &Path) -> Result<(), String> {
         return Err("the browser gesture benchmark failed".into());
     }
     rows.push_str(&browser_rows);
+    let training = crate::train::python(root)?
+        .args(["-m", "pawlink_train.throughput"])
+        .output()
+        .map_err(|e| format!("cannot run the training benchmark: {e}"))?;
+    if !training.status.success() {
+        return Err("the training throughput benchmark failed".into());
+    }
+    rows.push_str(&String::from_utf8_lossy(&training.stdout));
     let date = capture(root, "date", &["-u", "+%Y-%m-%d %H:%M UTC"])?.0.trim().to_owned();
     let machine = machine();
     let table: String = rows

@@ -7,7 +7,9 @@
 //! - `cargo xtask setup [--tests]`: only the set-up;
 //! - `cargo xtask gen-models`: render the MJCF and URDF from the robot description;
 //! - `cargo xtask gesture-report`: the hand rules' accuracy on ../shared/data, into
-//!   docs/gesture-accuracy.md.
+//!   docs/gesture-accuracy.md;
+//! - `cargo xtask train [ARGS…]`: train policies (`python -m pawlink_train.train ARGS`) in the
+//!   cached training environment; `cargo xtask export-policy [ARGS…]` exports one to ONNX.
 
 mod bench;
 mod gesture_report;
@@ -15,6 +17,7 @@ mod models;
 mod setup;
 mod shell;
 mod test;
+mod train;
 mod web_assets;
 
 use std::path::{Path, PathBuf};
@@ -33,7 +36,7 @@ fn demo(root: &Path, args: &[String]) -> Result<(), String> {
     shell::run(root, &root.join("target/release/pawlink").to_string_lossy(), &serve)
 }
 
-const USAGE: &str = "usage: cargo xtask <demo [ARGS…] | test | bench | setup [--tests] | gen-models | gesture-report>";
+const USAGE: &str = "usage: cargo xtask <demo [ARGS…] | test | bench | setup [--tests] | gen-models | gesture-report | train [ARGS…] | export-policy [ARGS…]>";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -48,6 +51,8 @@ fn main() -> ExitCode {
             setup::setup(&root, scope)
         }
         Some("gen-models") => models::write_all(&root).map_err(|e| e.to_string()),
+        Some("train") => train::module(&root, "train", &args[1..]),
+        Some("export-policy") => train::module(&root, "export", &args[1..]),
         _ => Err(USAGE.to_owned()),
     };
     match result {

@@ -62,6 +62,69 @@ fn count_cargo(line: &str, tally: &mut Tally) {
     }
 }
 
+/// `18 passed, 1 failed in 0.52s` summaries of pytest (`-q`).
+fn count_pytest(line: &str, tally: &mut Tally) {
+    let line = line.trim().trim_matches('=').trim();
+    if !line.contains(" in ") || !(line.contains("passed") || line.contains("failed")) {
+        return;
+    }
+    for part in line.split(" in ").next().unwrap_or("").split(',') {
+        match part.split_whitespace().collect::<Vec<_>>()[..] {
+            [n, "passed"] => tally.passed += n.parse::<u64>().unwrap_or(0),
+            [n, "failed" | "error" | "errors"] => tally.failed += n.parse::<u64>().unwrap_or(0),
+            _ => {}
+        }
+    }
+}
+
+/// The Python side: unit tests of rewards, observations and the environment; a smoke training
+/// of every stage with export; and the Rust runtime loading and running what was exported.
+fn policy_pipeline(root: &Path) -> Result<Tally, String> {
+    let mut python = crate::train::python(root)?;
+    let mut tally = Tally::default();
+    let pytest = python.args(["-m", "pytest", "-q", "policies/train/tests"]);
+    tally_of(pytest, count_pytest, &mut tally)?;
+    let smoke_dir = root.join("target/policy-smoke");
+    let mut smoke = crate::train::python(root)?;
+    smoke.args(["-m", "pawlink_train.smoke", "--out"]).arg(&smoke_dir);
+    let ok = smoke.status().map_err(|e| format!("cannot run the smoke training: {e}"))?.success();
+    count_one("smoke training of every stage, ONNX export", ok, &mut tally);
+    let binary = root.join("target/release/pawlink");
+    let models = smoke_dir.join("models_stage2");
+    let loaded = Command::new(&binary)
+        .args(["eval", "--gesture", "G1", "--episodes", "1", "--seconds", "2", "--json", "--policies"])
+        .arg(&models)
+        .status()
+        .map_err(|e| format!("cannot run {}: {e}", binary.display()))?
+        .success();
+    count_one("the Rust runtime loads and runs the freshly exported policy", ok && loaded, &mut tally);
+    Ok(tally)
+}
+
+fn tally_of(command: &mut Command, count: fn(&str, &mut Tally), tally: &mut Tally) -> Result<(), String> {
+    let output = command.stderr(Stdio::inherit()).output().map_err(|e| format!("cannot run {command:?}: {e}"))?;
+    let mut mine = Tally::default();
+    for line in String::from_utf8_lossy(&output.stdout).lines() {
+        println!("{line}");
+        count(line, &mut mine);
+    }
+    if !output.status.success() && mine.failed == 0 {
+        mine.failed = 1;
+    }
+    tally.passed += mine.passed;
+    tally.failed += mine.failed;
+    Ok(())
+}
+
+fn count_one(what: &str, ok: bool, tally: &mut Tally) {
+    println!("{}: {what}", if ok { "ok" } else { "FAILED" });
+    if ok {
+        tally.passed += 1;
+    } else {
+        tally.failed += 1;
+    }
+}
+
 /// `# pass 3` / `# fail 0` lines of node's test runner.
 fn count_node(line: &str, tally: &mut Tally) {
     if let Some(n) = line.strip_prefix("# pass ").and_then(|n| n.trim().parse::<u64>().ok()) {
@@ -146,6 +209,9 @@ pub fn test(root: &Path) -> Result<(), String> {
     // --no-fail-fast: one failing test binary must not hide the results of the others.
     let mut total = run_counted(root, "cargo", &["test", "--workspace", "--no-fail-fast"], &[], count_cargo)?;
     run(root, "cargo", &["build", "--release", "-p", "pawlink-server"])?;
+    let policies = policy_pipeline(root)?;
+    total.passed += policies.passed;
+    total.failed += policies.failed;
     let bare = release_binary_runs_bare(root);
     total.passed += u64::from(bare.is_ok());
     total.failed += u64::from(bare.is_err());
@@ -196,7 +262,9 @@ mod tests {
         count_cargo("test result: FAILED. 2 passed; 1 failed; 0 ignored", &mut t);
         count_cargo("running 3 tests", &mut t);
         count_node("# pass 3", &mut t);
+        count_pytest("18 passed, 1 failed in 0.52s", &mut t);
+        count_pytest("======== 4 passed in 1.0s ========", &mut t);
         count_node("# fail 1", &mut t);
-        assert_eq!((t.passed, t.failed), (17, 2));
+        assert_eq!((t.passed, t.failed), (39, 3));
     }
 }

@@ -118,8 +118,8 @@ class RewardConstants:
     f_thresh: float = 5.0
     k_n: float = 1.0
     #: r_clearance: foot height above the ground beyond z* (m), capped at clearance_cap (m).
-    z_clear: float = 0.04
-    clearance_cap: float = 0.04
+    z_clear: float = 0.005
+    clearance_cap: float = 0.07
     #: r_air-time: air time beyond t* (s), normalised by Δt (s).
     t_air: float = 0.2
     dt_air: float = 1.0
@@ -210,7 +210,7 @@ STAGES: dict[int, StageConfig] = {
             "cop": 1.0,
             "support": 1.0,
             "no_contact": 1.5,
-            "clearance": 2.0,
+            "clearance": 4.0,
             "air_time": 1.0,
             "height": 1.0,
         },

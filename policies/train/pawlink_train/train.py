@@ -149,7 +149,7 @@ def train_stage(stage_id: int, run_dir: Path, seed: int, budget_steps: int | Non
             "value_loss": losses.get("value", losses.get("value_function", float("nan"))),
             "surrogate_loss": losses.get("surrogate", float("nan")),
             "entropy": losses.get("entropy", float("nan")),
-            "action_std": float(alg.get_policy().output_std.mean()),
+            "action_std": float(alg.get_policy().output_std.detach().mean()),
             "steps_per_second": per_iter / elapsed,
         }
         writer.writerow(row)

@@ -1,0 +1,38 @@
+"""The environment over the project's MJCF: shapes, determinism, terminations."""
+
+import numpy as np
+
+from pawlink_train.config import STAGES, EnvConfig
+from pawlink_train.env import Go1GestureEnv
+
+
+def test_holding_the_default_pose_stands_with_four_feet_loaded():
+    env = Go1GestureEnv(4, STAGES[1], seed=0, randomise=False)
+    for _ in range(50):
+        obs, reward, terminated, timed_out, info = env.step(np.zeros((4, 12)))
+    assert obs.shape == (4, EnvConfig().obs.size) and obs.dtype == np.float32
+    assert not terminated.any() and not timed_out.any()
+    assert (info.foot_force > 10).all(), info.foot_force
+    assert ((info.base_height > 0.25) & (info.base_height < 0.31)).all(), info.base_height
+    assert np.isfinite(reward).all()
+
+
+def test_the_same_seed_gives_the_same_rollout():
+    runs = []
+    for _ in range(2):
+        env = Go1GestureEnv(2, STAGES[2], seed=7)
+        rng = np.random.default_rng(1)
+        total = 0.0
+        for _ in range(20):
+            _, r, *_ = env.step(rng.normal(0, 0.5, (2, 12)))
+            total += float(r.sum())
+        runs.append(total)
+    assert runs[0] == runs[1]
+
+
+def test_a_fall_terminates_and_resets():
+    env = Go1GestureEnv(1, STAGES[2], seed=0, randomise=False)
+    env.datas[0].qpos[3:7] = [np.cos(0.6), np.sin(0.6), 0, 0]  # rolled 1.2 rad
+    _, reward, terminated, _, _ = env.step(np.zeros((1, 12)))
+    assert terminated[0] and reward[0] < -5
+    assert env.episode_step[0] == 0, "the environment was reset"

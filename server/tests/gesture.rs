@@ -1,0 +1,151 @@
+//! The shipped G1 policy on the simulated Go1, through the same code the server runs
+//! (SimulatedGo1 + the policies runtime), timed in robot time.
+
+use std::sync::Arc;
+
+use pawlink_policies::{PolicyLibrary, RobotSpec};
+use pawlink_robot::{Activity, Gesture, GesturePhase, GestureTiming, Leg, RobotCommand, RobotSnapshot};
+use pawlink_sim::{PhysicsParams, SimulatedGo1};
+
+const FL: usize = Leg::FrontLeft as usize;
+
+fn standing_robot(timing: GestureTiming) -> SimulatedGo1 {
+    let library = PolicyLibrary::load_dir(
+        &pawlink_policies::library::shipped_models_dir(),
+        &RobotSpec::go1(Some(pawlink_sim::GO1_MJCF)),
+    )
+    .expect("the shipped policies load");
+    assert!(pawlink_robot::GestureLibrary::available(&library).contains(&Gesture::G1));
+    let mut robot = SimulatedGo1::new(PhysicsParams::default()).unwrap().with_gestures(Arc::new(library), timing);
+    robot.place_standing(0.31, &pawlink_robot::poses::stand_pose());
+    robot.apply(RobotCommand::BalanceStand);
+    run_for(&mut robot, 1.0, |_| {});
+    robot
+}
+
+fn run_for(robot: &mut SimulatedGo1, seconds: f64, mut each: impl FnMut(&RobotSnapshot)) {
+    let end = robot.time() + seconds;
+    while robot.time() < end {
+        robot.step();
+        each(&robot.snapshot());
+    }
+}
+
+fn foot_height(s: &RobotSnapshot, leg: usize) -> f64 {
+    pawlink_robot::kinematics::foot_heights(s.base.pos, s.base.quat, &s.joints.q)[leg]
+}
+
+fn lifted(s: &RobotSnapshot) -> bool {
+    s.foot_force[FL] < 5.0 && foot_height(s, FL) > 0.02
+}
+
+#[test]
+fn g1_lifts_the_paw_within_1_5_s_holds_it_and_returns_to_a_four_leg_stand() {
+    let timing = GestureTiming { settle: 0.5, active: 5.0, ret: 1.0 };
+    let mut robot = standing_robot(timing);
+    robot.apply(RobotCommand::Gesture(Gesture::G1));
+    let t0 = robot.time();
+    let mut first_lift = None;
+    let mut held = (0usize, 0usize);
+    let mut phases = Vec::new();
+    run_for(&mut robot, timing.settle + timing.active, |s| {
+        if first_lift.is_none() && lifted(s) {
+            first_lift = Some(s.t - t0);
+        }
+        if s.t - t0 > 1.5 {
+            held.1 += 1;
+            held.0 += usize::from(lifted(s));
+        }
+        let phase = s.gesture.as_ref().map(|g| g.phase);
+        if phases.last() != Some(&phase) {
+            phases.push(phase);
+        }
+        assert!(s.fault.is_none(), "fault at {:.2}: {:?}", s.t, s.fault);
+    });
+    let first_lift = first_lift.expect("the paw was lifted");
+    assert!(first_lift <= 1.5, "paw lifted {first_lift:.2} s after the command");
+    assert!(held.0 as f64 >= 0.95 * held.1 as f64, "paw up in {} of {} steps", held.0, held.1);
+    // The return begins on the last control period of the active window.
+    assert_eq!(phases[..2], [Some(GesturePhase::Settling), Some(GesturePhase::Active)]);
+    assert!(phases.len() == 2 || phases[2..] == [Some(GesturePhase::Returning)], "{phases:?}");
+    // Return, then the stand.
+    run_for(&mut robot, timing.ret + 1.0, |s| assert!(s.fault.is_none(), "{:?}", s.fault));
+    let s = robot.snapshot();
+    assert!(s.gesture.is_none(), "the gesture ended");
+    assert_eq!(s.activity, Activity::Holding);
+    assert!(s.foot_force.iter().all(|&f| f > 10.0), "four feet loaded: {:?}", s.foot_force);
+    assert!((0.27..0.32).contains(&s.base.pos[2]), "stand height {:.3}", s.base.pos[2]);
+}
+
+#[test]
+fn stop_during_the_gesture_returns_at_once_and_safely() {
+    let timing = GestureTiming { settle: 0.5, active: 5.0, ret: 1.0 };
+    let mut robot = standing_robot(timing);
+    robot.apply(RobotCommand::Gesture(Gesture::G1));
+    run_for(&mut robot, 2.0, |_| {});
+    assert!(lifted(&robot.snapshot()));
+    robot.apply(RobotCommand::BalanceStand);
+    let stopped = robot.time();
+    let mut returning = false;
+    run_for(&mut robot, 0.1, |s| returning |= s.gesture.as_ref().is_some_and(|g| g.phase == GesturePhase::Returning));
+    assert!(returning, "STOP started the return");
+    let mut ended = None;
+    run_for(&mut robot, 2.5, |s| {
+        assert!(s.fault.is_none(), "{:?}", s.fault);
+        if ended.is_none() && s.gesture.is_none() && s.activity == Activity::Holding {
+            ended = Some(s.t - stopped);
+        }
+    });
+    let ended = ended.expect("the robot is back in the stand");
+    assert!(ended < 2.0, "back in the stand {ended:.2} s after STOP");
+    assert!(robot.snapshot().foot_force.iter().all(|&f| f > 10.0));
+}
+
+#[test]
+fn damping_drops_the_gesture_immediately() {
+    let mut robot = standing_robot(GestureTiming::default());
+    robot.apply(RobotCommand::Gesture(Gesture::G1));
+    run_for(&mut robot, 1.0, |_| {});
+    robot.apply(RobotCommand::Damp);
+    robot.step();
+    let s = robot.snapshot();
+    assert!(s.gesture.is_none());
+    assert_eq!(s.activity, Activity::Damped);
+}
+
+#[test]
+fn a_gesture_asked_for_while_walking_starts_once_the_robot_stands() {
+    let timing = GestureTiming { settle: 0.5, active: 2.0, ret: 1.0 };
+    let mut robot = standing_robot(timing);
+    robot.apply(RobotCommand::Walk { vx: 0.2, yaw_rate: 0.0 });
+    run_for(&mut robot, 2.0, |_| {});
+    robot.apply(RobotCommand::Gesture(Gesture::G1));
+    let asked = robot.time();
+    let mut started = None;
+    let mut ever_lifted = false;
+    run_for(&mut robot, 4.0, |s| {
+        assert_eq!(s.activity, Activity::Gesturing, "walking stops and the gesture follows: one command throughout");
+        if started.is_none() && s.gesture.is_some() {
+            started = Some(s.t - asked);
+        }
+        ever_lifted |= s.gesture.is_some() && lifted(s);
+        assert!(s.fault.is_none(), "{:?}", s.fault);
+    });
+    let started = started.expect("the gesture started");
+    assert!(started > 0.1, "the robot stopped walking first ({started:.2} s)");
+    assert!(ever_lifted, "and then lifted its paw");
+}
+
+#[test]
+fn foot_heights_from_kinematics_match_the_simulated_feet() {
+    let mut robot = standing_robot(GestureTiming::default());
+    robot.apply(RobotCommand::Gesture(Gesture::G1));
+    run_for(&mut robot, 2.0, |_| {});
+    let s = robot.snapshot();
+    let sites = robot.physics().foot_site_positions();
+    for (leg, site) in sites.iter().enumerate() {
+        let from_sim = site[2] - pawlink_robot::description::FOOT_RADIUS;
+        assert!((foot_height(&s, leg) - from_sim).abs() < 2e-3, "leg {leg}: {} vs {from_sim}", foot_height(&s, leg));
+    }
+    assert!(foot_height(&s, FL) > 0.02 && foot_height(&s, 0).abs() < 0.01);
+}

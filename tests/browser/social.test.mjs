@@ -1,0 +1,129 @@
+// The social gesture G1 from the operator page, against the real server and the simulated Go1
+// running the shipped policy: the paw goes up within 1.5 s of robot time, stays up through the
+// active phase, and comes down to a four-leg stand; STOP during the gesture returns it safely.
+// Against the Go1 backend (sport mode, no joint-level gestures) the buttons stay disabled.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { join } from 'node:path';
+import { launchChromium, startServer } from './harness.mjs';
+
+const BIN = process.env.PAWLINK_BIN;
+const SERVE_ARGS = (process.env.PAWLINK_SERVE_ARGS || '').split(' ').filter(Boolean);
+const SHOTS = process.env.PAWLINK_SCREENSHOTS;
+const ON_GO1 = SERVE_ARGS.includes('go1');
+const FL = 1;
+let server;
+let link;
+let browser;
+const foreign = [];
+
+before(async () => {
+  assert.ok(BIN, 'PAWLINK_BIN names the pawlink binary (cargo xtask test sets it)');
+  ({ server, link } = await startServer(BIN, SERVE_ARGS));
+  browser = await launchChromium();
+});
+
+after(async () => {
+  await browser?.close();
+  server?.kill();
+});
+
+/** The operator page, with every request off its origin blocked and recorded, and the state
+ * stream it receives. */
+async function operatorPage() {
+  const origin = new URL(link).origin;
+  const context = await browser.newContext({ viewport: { width: 1280, height: 1000 } });
+  const page = await context.newPage();
+  await context.route('**/*', (route) => {
+    if (new URL(route.request().url()).origin === origin) return route.continue();
+    foreign.push(route.request().url());
+    return route.abort();
+  });
+  const stream = { latest: null, waiters: [] };
+  page.on('websocket', (ws) => ws.on('framereceived', ({ payload }) => {
+    const msg = JSON.parse(payload);
+    if (msg.type !== 'state') return;
+    stream.latest = msg;
+    stream.waiters = stream.waiters.filter((w) => !w(msg));
+  }));
+  /** Every state for `seconds` of robot time from now, or until `pred` holds. */
+  stream.collect = (what, seconds, pred = () => false) => new Promise((resolve, reject) => {
+    const seen = [];
+    const timer = setTimeout(() => reject(new Error(`${what}: the stream stalled (wall-clock safety limit)`)), 90000);
+    stream.waiters.push((s) => {
+      seen.push(s);
+      if (pred(s) || s.t - seen[0].t >= seconds) { clearTimeout(timer); resolve(seen); return true; }
+      return false;
+    });
+  });
+  await page.goto(link);
+  await page.waitForFunction(() => document.getElementById('connection').dataset.state === 'connected', null, { timeout: 30000 });
+  return { page, stream, context };
+}
+
+const lifted = (s) => s.foot_force[FL] < 5 && s.feet[FL].height > 0.03;
+const fourFeetDown = (s) => s.foot_force.every((f) => f > 10) && s.feet.every((f) => f.height < 0.01);
+
+async function standUp(page, stream) {
+  await page.getByRole('button', { name: /Stand up/ }).click();
+  const states = await stream.collect('stand', 4, (s) => s.mode === 'standing');
+  assert.equal(states.at(-1).mode, 'standing', 'the dog stood up');
+}
+
+test('G1 from the page: the paw lifts within 1.5 s, stays up, and the dog returns to four legs', { skip: ON_GO1 && 'sport mode has no learned gestures' }, async () => {
+  const { page, stream, context } = await operatorPage();
+  await standUp(page, stream);
+  const button = page.getByRole('button', { name: /Paw lift/ });
+  assert.equal(await button.isEnabled(), true, 'G1 is offered');
+  let seen = false;
+  const watching = stream.collect('gesture', 10, (s) => {
+    seen ||= s.gesture !== null;
+    return seen && s.gesture === null && s.mode === 'standing';
+  });
+  await button.click();
+  const states = await watching;
+  const start = states.find((s) => s.motion === 'gesture');
+  assert.ok(start, 'the gesture started');
+  const first = states.find((s) => lifted(s));
+  assert.ok(first, 'the paw was lifted');
+  assert.ok(first.t - start.t <= 1.5, `paw up ${(first.t - start.t).toFixed(2)} s after the gesture started`);
+  const active = states.filter((s) => s.gesture?.phase === 'active' && s.t - start.t >= 1.5);
+  assert.ok(active.length > 100, `${active.length} states of the active phase`);
+  const up = active.filter(lifted).length;
+  assert.ok(up >= 0.9 * active.length, `paw up in ${up} of ${active.length} active states`);
+  const lastActive = active.at(-1).t - start.t;
+  assert.ok(lastActive > 4.5 && lastActive < 6.0, `active until ${lastActive.toFixed(2)} s (settle 0.5 + 5 s)`);
+  assert.ok(states.some((s) => s.gesture?.phase === 'returning'), 'it returned through the return phase');
+  await page.waitForFunction(() => /G1: active|none/.test(document.getElementById('gesture').innerText));
+  const end = await stream.collect('stand after the gesture', 3, (s) => s.mode === 'standing' && fourFeetDown(s));
+  assert.ok(fourFeetDown(end.at(-1)), `four feet down: ${JSON.stringify(end.at(-1).foot_force)}`);
+  await context.close();
+});
+
+test('STOP during G1 lowers the paw at once and leaves the dog standing', { skip: ON_GO1 && 'sport mode has no learned gestures' }, async () => {
+  const { page, stream, context } = await operatorPage();
+  await standUp(page, stream);
+  await page.getByRole('button', { name: /Paw lift/ }).click();
+  const up = await stream.collect('paw up', 3, lifted);
+  assert.ok(lifted(up.at(-1)), 'the paw went up');
+  await page.waitForFunction(() => document.getElementById('gesture').innerText.startsWith('G1'));
+  if (SHOTS) await page.screenshot({ path: join(SHOTS, 'operator-g1.png') });
+  await page.keyboard.press(' ');
+  const after = await stream.collect('stop', 3, (s) => s.mode === 'standing' && fourFeetDown(s));
+  const last = after.at(-1);
+  assert.equal(last.mode, 'standing', 'standing after STOP');
+  assert.ok(fourFeetDown(last), 'four feet down after STOP');
+  assert.ok(after.some((s) => s.gesture?.phase === 'returning'), 'STOP went through the return phase');
+  assert.ok(after.every((s) => Math.abs(s.base.rpy[0]) < 0.5 && Math.abs(s.base.rpy[1]) < 0.5), 'no tipping');
+  await context.close();
+});
+
+test('without a joint-level backend the gesture buttons stay disabled', { skip: !ON_GO1 && 'the simulation has the policies' }, async () => {
+  const { page, context } = await operatorPage();
+  assert.equal(await page.getByRole('button', { name: /Paw lift/ }).isDisabled(), true);
+  await context.close();
+});
+
+test('no request left the page\'s own origin', () => {
+  assert.deepEqual(foreign, []);
+});
