@@ -21,6 +21,8 @@ pub struct EvalConfig {
     pub seed: u64,
     /// Base height the policy holds, m (from its manifest).
     pub target_height: f64,
+    /// Also randomise the trunk's mass (×0.9–1.15) and the friction (0.5–1.0) per episode.
+    pub randomise_physics: bool,
 }
 
 /// Lift success is counted from this long after the command, s (the paper's rule).
@@ -68,6 +70,8 @@ pub struct EvalReport {
     pub seconds: f64,
     /// The seed.
     pub seed: u64,
+    /// Whether mass and friction were randomised too.
+    pub randomised_physics: bool,
     /// Mean lift success.
     pub lift_success: f64,
     /// Lowest lift success of an episode.
@@ -117,8 +121,12 @@ impl SplitMix {
 pub fn episode(library: Arc<dyn GestureLibrary>, config: &EvalConfig, rng_seed: u64) -> Result<EpisodeMetrics, String> {
     let mut rng = SplitMix(rng_seed);
     let timing = GestureTiming { active: config.seconds, ..GestureTiming::default() };
-    let mut robot =
-        SimulatedGo1::new(PhysicsParams::default()).map_err(|e| e.to_string())?.with_gestures(library, timing);
+    let mut params = PhysicsParams::default();
+    if config.randomise_physics {
+        params.trunk_mass_scale = rng.uniform(0.9, 1.15);
+        params.foot_friction = rng.uniform(0.5, 1.0);
+    }
+    let mut robot = SimulatedGo1::new(params).map_err(|e| e.to_string())?.with_gestures(library, timing);
     // A randomised stand: joints off the stand pose, then the stand controller settles it.
     let mut q = pawlink_robot::poses::stand_pose();
     for x in &mut q {
@@ -212,6 +220,7 @@ pub fn evaluate(
         episodes: episodes.len(),
         seconds: config.seconds,
         seed: config.seed,
+        randomised_physics: config.randomise_physics,
         lift_success: mean(|e| e.lift_success),
         lift_success_min: episodes.iter().map(|e| e.lift_success).fold(f64::INFINITY, f64::min),
         mean_height,
@@ -233,7 +242,7 @@ pub fn evaluate(
 pub fn table(r: &EvalReport) -> String {
     let opt = |x: Option<f64>| x.map_or("never".to_owned(), |v| format!("{v:.2} s"));
     format!(
-        "gesture {g}: {n} episodes of {s} s active, seed {seed}\n\
+        "gesture {g}: {n} episodes of {s} s active, seed {seed}{phys}\n\
          | metric | value |\n|---|---|\n\
          | lift success | {ls:.1} % (worst episode {lmin:.1} %) |\n\
          | base height | {h:.3} m (target {t:.3} m, error {e:.3} m) |\n\
@@ -248,6 +257,7 @@ pub fn table(r: &EvalReport) -> String {
         n = r.episodes,
         s = r.seconds,
         seed = r.seed,
+        phys = if r.randomised_physics { ", trunk mass and friction randomised" } else { "" },
         ls = 100.0 * r.lift_success,
         lmin = 100.0 * r.lift_success_min,
         h = r.mean_height,

@@ -74,6 +74,9 @@ enum CliCommand {
         /// Print only the JSON report.
         #[arg(long)]
         json: bool,
+        /// Also randomise the trunk's mass and the friction in every episode.
+        #[arg(long)]
+        randomise_physics: bool,
     },
     /// Serve the Go1's UDP protocol from the simulation (a robot to test with).
     VirtualGo1 {
@@ -120,8 +123,9 @@ fn main() -> ExitCode {
             let go1 = pawlink_server::Go1Config { high: go1_high, local: go1_local };
             (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds)
         }
-        CliCommand::Eval { gesture, episodes, seconds, seed, policies, json } => {
-            return eval(&gesture, episodes, seconds, seed, policies, json);
+        CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics } => {
+            let options = EvalOptions { episodes, seconds, seed, json, randomise_physics };
+            return eval(&gesture, options, policies);
         }
         CliCommand::VirtualGo1 { high, low, level, loss, delay_ms, corrupt } => {
             let level = match level {
@@ -208,15 +212,18 @@ fn virtual_go1(config: pawlink_virtual_go1::VirtualConfig, loss: f64, corrupt: f
     }
 }
 
-/// `pawlink eval`: measure a gesture policy in the simulation.
-fn eval(
-    gesture: &str,
+/// What `pawlink eval` was asked for.
+struct EvalOptions {
     episodes: usize,
     seconds: f64,
     seed: u64,
-    dir: Option<std::path::PathBuf>,
     json: bool,
-) -> ExitCode {
+    randomise_physics: bool,
+}
+
+/// `pawlink eval`: measure a gesture policy in the simulation.
+fn eval(gesture: &str, options: EvalOptions, dir: Option<std::path::PathBuf>) -> ExitCode {
+    let EvalOptions { episodes, seconds, seed, json, randomise_physics } = options;
     let Some(gesture) = pawlink_robot::Gesture::from_name(gesture) else {
         eprintln!("pawlink: unknown gesture {gesture:?} (G1 … G5)");
         return ExitCode::FAILURE;
@@ -238,7 +245,8 @@ fn eval(
         return ExitCode::FAILURE;
     };
     let target_height = policy.lock().unwrap_or_else(|e| e.into_inner()).manifest().target_height;
-    let config = pawlink_server::eval::EvalConfig { gesture, episodes, seconds, seed, target_height };
+    let config =
+        pawlink_server::eval::EvalConfig { gesture, episodes, seconds, seed, target_height, randomise_physics };
     match pawlink_server::eval::evaluate(std::sync::Arc::new(library), &config) {
         Ok((report, _)) => {
             let mut out = std::io::stdout();

@@ -1,7 +1,9 @@
 //! The simulated Go1: MuJoCo physics of the project's MJCF (`models/go1.xml`, generated from
 //! `pawlink-robot`'s description) and a joint-level controller for the high-level behaviours,
 //! run in real time on its own thread behind the same [`pawlink_robot::RobotLink`] as the real
-//! robot.
+//! robot. Social gestures run as joint-level controllers from a
+//! [`pawlink_robot::GestureLibrary`] (the learned policies), at their own period, with PD
+//! torques at every physics step (`gesture_run`).
 //!
 //! MuJoCo's shared library comes from its PyPI wheel (`cargo xtask setup`); the build links it
 //! through `MUJOCO_DYNAMIC_LINK_DIR` and records an rpath.

@@ -130,7 +130,7 @@ class RewardConstants:
     extend_offset_x: float = 0.12
     k_p: float = 200.0
     #: Target height: sharpness (1/m²).
-    k_height: float = 800.0
+    k_height: float = 2500.0
     #: Stability gate: orientation (|g_xy|², gravity projected in the body) and CoP speed scales.
     gate_tilt: float = 0.06
     gate_cop_speed: float = 2.5
@@ -212,7 +212,7 @@ STAGES: dict[int, StageConfig] = {
             "no_contact": 1.5,
             "clearance": 4.0,
             "air_time": 1.0,
-            "height": 1.0,
+            "height": 2.0,
         },
         target_height=0.27,
         gamma=0.995,
