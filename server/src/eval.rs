@@ -31,6 +31,8 @@ pub const LIFT_GRACE: f64 = 1.5;
 pub const LIFTED_FORCE: f64 = 5.0;
 /// Each support foot carries more than this, N.
 pub const SUPPORT_FORCE: f64 = 10.0;
+/// A paw this high (sole above the ground, m) counts as visibly raised.
+pub const RAISED_HEIGHT: f64 = 0.03;
 /// A foot is in contact above this force, N.
 pub const CONTACT_FORCE: f64 = 5.0;
 const FL: usize = Leg::FrontLeft as usize;
@@ -51,8 +53,10 @@ pub struct EpisodeMetrics {
     pub fl_height: f64,
     /// Root mean square of roll, degrees.
     pub roll_rms_deg: f64,
-    /// Time until the first state with the paw lifted, s after the command (None: never).
+    /// Time until the first state with the paw lifted (FL < 5 N), s after the command.
     pub first_lift: Option<f64>,
+    /// Time until the paw's sole is first 3 cm above the ground, s after the command.
+    pub first_raise: Option<f64>,
     /// Whether the robot fell.
     pub fell: bool,
     /// Seconds from the command to the end of the active phase or the fall.
@@ -94,10 +98,31 @@ pub struct EvalReport {
     pub first_lift_mean: Option<f64>,
     /// Slowest first lift, s.
     pub first_lift_max: Option<f64>,
+    /// Mean time to raise the paw 3 cm, s.
+    pub first_raise_mean: Option<f64>,
+    /// Slowest raise to 3 cm, s.
+    pub first_raise_max: Option<f64>,
     /// Episodes that fell.
     pub falls: usize,
     /// Mean episode duration, s.
     pub episode_duration: f64,
+}
+
+/// One state of a traced episode, for plots (time from the gesture command).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct TracePoint {
+    /// Seconds since the command.
+    pub t: f64,
+    /// Base height, m.
+    pub height: f64,
+    /// Roll and pitch, rad.
+    pub roll_pitch: [f64; 2],
+    /// Foot forces, N (FR, FL, RR, RL).
+    pub foot_force: [f64; 4],
+    /// FL sole height above the ground, m.
+    pub fl_height: f64,
+    /// 0 settling, 1 active, 2 returning, 3 back in the stand.
+    pub phase: u8,
 }
 
 /// A small deterministic generator (SplitMix64) for the initial states.
@@ -119,6 +144,40 @@ impl SplitMix {
 
 /// Run one episode.
 pub fn episode(library: Arc<dyn GestureLibrary>, config: &EvalConfig, rng_seed: u64) -> Result<EpisodeMetrics, String> {
+    run_episode(library, config, rng_seed, None)
+}
+
+/// Run one episode and record its states (through the return and one second of stand after it).
+pub fn trace(library: Arc<dyn GestureLibrary>, config: &EvalConfig) -> Result<Vec<TracePoint>, String> {
+    let mut points = Vec::new();
+    run_episode(library, config, config.seed.wrapping_mul(1_000_003), Some(&mut points))?;
+    Ok(points)
+}
+
+fn trace_point(s: &pawlink_robot::RobotSnapshot, t0: f64) -> TracePoint {
+    use pawlink_robot::GesturePhase;
+    let phase = match s.gesture.as_ref().map(|g| g.phase) {
+        Some(GesturePhase::Settling) => 0,
+        Some(GesturePhase::Active) => 1,
+        Some(GesturePhase::Returning) => 2,
+        None => 3,
+    };
+    TracePoint {
+        t: s.t - t0,
+        height: s.base.pos[2],
+        roll_pitch: [s.base.rpy[0], s.base.rpy[1]],
+        foot_force: s.foot_force,
+        fl_height: pawlink_robot::kinematics::foot_heights(s.base.pos, s.base.quat, &s.joints.q)[FL],
+        phase,
+    }
+}
+
+fn run_episode(
+    library: Arc<dyn GestureLibrary>,
+    config: &EvalConfig,
+    rng_seed: u64,
+    mut trace: Option<&mut Vec<TracePoint>>,
+) -> Result<EpisodeMetrics, String> {
     let mut rng = SplitMix(rng_seed);
     let timing = GestureTiming { active: config.seconds, ..GestureTiming::default() };
     let mut params = PhysicsParams::default();
@@ -156,10 +215,17 @@ pub fn episode(library: Arc<dyn GestureLibrary>, config: &EvalConfig, rng_seed: 
         if !step.is_multiple_of(steps_per_state) {
             continue;
         }
+        if let Some(points) = trace.as_deref_mut() {
+            points.push(trace_point(&s, t0));
+        }
         let f = s.foot_force;
         let lifted = f[FL] < LIFTED_FORCE;
         if lifted && m.first_lift.is_none() {
             m.first_lift = Some(s.t - t0);
+        }
+        let paw = pawlink_robot::kinematics::foot_heights(s.base.pos, s.base.quat, &s.joints.q)[FL];
+        if paw > RAISED_HEIGHT && m.first_raise.is_none() {
+            m.first_raise = Some(s.t - t0);
         }
         if s.t - t0 < LIFT_GRACE {
             continue;
@@ -174,10 +240,22 @@ pub fn episode(library: Arc<dyn GestureLibrary>, config: &EvalConfig, rng_seed: 
         m.mean_height += h;
         m.mean_contacts += f.iter().filter(|&&x| x > CONTACT_FORCE).count() as f64;
         m.fl_force += f[FL];
-        m.fl_height += pawlink_robot::kinematics::foot_heights(s.base.pos, s.base.quat, &s.joints.q)[FL];
+        m.fl_height += paw;
         roll_sq += roll * roll;
     }
     m.duration = robot.time() - t0;
+    if let Some(points) = trace.as_deref_mut()
+        && !m.fell
+    {
+        let end = robot.time() + timing.ret + 1.5;
+        while robot.time() < end {
+            robot.step();
+            step += 1;
+            if step.is_multiple_of(steps_per_state) {
+                points.push(trace_point(&robot.snapshot(), t0));
+            }
+        }
+    }
     if n > 0 {
         let n = n as f64;
         m.lift_success = successes as f64 / n;
@@ -214,6 +292,8 @@ pub fn evaluate(
     let n = episodes.len() as f64;
     let mean = |f: fn(&EpisodeMetrics) -> f64| episodes.iter().map(f).sum::<f64>() / n;
     let lifts: Vec<f64> = episodes.iter().filter_map(|e| e.first_lift).collect();
+    let raises: Vec<f64> = episodes.iter().filter_map(|e| e.first_raise).collect();
+    let mean_of = |v: &[f64]| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
     let mean_height = mean(|e| e.mean_height);
     let report = EvalReport {
         gesture: config.gesture.to_string(),
@@ -230,8 +310,10 @@ pub fn evaluate(
         fl_force: mean(|e| e.fl_force),
         fl_height: mean(|e| e.fl_height),
         roll_rms_deg: mean(|e| e.roll_rms_deg),
-        first_lift_mean: (!lifts.is_empty()).then(|| lifts.iter().sum::<f64>() / lifts.len() as f64),
+        first_lift_mean: mean_of(&lifts),
         first_lift_max: lifts.iter().copied().reduce(f64::max),
+        first_raise_mean: mean_of(&raises),
+        first_raise_max: raises.iter().copied().reduce(f64::max),
         falls: episodes.iter().filter(|e| e.fell).count(),
         episode_duration: mean(|e| e.duration),
     };
@@ -250,7 +332,8 @@ pub fn table(r: &EvalReport) -> String {
          | FL force | {fl:.1} N |\n\
          | FL foot height | {flh:.3} m |\n\
          | roll RMS | {roll:.1}° |\n\
-         | first lift | mean {fm}, slowest {fx} |\n\
+         | paw unloaded (< 5 N) after | mean {fm}, slowest {fx} |\n\
+         | paw raised 3 cm after | mean {rm}, slowest {rx} |\n\
          | falls | {falls} |\n\
          | episode duration | {d:.1} s |",
         g = r.gesture,
@@ -269,6 +352,8 @@ pub fn table(r: &EvalReport) -> String {
         roll = r.roll_rms_deg,
         fm = opt(r.first_lift_mean),
         fx = opt(r.first_lift_max),
+        rm = opt(r.first_raise_mean),
+        rx = opt(r.first_raise_max),
         falls = r.falls,
         d = r.episode_duration,
     )

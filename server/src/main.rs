@@ -77,6 +77,9 @@ enum CliCommand {
         /// Also randomise the trunk's mass and the friction in every episode.
         #[arg(long)]
         randomise_physics: bool,
+        /// Write the states of one episode (from the command through the return) as JSON lines.
+        #[arg(long)]
+        trace: Option<std::path::PathBuf>,
     },
     /// Serve the Go1's UDP protocol from the simulation (a robot to test with).
     VirtualGo1 {
@@ -123,8 +126,8 @@ fn main() -> ExitCode {
             let go1 = pawlink_server::Go1Config { high: go1_high, local: go1_local };
             (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds)
         }
-        CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics } => {
-            let options = EvalOptions { episodes, seconds, seed, json, randomise_physics };
+        CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics, trace } => {
+            let options = EvalOptions { episodes, seconds, seed, json, randomise_physics, trace };
             return eval(&gesture, options, policies);
         }
         CliCommand::VirtualGo1 { high, low, level, loss, delay_ms, corrupt } => {
@@ -219,11 +222,12 @@ struct EvalOptions {
     seed: u64,
     json: bool,
     randomise_physics: bool,
+    trace: Option<std::path::PathBuf>,
 }
 
 /// `pawlink eval`: measure a gesture policy in the simulation.
 fn eval(gesture: &str, options: EvalOptions, dir: Option<std::path::PathBuf>) -> ExitCode {
-    let EvalOptions { episodes, seconds, seed, json, randomise_physics } = options;
+    let EvalOptions { episodes, seconds, seed, json, randomise_physics, trace } = options;
     let Some(gesture) = pawlink_robot::Gesture::from_name(gesture) else {
         eprintln!("pawlink: unknown gesture {gesture:?} (G1 … G5)");
         return ExitCode::FAILURE;
@@ -247,7 +251,19 @@ fn eval(gesture: &str, options: EvalOptions, dir: Option<std::path::PathBuf>) ->
     let target_height = policy.lock().unwrap_or_else(|e| e.into_inner()).manifest().target_height;
     let config =
         pawlink_server::eval::EvalConfig { gesture, episodes, seconds, seed, target_height, randomise_physics };
-    match pawlink_server::eval::evaluate(std::sync::Arc::new(library), &config) {
+    let library: std::sync::Arc<dyn pawlink_robot::GestureLibrary> = std::sync::Arc::new(library);
+    if let Some(path) = trace {
+        let written = pawlink_server::eval::trace(library.clone(), &config).and_then(|points| {
+            let lines: Vec<String> =
+                points.iter().map(|p| serde_json::to_string(p).expect("a trace point serialises")).collect();
+            std::fs::write(&path, lines.join("\n") + "\n").map_err(|e| format!("cannot write {}: {e}", path.display()))
+        });
+        if let Err(e) = written {
+            eprintln!("pawlink: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
+    match pawlink_server::eval::evaluate(library, &config) {
         Ok((report, _)) => {
             let mut out = std::io::stdout();
             if !json {

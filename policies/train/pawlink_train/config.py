@@ -120,9 +120,12 @@ class RewardConstants:
     #: r_clearance: foot height above the ground beyond z* (m), capped at clearance_cap (m).
     z_clear: float = 0.005
     clearance_cap: float = 0.07
-    #: r_air-time: air time beyond t* (s), normalised by Δt (s).
+    #: r_air-time: air time beyond t* (s), normalised by Δt (s). The paw is "in the air" while it
+    #: carries less than F_thresh and its sole is higher than z_air (m): an unloaded paw resting
+    #: on the floor does not count.
     t_air: float = 0.2
     dt_air: float = 1.0
+    z_air: float = 0.02
     #: r'_clearance (stage 3): target foot height z* (m), sharpness k_h (1/m²).
     z_extend: float = 0.10
     k_h: float = 400.0

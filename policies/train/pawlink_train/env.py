@@ -237,7 +237,7 @@ class Go1GestureEnv:
         self.last_cop = cop
         edge = R.anchor_edge_distance(cop, feet_xy)
         foot_height = after["feet"][:, LIFT_LEG, 2] - FOOT_RADIUS
-        lifted = force[:, LIFT_LEG] < k.f_thresh
+        lifted = (force[:, LIFT_LEG] < k.f_thresh) & (foot_height > k.z_air)
         self.air_time = np.where(lifted, self.air_time + dt, 0.0)
         rel = after["feet"][:, LIFT_LEG] - after["base_pos"]
         fl_body = np.einsum("nji,nj->ni", after["trunk_rot"], rel)[:, :2]
