@@ -244,7 +244,7 @@ fn run_episode(
         roll_sq += roll * roll;
     }
     m.duration = robot.time() - t0;
-    if let Some(points) = trace.as_deref_mut()
+    if let Some(points) = trace
         && !m.fell
     {
         let end = robot.time() + timing.ret + 1.5;
