@@ -141,7 +141,6 @@ class Go1GestureEnv:
         """New episode for environment i: randomised physics and a random stand-like state."""
         rz = self.cfg.randomisation
         m, d = self.models[i], self.datas[i]
-        u = self.rng.uniform if self.randomise else (lambda lo, hi, *a: (lo + hi) / 2 if not a else np.full(a, 0.0))
         if self.randomise:
             added = self.rng.uniform(*rz.added_trunk_mass)
             m.body_mass[self.layout.trunk] = self.nominal_mass + added
@@ -178,7 +177,6 @@ class Go1GestureEnv:
         self.last_action[i] = 0.0
         self.episode_step[i] = 0
         self.air_time[i] = 0.0
-        del u
 
     # ----- step ----------------------------------------------------------------------------
     def step(self, actions: np.ndarray):
@@ -194,8 +192,7 @@ class Go1GestureEnv:
             new, old = self.targets[i], previous[i]
             for sub in range(self.decimation):
                 target = new if sub >= lat else old
-                tau = np.clip(strength * (kp * (target - d.qpos[7:]) - kd * d.qvel[6:]), -self.torque_limits,
-                              self.torque_limits)
+                tau = pd_torque(strength * kp, strength * kd, target, d.qpos[7:], d.qvel[6:], self.torque_limits)
                 d.ctrl[:] = tau
                 mujoco.mj_step(m, d)
             self.tau[i] = tau

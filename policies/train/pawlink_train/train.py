@@ -18,7 +18,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import torch
 
 from .config import STAGES, EnvConfig, PpoConfig, as_dict
