@@ -9,6 +9,7 @@
 pub mod action;
 pub mod library;
 pub mod manifest;
+pub mod mirror;
 pub mod observation;
 pub mod onnx;
 pub mod player;

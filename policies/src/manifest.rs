@@ -98,6 +98,13 @@ pub struct Manifest {
     pub target_height: f64,
     /// SHA-256 of the MJCF it was trained on.
     pub mjcf_sha256: String,
+    /// Run the network on the robot's mirror image (left ↔ right), e.g. a right-leg gesture
+    /// from a left-leg policy.
+    #[serde(default)]
+    pub mirror: bool,
+    /// Where the policy puts the lifted foot, body frame, m (extension policies).
+    #[serde(default)]
+    pub foot_target_body: Option<[f64; 3]>,
     /// Training figures (free form: steps, seed, success …).
     #[serde(default)]
     pub training: serde_json::Value,

@@ -1,6 +1,7 @@
-//! A policy wrapped into a gesture: settle (blend from the pose the robot was in into the
-//! policy's targets), active (the policy alone), return (blend from the policy's last targets to
-//! the stand), each phase timed in robot time.
+//! Policies wrapped into a gesture: settle (blend from the pose the robot was in into the first
+//! policy's targets), active (the policies of the gesture's program in turn, cycling, with the
+//! learned balance always in the loop), return (blend from the last targets to the stand), each
+//! phase timed in robot time.
 
 use std::sync::{Arc, Mutex};
 
@@ -21,12 +22,52 @@ fn lerp(a: &[f64; NUM_JOINTS], b: &[f64; NUM_JOINTS], w: f64) -> [f64; NUM_JOINT
     std::array::from_fn(|i| a[i] + w * (b[i] - a[i]))
 }
 
+/// One step of a gesture's program: a policy and how long it runs, s.
+#[derive(Clone)]
+pub struct Segment {
+    /// The policy.
+    pub policy: Arc<Mutex<Policy>>,
+    /// Its share of the cycle, s (`f64::INFINITY` for a gesture of one policy).
+    pub seconds: f64,
+}
+
+/// What a gesture runs in its active phase: its segments in turn, cycling.
+#[derive(Clone)]
+pub struct Program {
+    /// The segments (at least one).
+    pub segments: Vec<Segment>,
+    /// Active time of this gesture when the caller gives none of its own, s.
+    pub default_active: Option<f64>,
+}
+
+impl Program {
+    /// A gesture performed by one policy.
+    pub fn single(policy: Arc<Mutex<Policy>>) -> Self {
+        Program { segments: vec![Segment { policy, seconds: f64::INFINITY }], default_active: None }
+    }
+
+    /// The segment running `t` seconds into the active phase.
+    fn segment_at(&self, t: f64) -> &Segment {
+        let cycle: f64 = self.segments.iter().map(|s| s.seconds).sum();
+        let mut t = if cycle.is_finite() && cycle > 0.0 { t.rem_euclid(cycle) } else { t };
+        for segment in &self.segments {
+            if t < segment.seconds {
+                return segment;
+            }
+            t -= segment.seconds;
+        }
+        self.segments.last().expect("a program has segments")
+    }
+}
+
 /// One run of a gesture.
 pub struct GesturePlayer {
     gesture: Gesture,
-    policy: Arc<Mutex<Policy>>,
+    program: Program,
     name: String,
     timing: GestureTiming,
+    /// Length of the active phase, s.
+    active: f64,
     kp: f64,
     kd: f64,
     period: f64,
@@ -42,9 +83,12 @@ pub struct GesturePlayer {
 }
 
 impl GesturePlayer {
-    /// Start `gesture` with `policy` from the robot's present state.
-    pub fn new(gesture: Gesture, policy: Arc<Mutex<Policy>>, timing: GestureTiming, sensors: &JointSensors) -> Self {
-        let p = policy.lock().unwrap_or_else(|e| e.into_inner());
+    /// Start `gesture` running `program` from the robot's present state. The program's policies
+    /// share one action filter: they must agree on gains, period and default pose (the library
+    /// checks it).
+    pub fn new(gesture: Gesture, program: Program, timing: GestureTiming, sensors: &JointSensors) -> Self {
+        let active = timing.active.or(program.default_active).unwrap_or(pawlink_robot::gesture::DEFAULT_ACTIVE);
+        let p = program.segments[0].policy.lock().unwrap_or_else(|e| e.into_inner());
         let m = p.manifest();
         let (name, kp, kd, period) = (m.name.clone(), m.kp, m.kd, m.control_period);
         let stand = std::array::from_fn(|i| m.default_pose[i]);
@@ -52,9 +96,10 @@ impl GesturePlayer {
         drop(p);
         GesturePlayer {
             gesture,
-            policy,
+            program,
             name,
             timing,
+            active,
             kp,
             kd,
             period,
@@ -83,9 +128,7 @@ impl GestureController for GesturePlayer {
         let elapsed = sensors.t - self.start_t;
         // Half a period of slack so that a phase of N periods lasts exactly N calls.
         let slack = 0.5 * self.period;
-        if self.return_t.is_none()
-            && (self.finish_requested || elapsed + slack >= self.timing.settle + self.timing.active)
-        {
+        if self.return_t.is_none() && (self.finish_requested || elapsed + slack >= self.timing.settle + self.active) {
             self.return_t = Some(sensors.t);
         }
         let q = match self.return_t {
@@ -98,7 +141,13 @@ impl GestureController for GesturePlayer {
                 lerp(&self.last_q, &self.stand, smoothstep(s))
             }
             None => {
-                let target = self.policy.lock().unwrap_or_else(|e| e.into_inner()).act(sensors, &mut self.filter)?;
+                let segment = self.program.segment_at((elapsed - self.timing.settle).max(0.0));
+                let mut policy = segment.policy.lock().unwrap_or_else(|e| e.into_inner());
+                if policy.manifest().name != self.name {
+                    self.name.clone_from(&policy.manifest().name);
+                }
+                let target = policy.act(sensors, &mut self.filter)?;
+                drop(policy);
                 let q = if elapsed + slack < self.timing.settle {
                     self.phase = GesturePhase::Settling;
                     lerp(&self.start_q, &target, smoothstep(elapsed / self.timing.settle))

@@ -6,8 +6,8 @@ use pawlink_robot::{JointSensors, NUM_JOINTS};
 
 use crate::action::ActionFilter;
 use crate::manifest::{CheckedManifest, Manifest, ManifestError, RobotSpec};
-use crate::observation;
 use crate::onnx::{OnnxError, OnnxModel};
+use crate::{mirror, observation};
 
 /// Loading a policy failed.
 #[derive(Debug, thiserror::Error)]
@@ -51,10 +51,16 @@ impl Policy {
         ActionFilter::new(self.manifest(), q)
     }
 
-    /// The observation for `sensors` given the filter's last action.
+    /// The observation for `sensors` given the filter's last action (of the mirror image, for
+    /// a mirrored policy).
     pub fn observe(&self, sensors: &JointSensors, filter: &ActionFilter) -> Vec<f32> {
         let m = self.manifest();
-        observation::build(&m.observation, sensors, &m.default_pose, filter.last_action())
+        if m.mirror {
+            let last = mirror::joints(filter.last_action());
+            observation::build(&m.observation, &mirror::sensors(sensors), &m.default_pose, &last)
+        } else {
+            observation::build(&m.observation, sensors, &m.default_pose, filter.last_action())
+        }
     }
 
     /// The network's raw output for `obs`.
@@ -65,7 +71,11 @@ impl Policy {
     /// One control period: observation, inference, post-processing; the new joint targets.
     pub fn act(&mut self, sensors: &JointSensors, filter: &mut ActionFilter) -> Result<[f64; NUM_JOINTS], String> {
         let obs = self.observe(sensors, filter);
-        let raw = self.infer(&obs).map_err(|e| e.to_string())?;
+        let mut raw = self.infer(&obs).map_err(|e| e.to_string())?;
+        if self.manifest().mirror && raw.len() == NUM_JOINTS {
+            let back = mirror::joints(&std::array::from_fn(|i| f64::from(raw[i])));
+            raw = back.iter().map(|&x| x as f32).collect();
+        }
         filter.apply(&raw)
     }
 }

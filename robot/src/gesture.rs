@@ -125,20 +125,24 @@ pub trait GestureController: Send {
     fn finish(&mut self);
 }
 
+/// Active time of a gesture when neither the caller nor the gesture says otherwise, s.
+pub const DEFAULT_ACTIVE: f64 = 5.0;
+
 /// How long a gesture's phases last, s.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GestureTiming {
     /// Blend into the policy.
     pub settle: f64,
-    /// The policy alone.
-    pub active: f64,
+    /// The policy alone; `None`: the gesture's own default ([`DEFAULT_ACTIVE`], or longer for
+    /// a gesture that needs it, such as G4's 8 s).
+    pub active: Option<f64>,
     /// Blend back to the stand.
     pub ret: f64,
 }
 
 impl Default for GestureTiming {
     fn default() -> Self {
-        GestureTiming { settle: 0.5, active: 5.0, ret: 1.0 }
+        GestureTiming { settle: 0.5, active: None, ret: 1.0 }
     }
 }
 

@@ -9,7 +9,7 @@ use pawlink_sim::{PhysicsParams, SimulatedGo1};
 use serde::Serialize;
 
 /// How to evaluate.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct EvalConfig {
     /// The gesture.
     pub gesture: Gesture,
@@ -23,7 +23,16 @@ pub struct EvalConfig {
     pub target_height: f64,
     /// Also randomise the trunk's mass (×0.9–1.15) and the friction (0.5–1.0) per episode.
     pub randomise_physics: bool,
+    /// The leg the gesture lifts (SDK index: FL for G1, G2, G4, G5; FR for G3).
+    pub lifted_leg: usize,
+    /// Where the lifted foot should be, body frame, m (the extension gestures G2, G3).
+    pub foot_target: Option<[f64; 3]>,
+    /// States run by this policy are rest phases (G4's four-leg stance): not counted as lifts.
+    pub rest_policy: Option<String>,
 }
+
+/// A foot this close to its target counts as on target, m.
+pub const TARGET_TOLERANCE: f64 = 0.03;
 
 /// Lift success is counted from this long after the command, s (the paper's rule).
 pub const LIFT_GRACE: f64 = 1.5;
@@ -47,16 +56,21 @@ pub struct EpisodeMetrics {
     pub mean_height: f64,
     /// Mean number of feet in contact (> 5 N).
     pub mean_contacts: f64,
-    /// Mean FL foot force, N.
-    pub fl_force: f64,
-    /// Mean height of the FL foot's sole above the ground, m.
-    pub fl_height: f64,
+    /// Mean force on the lifted foot, N.
+    pub paw_force: f64,
+    /// Mean height of the lifted foot's sole above the ground, m.
+    pub paw_height: f64,
     /// Root mean square of roll, degrees.
     pub roll_rms_deg: f64,
     /// Time until the first state with the paw lifted (FL < 5 N), s after the command.
     pub first_lift: Option<f64>,
     /// Time until the paw's sole is first 3 cm above the ground, s after the command.
     pub first_raise: Option<f64>,
+    /// Fraction of the counted states with the lifted foot within 3 cm of its body-frame target
+    /// (gestures with a target only).
+    pub on_target: Option<f64>,
+    /// Counted states that were rest phases (G4).
+    pub rest_states: usize,
     /// Whether the robot fell.
     pub fell: bool,
     /// Seconds from the command to the end of the active phase or the fall.
@@ -88,10 +102,10 @@ pub struct EvalReport {
     pub height_error: f64,
     /// Mean feet in contact.
     pub mean_contacts: f64,
-    /// Mean FL force, N.
-    pub fl_force: f64,
-    /// Mean FL foot height, m.
-    pub fl_height: f64,
+    /// Mean force on the lifted foot, N.
+    pub paw_force: f64,
+    /// Mean height of the lifted foot, m.
+    pub paw_height: f64,
     /// Roll RMS, degrees.
     pub roll_rms_deg: f64,
     /// Mean time to the first lift, s.
@@ -102,6 +116,8 @@ pub struct EvalReport {
     pub first_raise_mean: Option<f64>,
     /// Slowest raise to 3 cm, s.
     pub first_raise_max: Option<f64>,
+    /// Mean fraction of states with the lifted foot on its target (gestures with a target).
+    pub on_target: Option<f64>,
     /// Episodes that fell.
     pub falls: usize,
     /// Mean episode duration, s.
@@ -120,7 +136,7 @@ pub struct TracePoint {
     /// Foot forces, N (FR, FL, RR, RL).
     pub foot_force: [f64; 4],
     /// FL sole height above the ground, m.
-    pub fl_height: f64,
+    pub paw_height: f64,
     /// 0 settling, 1 active, 2 returning, 3 back in the stand.
     pub phase: u8,
 }
@@ -167,7 +183,7 @@ fn trace_point(s: &pawlink_robot::RobotSnapshot, t0: f64) -> TracePoint {
         height: s.base.pos[2],
         roll_pitch: [s.base.rpy[0], s.base.rpy[1]],
         foot_force: s.foot_force,
-        fl_height: pawlink_robot::kinematics::foot_heights(s.base.pos, s.base.quat, &s.joints.q)[FL],
+        paw_height: pawlink_robot::kinematics::foot_heights(s.base.pos, s.base.quat, &s.joints.q)[FL],
         phase,
     }
 }
@@ -179,7 +195,7 @@ fn run_episode(
     mut trace: Option<&mut Vec<TracePoint>>,
 ) -> Result<EpisodeMetrics, String> {
     let mut rng = SplitMix(rng_seed);
-    let timing = GestureTiming { active: config.seconds, ..GestureTiming::default() };
+    let timing = GestureTiming { active: Some(config.seconds), ..GestureTiming::default() };
     let mut params = PhysicsParams::default();
     if config.randomise_physics {
         params.trunk_mass_scale = rng.uniform(0.9, 1.15);
@@ -199,10 +215,11 @@ fn run_episode(
     }
     robot.apply(RobotCommand::Gesture(config.gesture));
     let t0 = robot.time();
-    let active_end = t0 + timing.settle + timing.active;
+    let active_end = t0 + timing.settle + config.seconds;
     let steps_per_state = 10;
     let mut m = EpisodeMetrics::default();
-    let (mut n, mut successes, mut roll_sq) = (0usize, 0usize, 0.0);
+    let leg = config.lifted_leg;
+    let (mut n, mut successes, mut roll_sq, mut on_target) = (0usize, 0usize, 0.0, 0usize);
     let mut step = 0usize;
     while robot.time() < active_end - 1e-9 {
         robot.step();
@@ -219,28 +236,39 @@ fn run_episode(
             points.push(trace_point(&s, t0));
         }
         let f = s.foot_force;
-        let lifted = f[FL] < LIFTED_FORCE;
+        let lifted = f[leg] < LIFTED_FORCE;
         if lifted && m.first_lift.is_none() {
             m.first_lift = Some(s.t - t0);
         }
-        let paw = pawlink_robot::kinematics::foot_heights(s.base.pos, s.base.quat, &s.joints.q)[FL];
+        let paw = pawlink_robot::kinematics::foot_heights(s.base.pos, s.base.quat, &s.joints.q)[leg];
         if paw > RAISED_HEIGHT && m.first_raise.is_none() {
             m.first_raise = Some(s.t - t0);
         }
         if s.t - t0 < LIFT_GRACE {
             continue;
         }
+        let resting =
+            config.rest_policy.as_deref().is_some_and(|rest| s.gesture.as_ref().is_some_and(|g| g.policy == rest));
+        if resting {
+            m.rest_states += 1;
+            continue;
+        }
+        if let Some(target) = config.foot_target {
+            let foot = pawlink_robot::kinematics::feet_in_body(&s.joints.q)[leg];
+            let d = (0..3).map(|i| (foot[i] - target[i]).powi(2)).sum::<f64>().sqrt();
+            on_target += usize::from(d < TARGET_TOLERANCE);
+        }
         let [roll, pitch, _] = s.base.rpy;
         let h = s.base.pos[2];
-        let supported = f.iter().enumerate().all(|(i, &x)| i == FL || x > SUPPORT_FORCE);
+        let supported = f.iter().enumerate().all(|(i, &x)| i == leg || x > SUPPORT_FORCE);
         if lifted && supported && (0.20..=0.36).contains(&h) && roll.abs() < 0.5 && pitch.abs() < 0.5 {
             successes += 1;
         }
         n += 1;
         m.mean_height += h;
         m.mean_contacts += f.iter().filter(|&&x| x > CONTACT_FORCE).count() as f64;
-        m.fl_force += f[FL];
-        m.fl_height += paw;
+        m.paw_force += f[leg];
+        m.paw_height += paw;
         roll_sq += roll * roll;
     }
     m.duration = robot.time() - t0;
@@ -257,12 +285,13 @@ fn run_episode(
         }
     }
     if n > 0 {
+        m.on_target = config.foot_target.map(|_| on_target as f64 / n as f64);
         let n = n as f64;
         m.lift_success = successes as f64 / n;
         m.mean_height /= n;
         m.mean_contacts /= n;
-        m.fl_force /= n;
-        m.fl_height /= n;
+        m.paw_force /= n;
+        m.paw_height /= n;
         m.roll_rms_deg = (roll_sq / n).sqrt().to_degrees();
     }
     if m.fell {
@@ -307,13 +336,14 @@ pub fn evaluate(
         target_height: config.target_height,
         height_error: (mean_height - config.target_height).abs(),
         mean_contacts: mean(|e| e.mean_contacts),
-        fl_force: mean(|e| e.fl_force),
-        fl_height: mean(|e| e.fl_height),
+        paw_force: mean(|e| e.paw_force),
+        paw_height: mean(|e| e.paw_height),
         roll_rms_deg: mean(|e| e.roll_rms_deg),
         first_lift_mean: mean_of(&lifts),
         first_lift_max: lifts.iter().copied().reduce(f64::max),
         first_raise_mean: mean_of(&raises),
         first_raise_max: raises.iter().copied().reduce(f64::max),
+        on_target: config.foot_target.map(|_| mean(|e| e.on_target.unwrap_or(0.0))),
         falls: episodes.iter().filter(|e| e.fell).count(),
         episode_duration: mean(|e| e.duration),
     };
@@ -329,11 +359,12 @@ pub fn table(r: &EvalReport) -> String {
          | lift success | {ls:.1} % (worst episode {lmin:.1} %) |\n\
          | base height | {h:.3} m (target {t:.3} m, error {e:.3} m) |\n\
          | feet in contact | {c:.2} / 4 |\n\
-         | FL force | {fl:.1} N |\n\
-         | FL foot height | {flh:.3} m |\n\
+         | lifted foot force | {fl:.1} N |\n\
+         | lifted foot height | {flh:.3} m |\n\
          | roll RMS | {roll:.1}° |\n\
          | paw unloaded (< 5 N) after | mean {fm}, slowest {fx} |\n\
          | paw raised 3 cm after | mean {rm}, slowest {rx} |\n\
+         | lifted foot within 3 cm of its target | {target} |\n\
          | falls | {falls} |\n\
          | episode duration | {d:.1} s |",
         g = r.gesture,
@@ -347,13 +378,14 @@ pub fn table(r: &EvalReport) -> String {
         t = r.target_height,
         e = r.height_error,
         c = r.mean_contacts,
-        fl = r.fl_force,
-        flh = r.fl_height,
+        fl = r.paw_force,
+        flh = r.paw_height,
         roll = r.roll_rms_deg,
         fm = opt(r.first_lift_mean),
         fx = opt(r.first_lift_max),
         rm = opt(r.first_raise_mean),
         rx = opt(r.first_raise_max),
+        target = r.on_target.map_or("no target".to_owned(), |x| format!("{:.1} % of states", 100.0 * x)),
         falls = r.falls,
         d = r.episode_duration,
     )

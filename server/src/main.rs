@@ -50,9 +50,10 @@ enum CliCommand {
         /// Folder of gesture policies (manifests and ONNX files; default: the shipped ones).
         #[arg(long)]
         policies: Option<std::path::PathBuf>,
-        /// Seconds a social gesture stays active before it returns to the stand.
-        #[arg(long, default_value_t = 5.0)]
-        gesture_seconds: f64,
+        /// Seconds a social gesture stays active before it returns to the stand (default: 5 s,
+        /// G4 waiting 8 s).
+        #[arg(long)]
+        gesture_seconds: Option<f64>,
     },
     /// Evaluate a deployed gesture policy in the simulation and print its metrics.
     Eval {
@@ -149,7 +150,7 @@ fn main() -> ExitCode {
         eprintln!("pawlink: --walk-timeout must be a positive number of seconds");
         return ExitCode::FAILURE;
     }
-    if !(gesture_seconds > 0.0 && gesture_seconds <= 600.0) {
+    if gesture_seconds.is_some_and(|s| !(s > 0.0 && s <= 600.0)) {
         eprintln!("pawlink: --gesture-seconds must be between 0 and 600 seconds");
         return ExitCode::FAILURE;
     }
@@ -248,9 +249,25 @@ fn eval(gesture: &str, options: EvalOptions, dir: Option<std::path::PathBuf>) ->
         eprintln!("pawlink: no policy for {gesture} in {}", dir.display());
         return ExitCode::FAILURE;
     };
-    let target_height = policy.lock().unwrap_or_else(|e| e.into_inner()).manifest().target_height;
-    let config =
-        pawlink_server::eval::EvalConfig { gesture, episodes, seconds, seed, target_height, randomise_physics };
+    let (target_height, mirror, foot_target) = {
+        let p = policy.lock().unwrap_or_else(|e| e.into_inner());
+        let m = p.manifest();
+        (m.target_height, m.mirror, m.foot_target_body)
+    };
+    let lifted_leg = if mirror { pawlink_robot::Leg::FrontRight } else { pawlink_robot::Leg::FrontLeft } as usize;
+    let foot_target = foot_target.map(|t| if mirror { [t[0], -t[1], t[2]] } else { t });
+    let rest_policy = (gesture == pawlink_robot::Gesture::G4).then(|| pawlink_policies::library::STANCE.to_owned());
+    let config = pawlink_server::eval::EvalConfig {
+        gesture,
+        episodes,
+        seconds,
+        seed,
+        target_height,
+        randomise_physics,
+        lifted_leg,
+        foot_target,
+        rest_policy,
+    };
     let library: std::sync::Arc<dyn pawlink_robot::GestureLibrary> = std::sync::Arc::new(library);
     if let Some(path) = trace {
         let written = pawlink_server::eval::trace(library.clone(), &config).and_then(|points| {

@@ -41,14 +41,14 @@ fn lifted(s: &RobotSnapshot) -> bool {
 
 #[test]
 fn g1_lifts_the_paw_within_1_5_s_holds_it_and_returns_to_a_four_leg_stand() {
-    let timing = GestureTiming { settle: 0.5, active: 5.0, ret: 1.0 };
+    let timing = GestureTiming { settle: 0.5, active: Some(5.0), ret: 1.0 };
     let mut robot = standing_robot(timing);
     robot.apply(RobotCommand::Gesture(Gesture::G1));
     let t0 = robot.time();
     let mut first_lift = None;
     let mut held = (0usize, 0usize);
     let mut phases = Vec::new();
-    run_for(&mut robot, timing.settle + timing.active, |s| {
+    run_for(&mut robot, timing.settle + 5.0, |s| {
         if first_lift.is_none() && lifted(s) {
             first_lift = Some(s.t - t0);
         }
@@ -79,7 +79,7 @@ fn g1_lifts_the_paw_within_1_5_s_holds_it_and_returns_to_a_four_leg_stand() {
 
 #[test]
 fn stop_during_the_gesture_returns_at_once_and_safely() {
-    let timing = GestureTiming { settle: 0.5, active: 5.0, ret: 1.0 };
+    let timing = GestureTiming { settle: 0.5, active: Some(5.0), ret: 1.0 };
     let mut robot = standing_robot(timing);
     robot.apply(RobotCommand::Gesture(Gesture::G1));
     run_for(&mut robot, 2.0, |_| {});
@@ -115,7 +115,7 @@ fn damping_drops_the_gesture_immediately() {
 
 #[test]
 fn a_gesture_asked_for_while_walking_starts_once_the_robot_stands() {
-    let timing = GestureTiming { settle: 0.5, active: 2.0, ret: 1.0 };
+    let timing = GestureTiming { settle: 0.5, active: Some(2.0), ret: 1.0 };
     let mut robot = standing_robot(timing);
     robot.apply(RobotCommand::Walk { vx: 0.2, yaw_rate: 0.0 });
     run_for(&mut robot, 2.0, |_| {});
@@ -148,4 +148,36 @@ fn foot_heights_from_kinematics_match_the_simulated_feet() {
         assert!((foot_height(&s, leg) - from_sim).abs() < 2e-3, "leg {leg}: {} vs {from_sim}", foot_height(&s, leg));
     }
     assert!(foot_height(&s, FL) > 0.02 && foot_height(&s, 0).abs() < 0.01);
+}
+
+#[test]
+fn a_mirrored_policy_lifts_the_other_paw() {
+    // The shipped G1 policy, reflected left ↔ right, run as G3: the front-right paw goes up.
+    let models = pawlink_policies::library::shipped_models_dir();
+    let mut manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(models.join("g1.json")).unwrap()).unwrap();
+    manifest["name"] = "g1_mirrored".into();
+    manifest["gesture"] = "G3".into();
+    manifest["mirror"] = true.into();
+    manifest["onnx"] = models.join("g1.onnx").to_string_lossy().into_owned().into();
+    let dir = std::env::temp_dir().join(format!("pawlink-mirror-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("g3.json"), manifest.to_string()).unwrap();
+    let library = PolicyLibrary::load_dir(&dir, &RobotSpec::go1(Some(pawlink_sim::GO1_MJCF))).unwrap();
+    let timing = GestureTiming { settle: 0.5, active: Some(3.0), ret: 1.0 };
+    let mut robot = SimulatedGo1::new(PhysicsParams::default()).unwrap().with_gestures(Arc::new(library), timing);
+    robot.place_standing(0.31, &pawlink_robot::poses::stand_pose());
+    robot.apply(RobotCommand::BalanceStand);
+    run_for(&mut robot, 1.0, |_| {});
+    robot.apply(RobotCommand::Gesture(Gesture::G3));
+    let mut up = (0usize, 0usize);
+    run_for(&mut robot, 3.5, |s| {
+        assert!(s.fault.is_none(), "{:?}", s.fault);
+        if s.gesture.as_ref().is_some_and(|g| g.phase == GesturePhase::Active) && s.t > 2.5 {
+            up.1 += 1;
+            let fr = Leg::FrontRight as usize;
+            up.0 += usize::from(s.foot_force[fr] < 5.0 && foot_height(s, fr) > 0.03 && s.foot_force[FL] > 10.0);
+        }
+    });
+    assert!(up.1 > 0 && up.0 as f64 >= 0.95 * up.1 as f64, "FR up, FL down in {} of {} states", up.0, up.1);
 }

@@ -20,6 +20,7 @@ import numpy as np
 import torch
 
 from .config import (
+    FOOT_RADIUS,
     JOINT_NAMES,
     MJCF_PATH,
     STAGES,
@@ -87,7 +88,19 @@ def training_summary(run_stage_dir: Path) -> dict:
     }
 
 
-def manifest(name: str, gesture: str, stage: int, onnx_file: str, training: dict) -> dict:
+def foot_target_body(stage: int) -> list[float] | None:
+    """Where a stage-3 (extension) policy puts the FL foot, body frame: the nominal stance xy plus
+    the forward offset, at the trained sole height above the ground for the trained base height."""
+    if stage != 3:
+        return None
+    from .env import FL_NOMINAL_XY
+
+    k = EnvConfig().rewards
+    z = k.z_extend + FOOT_RADIUS - STAGES[stage].target_height
+    return [FL_NOMINAL_XY[0] + k.extend_offset_x, FL_NOMINAL_XY[1], z]
+
+
+def manifest(name: str, gesture: str, stage: int, onnx_file: str, training: dict, mirror: bool = False) -> dict:
     """The manifest of an exported policy."""
     cfg = EnvConfig()
     lo, hi = position_limits()
@@ -123,6 +136,8 @@ def manifest(name: str, gesture: str, stage: int, onnx_file: str, training: dict
         },
         "target_height": STAGES[stage].target_height,
         "mjcf_sha256": hashlib.sha256(MJCF_PATH.read_bytes()).hexdigest(),
+        "mirror": mirror,
+        "foot_target_body": foot_target_body(stage),
         "training": training,
     }
 
@@ -166,6 +181,8 @@ def main(argv=None) -> int:
     p.add_argument("--gesture", default="G1")
     p.add_argument("--name", default=None, help="file stem (default: the gesture in lower case)")
     p.add_argument("--out", type=Path, required=True)
+    p.add_argument("--mirror", action="store_true",
+                   help="run the network on the robot's mirror image (a right-leg gesture from a left-leg policy)")
     a = p.parse_args(argv)
     torch.set_num_threads(1)
     actor, stage, _ = load_actor(a.checkpoint)
@@ -179,9 +196,13 @@ def main(argv=None) -> int:
     training = training_summary(a.checkpoint.parent)
     training["onnx_vs_torch_max_abs"] = diff
     (a.out / f"{name}.json").write_text(
-        json.dumps(manifest(name, a.gesture, stage, onnx_path.name, training), indent=1, allow_nan=False) + "\n"
+        json.dumps(manifest(name, a.gesture, stage, onnx_path.name, training, a.mirror), indent=1, allow_nan=False)
+        + "\n"
     )
-    (a.out / f"{name}.parity.json").write_text(json.dumps({"policy": name, "vectors": parity_vectors(actor, stage)}) + "\n")
+    if not a.mirror:
+        # A mirrored policy's conventions are the Rust runtime's (policies/src/mirror.rs, tested there).
+        vectors = parity_vectors(actor, stage)
+        (a.out / f"{name}.parity.json").write_text(json.dumps({"policy": name, "vectors": vectors}) + "\n")
     print(f"exported {onnx_path} ({onnx_path.stat().st_size} bytes; torch vs onnxruntime max |Δ| {diff:.1e})")
     return 0
 
