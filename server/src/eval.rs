@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use pawlink_robot::{Gesture, GestureLibrary, GestureTiming, Leg, RobotCommand};
+use pawlink_robot::{Gesture, GestureLibrary, GestureTiming, RobotCommand};
 use pawlink_sim::{PhysicsParams, SimulatedGo1};
 use serde::Serialize;
 
@@ -44,7 +44,6 @@ pub const SUPPORT_FORCE: f64 = 10.0;
 pub const RAISED_HEIGHT: f64 = 0.03;
 /// A foot is in contact above this force, N.
 pub const CONTACT_FORCE: f64 = 5.0;
-const FL: usize = Leg::FrontLeft as usize;
 
 /// The figures of one episode.
 #[derive(Debug, Clone, Copy, Serialize, Default)]
@@ -135,8 +134,10 @@ pub struct TracePoint {
     pub roll_pitch: [f64; 2],
     /// Foot forces, N (FR, FL, RR, RL).
     pub foot_force: [f64; 4],
-    /// FL sole height above the ground, m.
+    /// The lifted foot's sole height above the ground, m.
     pub paw_height: f64,
+    /// The lifted foot's centre in the body frame, m.
+    pub paw_body: [f64; 3],
     /// 0 settling, 1 active, 2 returning, 3 back in the stand.
     pub phase: u8,
 }
@@ -170,7 +171,7 @@ pub fn trace(library: Arc<dyn GestureLibrary>, config: &EvalConfig) -> Result<Ve
     Ok(points)
 }
 
-fn trace_point(s: &pawlink_robot::RobotSnapshot, t0: f64) -> TracePoint {
+fn trace_point(s: &pawlink_robot::RobotSnapshot, t0: f64, leg: usize) -> TracePoint {
     use pawlink_robot::GesturePhase;
     let phase = match s.gesture.as_ref().map(|g| g.phase) {
         Some(GesturePhase::Settling) => 0,
@@ -183,7 +184,8 @@ fn trace_point(s: &pawlink_robot::RobotSnapshot, t0: f64) -> TracePoint {
         height: s.base.pos[2],
         roll_pitch: [s.base.rpy[0], s.base.rpy[1]],
         foot_force: s.foot_force,
-        paw_height: pawlink_robot::kinematics::foot_heights(s.base.pos, s.base.quat, &s.joints.q)[FL],
+        paw_height: pawlink_robot::kinematics::foot_heights(s.base.pos, s.base.quat, &s.joints.q)[leg],
+        paw_body: pawlink_robot::kinematics::feet_in_body(&s.joints.q)[leg],
         phase,
     }
 }
@@ -233,7 +235,7 @@ fn run_episode(
             continue;
         }
         if let Some(points) = trace.as_deref_mut() {
-            points.push(trace_point(&s, t0));
+            points.push(trace_point(&s, t0, leg));
         }
         let f = s.foot_force;
         let lifted = f[leg] < LIFTED_FORCE;
@@ -280,7 +282,7 @@ fn run_episode(
             robot.step();
             step += 1;
             if step.is_multiple_of(steps_per_state) {
-                points.push(trace_point(&robot.snapshot(), t0));
+                points.push(trace_point(&robot.snapshot(), t0, leg));
             }
         }
     }

@@ -35,8 +35,8 @@ def plot(trace: Path, png: Path, title: str) -> None:
                 start = i
     axes[0].plot(t, [p["height"] for p in points])
     axes[0].set_ylabel("base height, m")
-    axes[1].plot(t, [p["fl_height"] for p in points], color="tab:orange")
-    axes[1].set_ylabel("FL paw height, m")
+    axes[1].plot(t, [p["paw_height"] for p in points], color="tab:orange")
+    axes[1].set_ylabel("lifted paw height, m")
     axes[2].plot(t, [p["roll_pitch"][0] * 57.2958 for p in points], label="roll")
     axes[2].plot(t, [p["roll_pitch"][1] * 57.2958 for p in points], label="pitch")
     axes[2].set_ylabel("degrees")
