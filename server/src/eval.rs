@@ -53,6 +53,8 @@ pub struct EpisodeMetrics {
     pub lift_success: f64,
     /// Mean base height over those states, m.
     pub mean_height: f64,
+    /// Mean absolute deviation of the base height from the target, m.
+    pub height_mae: f64,
     /// Mean number of feet in contact (> 5 N).
     pub mean_contacts: f64,
     /// Mean force on the lifted foot, N.
@@ -99,6 +101,8 @@ pub struct EvalReport {
     pub target_height: f64,
     /// |mean height − target|, m.
     pub height_error: f64,
+    /// Mean |height − target| over all counted states, m (the paper's ablation "height MAE").
+    pub height_mae: f64,
     /// Mean feet in contact.
     pub mean_contacts: f64,
     /// Mean force on the lifted foot, N.
@@ -268,6 +272,7 @@ fn run_episode(
         }
         n += 1;
         m.mean_height += h;
+        m.height_mae += (h - config.target_height).abs();
         m.mean_contacts += f.iter().filter(|&&x| x > CONTACT_FORCE).count() as f64;
         m.paw_force += f[leg];
         m.paw_height += paw;
@@ -291,6 +296,7 @@ fn run_episode(
         let n = n as f64;
         m.lift_success = successes as f64 / n;
         m.mean_height /= n;
+        m.height_mae /= n;
         m.mean_contacts /= n;
         m.paw_force /= n;
         m.paw_height /= n;
@@ -337,6 +343,7 @@ pub fn evaluate(
         mean_height,
         target_height: config.target_height,
         height_error: (mean_height - config.target_height).abs(),
+        height_mae: mean(|e| e.height_mae),
         mean_contacts: mean(|e| e.mean_contacts),
         paw_force: mean(|e| e.paw_force),
         paw_height: mean(|e| e.paw_height),
@@ -359,7 +366,7 @@ pub fn table(r: &EvalReport) -> String {
         "gesture {g}: {n} episodes of {s} s active, seed {seed}{phys}\n\
          | metric | value |\n|---|---|\n\
          | lift success | {ls:.1} % (worst episode {lmin:.1} %) |\n\
-         | base height | {h:.3} m (target {t:.3} m, error {e:.3} m) |\n\
+         | base height | {h:.3} m (target {t:.3} m, error {e:.3} m, MAE {mae:.3} m) |\n\
          | feet in contact | {c:.2} / 4 |\n\
          | lifted foot force | {fl:.1} N |\n\
          | lifted foot height | {flh:.3} m |\n\
@@ -379,6 +386,7 @@ pub fn table(r: &EvalReport) -> String {
         h = r.mean_height,
         t = r.target_height,
         e = r.height_error,
+        mae = r.height_mae,
         c = r.mean_contacts,
         fl = r.paw_force,
         flh = r.paw_height,

@@ -184,6 +184,8 @@ def main(argv=None) -> int:
     p.add_argument("--num-envs", type=int, default=64)
     p.add_argument("--steps-per-env", type=int, default=None)
     p.add_argument("--init-from", type=Path, default=None)
+    p.add_argument("--from-scratch", action="store_true",
+                   help="start the first stage from a random policy (the ablation without curriculum)")
     p.add_argument("--threads", type=int, default=1, help="torch threads (1 is fastest on a small machine)")
     a = p.parse_args(argv)
     torch.set_num_threads(a.threads)
@@ -192,7 +194,7 @@ def main(argv=None) -> int:
         ppo = PpoConfig(num_envs=a.num_envs, steps_per_env=a.steps_per_env)
     stages = list(range(1, a.until + 1)) if a.stage == "all" else [int(a.stage)]
     previous = a.init_from
-    if previous is None and stages[0] > 1:
+    if previous is None and stages[0] > 1 and not a.from_scratch:
         candidate = a.run_dir / f"stage{stages[0] - 1}" / "final.pt"
         if not candidate.exists():
             p.error(f"stage {stages[0]} starts from stage {stages[0] - 1}'s policy: {candidate} is missing")
