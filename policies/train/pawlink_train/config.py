@@ -237,7 +237,7 @@ STAGES: dict[int, StageConfig] = {
         target_height=0.27,
         gamma=0.995,
         entropy_coef=0.015,
-        budget_steps=4_000_000,
+        budget_steps=3_200_000,
     ),
 }
 
