@@ -4,7 +4,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { launchChromium, startServer } from './harness.mjs';
+import { launchChromium, startServer, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 const CAMERA = process.env.PAWLINK_PALM_CAMERA;
@@ -22,7 +22,7 @@ before(async () => {
 
 after(async () => {
   await browser?.close();
-  server?.kill();
+  await stopServer(server);
 });
 
 test('an open palm on the camera walks the simulated dog forward', async () => {

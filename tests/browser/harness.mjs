@@ -30,3 +30,12 @@ export function launchChromium(camera) {
   }
   return chromium.launch({ executablePath: '/usr/bin/chromium', args });
 }
+
+/** Stop a server started by `startServer` and wait until it has exited, so that the next test
+ * file's server is the only one talking to a shared (virtual) robot. */
+export async function stopServer(server) {
+  if (!server || server.exitCode !== null || server.signalCode !== null) return;
+  const exited = new Promise((resolve) => server.once('exit', resolve));
+  server.kill();
+  await exited;
+}

@@ -3,7 +3,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { launchChromium, startServer } from './harness.mjs';
+import { launchChromium, startServer, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 // Extra `pawlink serve` arguments, e.g. `--robot go1 --go1-high 127.0.0.1:PORT` for the virtual Go1.
@@ -24,7 +24,7 @@ before(async () => {
 
 after(async () => {
   await browser?.close();
-  server?.kill();
+  await stopServer(server);
 });
 
 /** Abort and record every request that is not to the server's own origin. */
