@@ -181,3 +181,18 @@ fn a_mirrored_policy_lifts_the_other_paw() {
     });
     assert!(up.1 > 0 && up.0 as f64 >= 0.95 * up.1 as f64, "FR up, FL down in {} of {} states", up.0, up.1);
 }
+
+#[test]
+fn a_gesture_that_cannot_start_is_a_fault_and_the_motors_stay_damped() {
+    // No policies at all: the simulation reports the fault and damps, rather than holding.
+    let mut robot = SimulatedGo1::new(PhysicsParams::default()).unwrap();
+    robot.place_standing(0.31, &pawlink_robot::poses::stand_pose());
+    robot.apply(RobotCommand::BalanceStand);
+    run_for(&mut robot, 1.0, |_| {});
+    robot.apply(RobotCommand::Gesture(Gesture::G1));
+    robot.step();
+    let s = robot.snapshot();
+    assert!(s.fault.as_deref().is_some_and(|f| f.contains("could not start")), "{:?}", s.fault);
+    assert_eq!(s.activity, Activity::Damped);
+    assert!(s.gesture.is_none());
+}

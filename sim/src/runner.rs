@@ -138,22 +138,21 @@ impl SimulatedGo1 {
 
     fn start(&mut self, command: RobotCommand) {
         let m = self.measured();
-        if let RobotCommand::Gesture(gesture) = command
-            && self.controller.activity(m.t) != Activity::Holding
-        {
-            // Gestures start from the stand: get there first.
-            self.controller.apply(RobotCommand::BalanceStand, &m);
-            self.queued_gesture = Some(gesture);
-            return;
-        }
         if let RobotCommand::Gesture(gesture) = command {
+            if self.controller.activity(m.t) != Activity::Holding {
+                // Gestures start from the stand: get there first.
+                self.controller.apply(RobotCommand::BalanceStand, &m);
+                self.queued_gesture = Some(gesture);
+                return;
+            }
             let started = match &self.gestures {
                 Some(library) => library.start(gesture, self.gesture_timing, &self.physics.joint_sensors()),
                 None => Err("this simulation has no gesture policies".to_owned()),
             };
             match started {
                 Ok(controller) => self.gesture = Some(GestureRun::new(controller, m.t)),
-                Err(why) => self.fail(format!("gesture {gesture} could not start ({why}): motors damped")),
+                // The fault damps the motors; holding the pose must not undo that.
+                Err(why) => return self.fail(format!("gesture {gesture} could not start ({why}): motors damped")),
             }
         }
         self.controller.apply(command, &m);
