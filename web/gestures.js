@@ -23,9 +23,16 @@ const SPOKEN = {
   STOP: 'stop', STAND: 'stand up', SIT: 'sit down',
 };
 
-// Per-frame timings (ms), the last 600 frames, for the benchmarks and for curious helpers.
+// Per-frame timings (ms), the last 600 frames, for the benchmarks and for curious helpers; how
+// many frames showed a hand or a face, and every command the rules emitted (sent or not), for
+// the tests.
 const STATS_FRAMES = 600;
-const stats = { hand: [], face: [], rules: [], frameToCommand: [] };
+const stats = {
+  hand: [], face: [], rules: [], frameToCommand: [], frames: 0, handFrames: 0, faceFrames: 0, emitted: [],
+  // The last 600 faces handed to the rules, in pawlink-classify's input format, so that a test
+  // (or a helper) can replay what the page saw.
+  faceTrace: [],
+};
 window.pawlinkGestureStats = stats;
 function record(list, value) {
   list.push(value);
@@ -83,6 +90,12 @@ function frame() {
     record(stats.face, t1 - tHand);
     const hand = handResult.landmarks[0];
     const face = faceResult.detections[0]?.keypoints;
+    stats.frames += 1;
+    if (hand) stats.handFrames += 1;
+    if (face) {
+      stats.faceFrames += 1;
+      record(stats.faceTrace, { t_ms: t, face: face.map((p) => [p.x, p.y]), image_size: [video.videoWidth, video.videoHeight] });
+    }
     const handFlat = new Float32Array(hand ? hand.flatMap((p) => [p.x, p.y, p.z]) : []);
     const faceFlat = new Float32Array(face ? face.flatMap((p) => [p.x, p.y]) : []);
     const out = JSON.parse(engine.push(t, handFlat, 3, faceFlat, 2, video.videoWidth / video.videoHeight));
@@ -96,6 +109,7 @@ function frame() {
     ui.hint.textContent = hand || face ? '' : 'No hand or face in view: move into the light, facing the camera.';
     draw(hand, face);
     for (const e of out.emitted) {
+      stats.emitted.push(e.command);
       const practice = ui.practice.checked || !ui.send.checked;
       const sent = !practice && window.pawlink.isOperator() && window.pawlink.send(e.command);
       if (sent) record(stats.frameToCommand, performance.now() - t);

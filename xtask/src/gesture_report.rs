@@ -1,43 +1,70 @@
 //! `cargo xtask gesture-report`: per-class precision, recall and confusion of the per-frame hand
-//! rules on the real labelled landmarks in `../shared/data`, written to docs/gesture-accuracy.md.
+//! rules on the real labelled landmarks in `../shared/data`, written to docs/gesture-accuracy.md:
+//! once with the shipped finger network (fitted on this very set) and once cross-validated
+//! (see [`crate::fit_fingers`]), which is the fairer guess of accuracy on new people.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use pawlink_gestures::config::HandConfig;
-use pawlink_gestures::input::parse_line;
 
-const DATA: &str = "../shared/data/hand_landmarks/real_hands_dev.jsonl";
+use crate::fit_fingers::{self, Row};
+
 const OUTPUT: &str = "docs/gesture-accuracy.md";
 const NONE: &str = "none";
 
+/// confusion[truth][predicted] = count
+type Confusion = BTreeMap<String, BTreeMap<String, u64>>;
+
 /// Write the report.
 pub fn report(root: &Path) -> Result<(), String> {
-    let path = root.join(DATA);
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| format!("cannot read {}: {e} (it lives in ../shared)", path.display()))?;
+    let rows = fit_fingers::load(root)?;
     let config = HandConfig::default();
-    // confusion[truth][predicted] = count
-    let mut confusion: BTreeMap<String, BTreeMap<String, u64>> = BTreeMap::new();
-    for line in text.lines() {
-        let row: serde_json::Value = serde_json::from_str(line).map_err(|e| e.to_string())?;
-        let frame = parse_line(line).map_err(|e| format!("unusable line in {DATA}: {e}"))?;
-        let predicted = frame.hand.and_then(|h| h.classify(&config)).map_or(NONE, |g| g.name());
-        let truth = row["label"].as_str().unwrap_or(NONE).to_owned();
-        *confusion.entry(truth).or_default().entry(predicted.to_owned()).or_default() += 1;
+    let shipped: Vec<Option<&str>> = rows.iter().map(|r| r.hand.classify(&config).map(|g| g.name())).collect();
+    println!("cross-validating (five fits of the finger network, a minute or two)…");
+    let held_out = fit_fingers::cross_validated(&rows);
+    let mut doc = format!(
+        "# Gesture accuracy\n\nMade by `cargo xtask gesture-report` from the per-frame hand rules \
+         (`web/gestures/src/hand.rs`, default thresholds) on the real MediaPipe landmarks of the \
+         development set `{}` ({} hands). `none` is \"no gesture\"; the set's unlabelled hands \
+         (pointing sideways or down, OK signs) should be `none`. The set has no thumb-up or \
+         thumb-down hands.\n\n\
+         ## Shipped rules\n\nThe finger network in `web/gestures/src/finger_model.rs` was fitted \
+         on this set (`cargo xtask fit-fingers`), so these are in-sample figures.\n\n",
+        fit_fingers::DATA,
+        rows.len()
+    );
+    doc.push_str(&render(&confusion(&rows, &shipped)));
+    doc.push_str(&format!(
+        "\n## Cross-validated\n\nThe same rules with the finger network refitted {} times, each \
+         time without one fifth of the set, and judged on that fifth. Frames are held out in runs \
+         of {} consecutive ones: neighbouring frames of a recording are nearly the same hand, so \
+         this comes closer to a new person than holding out single frames would.\n\n",
+        fit_fingers::FOLDS,
+        fit_fingers::RUN
+    ));
+    doc.push_str(&render(&confusion(&rows, &held_out)));
+    std::fs::write(root.join(OUTPUT), &doc).map_err(|e| format!("cannot write {OUTPUT}: {e}"))?;
+    print!("{doc}");
+    println!("wrote {OUTPUT}");
+    Ok(())
+}
+
+fn confusion(rows: &[Row], predicted: &[Option<&str>]) -> Confusion {
+    let mut table = Confusion::new();
+    for (row, got) in rows.iter().zip(predicted) {
+        let truth = row.label.as_deref().unwrap_or(NONE).to_owned();
+        *table.entry(truth).or_default().entry(got.unwrap_or(NONE).to_owned()).or_default() += 1;
     }
+    table
+}
+
+fn render(confusion: &Confusion) -> String {
     let mut columns: Vec<String> = confusion.values().flat_map(|m| m.keys().cloned()).collect();
     columns.sort();
     columns.dedup();
-    let mut doc = String::from(
-        "# Gesture accuracy\n\nMade by `cargo xtask gesture-report` from the per-frame hand rules \
-         (`web/gestures/src/hand.rs`, default thresholds) on the real MediaPipe landmarks of the \
-         development set `../shared/data/hand_landmarks/real_hands_dev.jsonl`. `none` is \"no \
-         gesture\"; the set's unlabelled hands (pointing sideways or down, OK signs) should be \
-         `none`. The set has no thumb-up or thumb-down hands.\n\n## Per class\n\n\
-         | class | frames | recall | precision |\n|---|---|---|---|\n",
-    );
-    for (truth, row) in &confusion {
+    let mut doc = String::from("| class | frames | recall | precision |\n|---|---|---|---|\n");
+    for (truth, row) in confusion {
         let n: u64 = row.values().sum();
         let right = row.get(truth).copied().unwrap_or(0);
         let predicted_as: u64 = confusion.values().map(|r| r.get(truth).copied().unwrap_or(0)).sum();
@@ -48,20 +75,17 @@ pub fn report(root: &Path) -> Result<(), String> {
         };
         doc.push_str(&format!("| {truth} | {n} | {:.1} % | {precision} |\n", 100.0 * right as f64 / n as f64));
     }
-    doc.push_str("\n## Confusion (rows: label, columns: rules' answer)\n\n| label |");
+    doc.push_str("\nConfusion (rows: label, columns: the rules' answer):\n\n| label |");
     for c in &columns {
         doc.push_str(&format!(" {c} |"));
     }
     doc.push_str(&format!("\n|---|{}\n", "---|".repeat(columns.len())));
-    for (truth, row) in &confusion {
+    for (truth, row) in confusion {
         doc.push_str(&format!("| {truth} |"));
         for c in &columns {
             doc.push_str(&format!(" {} |", row.get(c).copied().unwrap_or(0)));
         }
         doc.push('\n');
     }
-    std::fs::write(root.join(OUTPUT), &doc).map_err(|e| format!("cannot write {OUTPUT}: {e}"))?;
-    print!("{doc}");
-    println!("wrote {OUTPUT}");
-    Ok(())
+    doc
 }

@@ -7,12 +7,15 @@
 //! - `cargo xtask setup [--tests]`: only the set-up;
 //! - `cargo xtask gen-models`: render the MJCF and URDF from the robot description;
 //! - `cargo xtask gesture-report`: the hand rules' accuracy on ../shared/data, into
-//!   docs/gesture-accuracy.md;
+//!   docs/gesture-accuracy.md; `cargo xtask fit-fingers [--cv]` refits the finger network of
+//!   those rules;
 //! - `cargo xtask train [ARGS…]`: train policies (`python -m pawlink_train.train ARGS`) in the
 //!   cached training environment; `cargo xtask export-policy [ARGS…]` exports one to ONNX.
 
 mod bench;
+mod fit_fingers;
 mod gesture_report;
+mod head_media;
 mod models;
 mod setup;
 mod shell;
@@ -36,7 +39,7 @@ fn demo(root: &Path, args: &[String]) -> Result<(), String> {
     shell::run(root, &root.join("target/release/pawlink").to_string_lossy(), &serve)
 }
 
-const USAGE: &str = "usage: cargo xtask <demo [ARGS…] | test | bench | setup [--tests] | gen-models | gesture-report | train [ARGS…] | export-policy [ARGS…]>";
+const USAGE: &str = "usage: cargo xtask <demo [ARGS…] | test | bench | setup [--tests] | gen-models | gesture-report | fit-fingers [--cv] | train [ARGS…] | export-policy [ARGS…]>";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -46,6 +49,7 @@ fn main() -> ExitCode {
         Some("test") => test::test(&root),
         Some("bench") => bench::bench(&root),
         Some("gesture-report") => gesture_report::report(&root),
+        Some("fit-fingers") => fit_fingers::fit(&root, &args[1..]),
         Some("setup") => {
             let scope = if args.iter().any(|a| a == "--tests") { setup::Scope::Tests } else { setup::Scope::Runtime };
             setup::setup(&root, scope)

@@ -6,7 +6,8 @@
 //!   ONNX Runtime's likewise, for the policies (loaded at run time);
 //! - the wasm32 target for the browser crates, and the page's generated assets (the gesture
 //!   rules as wasm, MediaPipe's runtime and models: see `web_assets`);
-//! - for tests: Debian's Chromium and the browser test's npm packages.
+//! - for tests: Debian's Chromium and the browser test's npm packages, the fake-camera video of
+//!   an open palm, and the head-gesture media (`head_media`).
 
 use std::path::Path;
 
@@ -40,6 +41,7 @@ pub fn setup(root: &Path, scope: Scope) -> Result<(), String> {
         chromium(root)?;
         npm_packages(root)?;
         palm_camera(root)?;
+        crate::head_media::ensure(root)?;
     }
     Ok(())
 }

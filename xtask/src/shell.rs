@@ -28,3 +28,13 @@ pub fn capture(dir: &Path, program: &str, args: &[&str]) -> Result<(String, bool
 pub fn available(program: &str) -> bool {
     Command::new(program).arg("--version").stdout(Stdio::null()).stderr(Stdio::null()).status().is_ok()
 }
+
+/// A short, stable hash of a text (FNV-1a), naming cached environments and outputs.
+pub fn fingerprint(text: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}

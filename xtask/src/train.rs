@@ -5,20 +5,10 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crate::shell::run;
+use crate::shell::{fingerprint, run};
 
 /// The requirements file, relative to the repository root.
 const REQUIREMENTS: &str = "policies/train/requirements.txt";
-
-/// A short, stable hash of the requirements (FNV-1a), naming the cached environment.
-fn fingerprint(text: &str) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    format!("{h:016x}")
-}
 
 /// The cached training environment, created when missing.
 pub fn venv(root: &Path) -> Result<PathBuf, String> {

@@ -1,6 +1,7 @@
 //! The page's generated assets under `static/` (not committed), built offline from the
 //! registries: the gesture rules as wasm (`static/pkg/`), MediaPipe's tasks-vision runtime
-//! (`static/mediapipe/`, from the npm package pinned in `web/package.json`), and the models
+//! (`static/mediapipe/`, from the npm package pinned in `web/package.json`), the legacy Face Mesh
+//! solution (`static/face_mesh/`, likewise), and the models
 //! (`static/models/`), assembled from the PyPI wheel `mediapipe==0.10.21`, which carries them.
 
 use std::path::Path;
@@ -15,6 +16,7 @@ pub fn ensure(root: &Path) -> Result<(), String> {
     wasm_bindgen_cli(root)?;
     gestures_wasm(root)?;
     tasks_vision(root)?;
+    face_mesh(root)?;
     models(root)
 }
 
@@ -70,6 +72,30 @@ fn tasks_vision(root: &Path) -> Result<(), String> {
         std::fs::copy(package.join(file), target.join(file)).map_err(|e| format!("cannot copy {file}: {e}"))?;
     }
     println!("MediaPipe tasks-vision copied to static/mediapipe");
+    Ok(())
+}
+
+/// The legacy Face Mesh solution (478 points), the page's optional second head source: the npm
+/// package is self-contained (graph, wasm and model), copied as it is to `static/face_mesh`.
+fn face_mesh(root: &Path) -> Result<(), String> {
+    let target = root.join("static/face_mesh");
+    if target.join("face_mesh.js").exists() && target.join("face_mesh_solution_packed_assets.data").exists() {
+        return Ok(());
+    }
+    let web = root.join("web");
+    let package = web.join("node_modules/@mediapipe/face_mesh");
+    if !package.exists() {
+        run(&web, "npm", &["ci", "--no-audit", "--no-fund", "--ignore-scripts"])?;
+    }
+    std::fs::create_dir_all(&target).map_err(|e| e.to_string())?;
+    for entry in std::fs::read_dir(&package).map_err(|e| e.to_string())? {
+        let path = entry.map_err(|e| e.to_string())?.path();
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        if name.starts_with("face_mesh") {
+            std::fs::copy(&path, target.join(&name)).map_err(|e| format!("cannot copy {name}: {e}"))?;
+        }
+    }
+    println!("MediaPipe Face Mesh copied to static/face_mesh");
     Ok(())
 }
 

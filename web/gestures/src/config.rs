@@ -12,27 +12,25 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct HandConfig {
-    /// A finger counts as extended above this extension score (see [`crate::hand`]).
+    /// A finger counts as extended above this extension score (see [`crate::fingers`]).
     pub extended_above: f64,
-    /// A finger counts as flexed below this extension score.
+    /// A finger counts as flexed below this extension score; between the two it is neither, and
+    /// no gesture that needs it is recognised.
     pub flexed_below: f64,
-    /// Weights of the extension score per finger (index, middle, ring, pinky) over the features
-    /// (along, straightness, reach, chord, tip distance, PIP distance) and a bias.
-    pub finger_weights: [[f64; 7]; 4],
-    /// The thumb is "out" when its tip is at least this far from every other finger's joints.
-    pub thumb_out: f64,
     /// The thumb counts as straight above this chord-to-path ratio (MCP → tip).
     pub thumb_straight: f64,
+    /// Open palm: the thumb tip at least this far from the ring finger's MCP (a thumb folded
+    /// across the palm, as in "four", is nearer).
+    pub open_thumb_clear: f64,
+    /// Open palm: neighbouring fingertips at least this far apart.
+    pub open_spread: f64,
     /// Thumb up/down: the tip lies this far above/below the thumb's MCP.
     pub thumb_vertical: f64,
     /// Thumb up/down: the thumb tip at least this far from the other fingers' joints (a fist's
     /// tucked thumb is nearer).
     pub thumb_sticks_out: f64,
-    /// Open palm: neighbouring fingertips at least this far apart.
-    pub open_spread: f64,
-    /// Fist: every fingertip within this distance of the palm centre.
-    pub fist_tips_near_palm: f64,
-    /// Fist: the thumb tip within this distance of another finger's joints (tucked in).
+    /// Fist: the thumb tip within this distance of another finger's joints (tucked in or
+    /// lying on the fingers).
     pub fist_thumb_tucked: f64,
     /// Pointing up: the index's MCP → tip direction within this angle of straight up, degrees.
     pub pointing_cone_deg: f64,
@@ -41,21 +39,14 @@ pub struct HandConfig {
 impl Default for HandConfig {
     fn default() -> Self {
         HandConfig {
-            extended_above: 0.5,
-            flexed_below: -0.5,
-            finger_weights: [
-                [3.238, 5.276, 0.545, 3.904, 0.003, -4.281, -2.441],
-                [2.239, 3.258, 0.356, 0.424, 3.268, -2.474, -6.554],
-                [1.718, 4.199, 0.050, 1.106, 3.299, -0.870, -8.743],
-                [1.751, 6.048, 0.542, 0.267, 4.350, -2.167, -9.541],
-            ],
-            thumb_out: 0.3,
+            extended_above: 0.25,
+            flexed_below: -0.25,
             thumb_straight: 0.8,
+            open_thumb_clear: 0.5,
+            open_spread: 0.1,
             thumb_vertical: 0.5,
             thumb_sticks_out: 0.6,
-            open_spread: 0.1,
-            fist_tips_near_palm: 1.4,
-            fist_thumb_tucked: 0.5,
+            fist_thumb_tucked: 0.6,
             pointing_cone_deg: 45.0,
         }
     }
@@ -74,13 +65,17 @@ pub struct HeadConfig {
     pub reversals: usize,
     /// Window for the reversals, ms (the paper's 400 ms is too short for a 1 Hz nod).
     pub window_ms: f64,
+    /// Time constant of the signals' exponential smoothing, ms (0: none).
+    pub smoothing_ms: f64,
 }
 
 impl Default for HeadConfig {
     fn default() -> Self {
-        // A 10° nod (±5°) moves the nose ≈ 0.08 eye distances across the eye line from one turn
-        // to the next; a 10° shake moves it ≈ 0.3 along it.
-        HeadConfig { nod_amplitude: 0.035, shake_amplitude: 0.10, reversals: 2, window_ms: 1500.0 }
+        // Measured on a real face's turned mesh (tests/browser/tools/make_head_media.py): a 10°
+        // nod (±5°) moves the nose ≈ 0.09–0.12 eye distances across the eye line from one turn
+        // to the next, a 10° shake ≈ 0.2–0.3 along it; landmark jitter is ≈ 0.01 a frame, less
+        // than half that after 60 ms of smoothing.
+        HeadConfig { nod_amplitude: 0.05, shake_amplitude: 0.08, reversals: 2, window_ms: 1500.0, smoothing_ms: 60.0 }
     }
 }
 

@@ -4,12 +4,17 @@
 //!
 //! Two landmark sets feed the same rules: MediaPipe FaceDetector's 6 keypoints (right eye, left
 //! eye, nose tip, mouth, right ear tragion, left ear tragion) and the 468/478-point Face Mesh
-//! (nose tip 1, eye corners 33 and 263, face sides 234 and 454).
+//! (nose tip 1, the eyes' centres between their corners 33–133 and 362–263, face sides 234 and
+//! 454), the same points as the keypoints name.
 //!
 //! - pitch signal: the nose tip's offset from the eyes' midpoint, across the eye line, in
 //!   inter-eye distances (it grows as the head tips forward);
 //! - yaw signal: the nose tip's offset from the ears' (face sides') midpoint, along the eye
 //!   line, in inter-eye distances (it follows the head turning).
+//!
+//! Both signals are smoothed over time (a time constant, so the frame rate does not matter)
+//! before their reversals are counted: landmark jitter of a pixel is a sizeable part of a small
+//! nod's signal, and unsmoothed it adds reversals of its own.
 
 use crate::config::HeadConfig;
 use crate::gesture::Gesture;
@@ -37,8 +42,8 @@ impl Face {
                 left_side: points[5],
             },
             468 | 478 => Face {
-                right_eye: points[33],
-                left_eye: points[263],
+                right_eye: midpoint(points[33], points[133]),
+                left_eye: midpoint(points[362], points[263]),
                 nose: points[1],
                 right_side: points[234],
                 left_side: points[454],
@@ -69,41 +74,44 @@ impl Face {
     }
 }
 
+fn midpoint(a: P, b: P) -> P {
+    P { x: (a.x + b.x) / 2.0, y: (a.y + b.y) / 2.0 }
+}
+
 /// Counts direction reversals of one signal, with hysteresis.
 #[derive(Debug, Clone, Default)]
 pub struct Reversals {
+    /// Lowest and highest values before a first swing of at least the amplitude.
+    range: Option<(f64, f64)>,
     /// Direction of the current swing (+1 up, −1 down), once one is established.
     direction: Option<f64>,
     /// The extreme value of the current swing.
-    extreme: Option<f64>,
+    extreme: f64,
     /// Times of the reversals, ms.
     times: Vec<f64>,
 }
 
 impl Reversals {
-    /// Take a sample; a reversal counts when the signal comes back from its extreme by more
-    /// than `amplitude`.
+    /// Take a sample. A first swing counts once the signal has spanned `amplitude`; after it a
+    /// reversal counts each time the signal comes back from the swing's extreme by more than
+    /// `amplitude`.
     pub fn push(&mut self, t_ms: f64, value: f64, amplitude: f64) {
-        let Some(extreme) = self.extreme else {
-            self.extreme = Some(value);
+        let Some(dir) = self.direction else {
+            let (low, high) = self.range.map_or((value, value), |(l, h)| (l.min(value), h.max(value)));
+            self.range = Some((low, high));
+            if high - low > amplitude {
+                let rising = value >= high;
+                self.direction = Some(if rising { 1.0 } else { -1.0 });
+                self.extreme = value;
+            }
             return;
         };
-        match self.direction {
-            None => {
-                if (value - extreme).abs() > amplitude {
-                    self.direction = Some((value - extreme).signum());
-                    self.extreme = Some(value);
-                }
-            }
-            Some(dir) => {
-                if (value - extreme) * dir > 0.0 {
-                    self.extreme = Some(value);
-                } else if (extreme - value) * dir > amplitude {
-                    self.times.push(t_ms);
-                    self.direction = Some(-dir);
-                    self.extreme = Some(value);
-                }
-            }
+        if (value - self.extreme) * dir > 0.0 {
+            self.extreme = value;
+        } else if (self.extreme - value) * dir > amplitude {
+            self.times.push(t_ms);
+            self.direction = Some(-dir);
+            self.extreme = value;
         }
     }
 
@@ -124,12 +132,14 @@ impl Reversals {
 pub struct HeadDetector {
     pitch: Reversals,
     yaw: Reversals,
+    /// The smoothed (pitch, yaw) signals and the time of their last sample, ms.
+    smoothed: Option<(f64, f64, f64)>,
 }
 
 impl HeadDetector {
     /// Take a face at `t_ms`; returns a nod or shake when one completes.
     pub fn push(&mut self, t_ms: f64, face: &Face, config: &HeadConfig) -> Option<Gesture> {
-        let (pitch, yaw) = face.signals();
+        let (pitch, yaw) = self.smooth(t_ms, face.signals(), config.smoothing_ms);
         self.pitch.push(t_ms, pitch, config.nod_amplitude);
         self.yaw.push(t_ms, yaw, config.shake_amplitude);
         let nods = self.pitch.within(t_ms, config.window_ms);
@@ -142,14 +152,32 @@ impl HeadDetector {
             None
         };
         if gesture.is_some() {
-            self.reset();
+            self.clear_reversals();
         }
         gesture
     }
 
-    /// Forget the face (it left the frame).
-    pub fn reset(&mut self) {
+    /// Exponential smoothing with time constant `tau_ms` (0: none).
+    fn smooth(&mut self, t_ms: f64, (pitch, yaw): (f64, f64), tau_ms: f64) -> (f64, f64) {
+        let (p, y) = match self.smoothed {
+            Some((t0, p0, y0)) if tau_ms > 0.0 => {
+                let a = 1.0 - (-(t_ms - t0).max(0.0) / tau_ms).exp();
+                (p0 + a * (pitch - p0), y0 + a * (yaw - y0))
+            }
+            _ => (pitch, yaw),
+        };
+        self.smoothed = Some((t_ms, p, y));
+        (p, y)
+    }
+
+    /// Forget the reversals seen so far (a gesture was recognised).
+    fn clear_reversals(&mut self) {
         self.pitch.reset();
         self.yaw.reset();
+    }
+
+    /// Forget the face (it left the frame).
+    pub fn reset(&mut self) {
+        *self = HeadDetector::default();
     }
 }

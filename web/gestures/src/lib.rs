@@ -4,6 +4,8 @@
 //! dependencies, built natively (tests, `pawlink-classify`) and for wasm32 (the page).
 
 pub mod config;
+mod finger_model;
+pub mod fingers;
 pub mod gesture;
 pub mod hand;
 pub mod head;

@@ -30,6 +30,27 @@ impl GestureEngine {
         GestureEngine { recognizer: Recognizer::new(config) }
     }
 
+    /// Change one setting (the page's per-user settings) and start afresh: `hold_ms`,
+    /// `cooldown_ms`, `nod_amplitude`, `shake_amplitude`, `head_window_ms`. Returns false, and
+    /// changes nothing, for an unknown name or a value that is not a positive number.
+    pub fn set(&mut self, name: &str, value: f64) -> bool {
+        let mut config = self.recognizer.config().clone();
+        let slot = match name {
+            "hold_ms" => &mut config.temporal.hold_ms,
+            "cooldown_ms" => &mut config.temporal.cooldown_ms,
+            "nod_amplitude" => &mut config.head.nod_amplitude,
+            "shake_amplitude" => &mut config.head.shake_amplitude,
+            "head_window_ms" => &mut config.head.window_ms,
+            _ => return false,
+        };
+        if !(value.is_finite() && value > 0.0) {
+            return false;
+        }
+        *slot = value;
+        self.recognizer = Recognizer::new(config);
+        true
+    }
+
     /// Take a frame: `hand` is 21 points of `hand_dims` (2 or 3) floats or empty, `face` is
     /// 6/468/478 points of `face_dims` floats or empty, coordinates normalised to the image;
     /// `aspect` = width / height. Returns `{"emitted":[{"gesture":G,"command":C}],

@@ -4,6 +4,7 @@ mod common;
 
 use common::{FIST, OPEN, POINT, THUMB, hand, hand_3d, place};
 use pawlink_gestures::config::HandConfig;
+use pawlink_gestures::fingers::features;
 use pawlink_gestures::input::{InputError, parse_line};
 use pawlink_gestures::{FrameError, Gesture, Hand};
 
@@ -78,6 +79,34 @@ fn thresholds_decide_at_their_values() {
     assert_eq!(h.classify(&never_extended), None);
     let spread_demand = HandConfig { open_spread: 10.0, ..HandConfig::default() };
     assert_eq!(hand(OPEN, 0.0).classify(&spread_demand), None, "fingertips must be apart");
+    let thumb_demand = HandConfig { open_thumb_clear: 10.0, ..HandConfig::default() };
+    assert_eq!(hand(OPEN, 0.0).classify(&thumb_demand), None, "the thumb must be clear of the palm");
+    let no_tuck = HandConfig { fist_thumb_tucked: 0.0, ..HandConfig::default() };
+    assert_eq!(hand(FIST, 0.0).classify(&no_tuck), None, "a fist's thumb lies on the fingers");
+    let steep_thumb = HandConfig { thumb_vertical: 10.0, ..HandConfig::default() };
+    assert_eq!(hand(THUMB, -38.0).classify(&steep_thumb), None, "the thumb must rise far enough");
+}
+
+#[test]
+fn finger_scores_say_which_fingers_are_extended() {
+    let open = hand(OPEN, 0.0).extension();
+    assert!(open.iter().all(|&s| s > 0.0), "open hand: {open:?}");
+    let fist = hand(FIST, 0.0).extension();
+    assert!(fist.iter().all(|&s| s < 0.0), "fist: {fist:?}");
+    let point = hand(POINT, 0.0).extension();
+    assert!(point[0] > 0.0 && point[1..].iter().all(|&s| s < 0.0), "pointer: {point:?}");
+}
+
+#[test]
+fn finger_features_ignore_position_size_rotation_and_mirroring() {
+    let pts = hand_3d(POINT);
+    let reference = features(&Hand::new(place(&pts, 0.0, 0.12, false, (0.5, 0.5))).unwrap());
+    for (roll, scale, mirror, at) in [(37.0, 0.3, false, (0.2, 0.7)), (-120.0, 0.05, true, (0.8, 0.3))] {
+        let moved = features(&Hand::new(place(&pts, roll, scale, mirror, at)).unwrap());
+        for (a, b) in reference.iter().zip(&moved) {
+            assert!((a - b).abs() < 1e-9, "{a} vs {b} at roll {roll}, scale {scale}, mirror {mirror}");
+        }
+    }
 }
 
 #[test]

@@ -130,3 +130,34 @@ fn a_nod_while_a_hand_is_visible_is_still_a_nod() {
     let gestures: Vec<_> = out.iter().map(|e| e.gesture).collect();
     assert!(gestures.contains(&Gesture::Nod) && gestures.contains(&Gesture::Fist), "{gestures:?}");
 }
+
+#[test]
+fn reversals_count_at_their_amplitude() {
+    use pawlink_gestures::head::Reversals;
+    let swing = |amplitude_seen: f64| {
+        let mut r = Reversals::default();
+        // Down and up twice with a peak-to-peak of `amplitude_seen`, against a 0.05 threshold.
+        for (i, v) in [0.0, -1.0, 0.0, -1.0, 0.0].iter().enumerate() {
+            r.push(100.0 * i as f64, v * amplitude_seen, 0.05);
+        }
+        r.within(400.0, 1500.0)
+    };
+    assert_eq!(swing(0.049), 0, "below the amplitude nothing counts");
+    assert_eq!(swing(0.051), 3, "above it: the first swing sets the direction, then three turns");
+}
+
+#[test]
+fn one_frame_glitches_of_the_face_are_smoothed_away() {
+    let glitches = |config: GestureConfig| {
+        let mut r = Recognizer::new(config);
+        run(&mut r, 0.0, 60, |t_ms| {
+            let glitch = matches!((t_ms / FRAME_MS).round() as i64, 20 | 22);
+            Frame { t_ms, hand: None, face: Some(face(if glitch { 12.0 } else { 0.0 }, 0.0, 0.0, (0.0, 0.0))) }
+        })
+    };
+    let mut raw = GestureConfig::default();
+    raw.head.smoothing_ms = 0.0;
+    assert!(!glitches(raw).is_empty(), "unsmoothed, two jumps read as a nod");
+    let out = glitches(GestureConfig::default());
+    assert!(out.is_empty(), "smoothed, they are not: {out:?}");
+}
