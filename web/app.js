@@ -175,7 +175,11 @@ function showAck(msg) {
   const sent = pending.get(msg.id);
   pending.delete(msg.id);
   const name = sent ? sent.command : `#${msg.id}`;
-  if (sent) ui.latency.textContent = fmt(performance.now() - sent.sentAt, 0);
+  if (sent) {
+    const ms = performance.now() - sent.sentAt;
+    ui.latency.textContent = fmt(ms, 0);
+    window.dispatchEvent(new CustomEvent('pawlink-ack', { detail: { id: msg.id, command: sent.command, status: msg.status, ms } }));
+  }
   ui.lastAck.className = `ack ${msg.status}`;
   const reason = msg.reason ? ` — ${msg.reason}` : '';
   ui.lastAck.textContent = `${name}: ${msg.status}${reason}`;
@@ -191,12 +195,14 @@ function addEvent(e) {
   while (ui.events.children.length > 50) ui.events.lastChild.remove();
 }
 
+/** Send a command; its id (a positive number), or 0 when there is no connection. Its ack comes
+ * as a `pawlink-ack` event on window ({id, command, status, ms}). */
 function send(command) {
-  if (!socket || socket.readyState !== WebSocket.OPEN || !role) return false;
+  if (!socket || socket.readyState !== WebSocket.OPEN || !role) return 0;
   const id = nextId++;
   pending.set(id, { command, sentAt: performance.now() });
   socket.send(JSON.stringify({ type: 'command', id, command }));
-  return true;
+  return id;
 }
 
 // The gesture module (gestures.js) sends through the same connection.

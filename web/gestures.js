@@ -3,19 +3,19 @@
 // leave the browser.
 import { FilesetResolver, HandLandmarker, FaceDetector } from '/assets/mediapipe/vision_bundle.mjs';
 import init, { GestureEngine } from '/assets/pkg/pawlink_gestures.js';
+import { settings, apply, bind } from '/gesture-settings.js';
+import * as faceMesh from '/face-mesh.js';
+import { Calibration } from '/calibration.js';
 
 const $ = (id) => document.getElementById(id);
 const ui = {
   camera: $('camera'), send: $('gestures-send'), practice: $('gestures-practice'), speak: $('gestures-speak'),
   video: $('video'), overlay: $('overlay'), seen: $('gesture-seen'), hold: $('gesture-hold'),
-  sent: $('gesture-sent'), infer: $('gesture-infer'), rules: $('gesture-rules'), hint: $('gesture-hint'),
+  sent: $('gesture-sent'), infer: $('gesture-infer'), rules: $('gesture-rules'), ack: $('gesture-ack'),
+  hint: $('gesture-hint'), calibrate: $('calibrate'),
 };
-const SETTINGS = 'pawlink.gestures';
-const settings = { holdMs: 300, cooldownMs: 1000, speak: true, ...JSON.parse(localStorage.getItem(SETTINGS) || '{}') };
-ui.speak.checked = settings.speak;
-ui.speak.addEventListener('change', () => {
-  settings.speak = ui.speak.checked;
-  localStorage.setItem(SETTINGS, JSON.stringify(settings));
+const calibration = new Calibration({
+  box: $('calibration'), prompt: $('calibration-prompt'), shots: [$('calibration-open'), $('calibration-fist')],
 });
 
 const SPOKEN = {
@@ -32,6 +32,7 @@ const stats = {
   // The last 600 faces handed to the rules, in pawlink-classify's input format, so that a test
   // (or a helper) can replay what the page saw.
   faceTrace: [],
+  headSource: settings.headSource,
 };
 window.pawlinkGestureStats = stats;
 function record(list, value) {
@@ -39,29 +40,50 @@ function record(list, value) {
   if (list.length > STATS_FRAMES) list.shift();
 }
 
+// Mean brightness (0–255) under which the picture is too dark for the landmark models.
+const TOO_DARK = 40;
+const BRIGHTNESS_EVERY = 15;
+const probe = document.createElement('canvas');
+probe.width = 16;
+probe.height = 12;
+let dark = false;
+
 let hands = null;
 let faces = null;
 let engine = null;
 let running = false;
 let lastVideoTime = -1;
+// Ids of the commands this module sent, for their send → ack time.
+const sentIds = new Set();
+
+function newEngine() {
+  engine = new GestureEngine(settings.holdMs, settings.cooldownMs);
+  apply(engine);
+}
 
 async function load() {
   await init();
-  engine = new GestureEngine(settings.holdMs, settings.cooldownMs);
+  newEngine();
   const files = await FilesetResolver.forVisionTasks('/assets/mediapipe/wasm');
+  const handModel = settings.handModel === 'lite' ? 'hand_landmarker_lite.task' : 'hand_landmarker.task';
   hands = await HandLandmarker.createFromOptions(files, {
-    baseOptions: { modelAssetPath: '/assets/models/hand_landmarker.task', delegate: 'CPU' },
+    baseOptions: { modelAssetPath: `/assets/models/${handModel}`, delegate: 'CPU' },
     runningMode: 'VIDEO', numHands: 1,
   });
+  stats.handModel = settings.handModel;
   faces = await FaceDetector.createFromOptions(files, {
     baseOptions: { modelAssetPath: '/assets/models/face_detection_short_range.tflite', delegate: 'CPU' },
     runningMode: 'VIDEO',
   });
+  if (settings.headSource === 'mesh') await faceMesh.load();
 }
 
 function speak(text) {
   if (!settings.speak || !('speechSynthesis' in window)) return;
-  window.speechSynthesis.speak(new SpeechSynthesisUtterance(text));
+  const utterance = new SpeechSynthesisUtterance(text);
+  utterance.rate = settings.rate;
+  if (settings.lang) utterance.lang = settings.lang;
+  window.speechSynthesis.speak(utterance);
 }
 
 function draw(hand, face) {
@@ -73,7 +95,30 @@ function draw(hand, face) {
   g.fillStyle = '#ffb020';
   for (const p of hand || []) g.fillRect(p.x * c.width - 3, p.y * c.height - 3, 6, 6);
   g.fillStyle = '#6cb6ff';
-  for (const p of face || []) g.fillRect(p.x * c.width - 4, p.y * c.height - 4, 8, 8);
+  const size = face && face.length > 6 ? 2 : 8;
+  for (const p of face || []) g.fillRect(p.x * c.width - size / 2, p.y * c.height - size / 2, size, size);
+}
+
+function measureBrightness(video) {
+  const g = probe.getContext('2d', { willReadFrequently: true });
+  g.drawImage(video, 0, 0, probe.width, probe.height);
+  const px = g.getImageData(0, 0, probe.width, probe.height).data;
+  let sum = 0;
+  for (let i = 0; i < px.length; i += 4) sum += 0.299 * px[i] + 0.587 * px[i + 1] + 0.114 * px[i + 2];
+  dark = sum / (px.length / 4) < TOO_DARK;
+}
+
+function hintFor(hand, face) {
+  if (dark) return 'Too dark: turn on a light or face a window.';
+  if (!hand && !face) return 'No hand or face in view: move into the light, facing the camera.';
+  if (!face) return 'No face in view: nods and shakes need your face in the picture.';
+  return '';
+}
+
+/** The face for the rules: FaceDetector's 6 keypoints, or the newest 478-point mesh. */
+function detectFace(video, t) {
+  if (settings.headSource === 'mesh') return faceMesh.latest(video);
+  return faces.detectForVideo(video, t).detections[0]?.keypoints || null;
 }
 
 function frame() {
@@ -84,13 +129,13 @@ function frame() {
     const t = performance.now();
     const handResult = hands.detectForVideo(video, t);
     const tHand = performance.now();
-    const faceResult = faces.detectForVideo(video, t);
+    const face = detectFace(video, t);
     const t1 = performance.now();
     record(stats.hand, tHand - t);
     record(stats.face, t1 - tHand);
     const hand = handResult.landmarks[0];
-    const face = faceResult.detections[0]?.keypoints;
     stats.frames += 1;
+    if (stats.frames % BRIGHTNESS_EVERY === 1) measureBrightness(video);
     if (hand) stats.handFrames += 1;
     if (face) {
       stats.faceFrames += 1;
@@ -106,20 +151,33 @@ function frame() {
     ui.seen.textContent = out.candidate ? out.candidate.replace('_', ' ').toLowerCase() : (face ? 'face' : 'nothing');
     ui.seen.dataset.gesture = out.candidate || '';
     ui.hold.value = out.hold;
-    ui.hint.textContent = hand || face ? '' : 'No hand or face in view: move into the light, facing the camera.';
+    ui.hint.textContent = hintFor(hand, face);
+    ui.hint.dataset.dark = dark ? 'true' : '';
     draw(hand, face);
-    for (const e of out.emitted) {
-      stats.emitted.push(e.command);
-      const practice = ui.practice.checked || !ui.send.checked;
-      const sent = !practice && window.pawlink.isOperator() && window.pawlink.send(e.command);
-      if (sent) record(stats.frameToCommand, performance.now() - t);
-      ui.sent.textContent = `${e.gesture.replace('_', ' ').toLowerCase()} → ${e.command}${sent ? '' : ' (not sent)'}`;
-      ui.sent.dataset.command = sent ? e.command : '';
-      speak(SPOKEN[e.command] || e.command);
-    }
+    calibration.update(t, out.candidate, video, ui.overlay);
+    for (const e of out.emitted) emit(e, t);
   }
   requestAnimationFrame(frame);
 }
+
+/** A command the rules emitted: sent unless practising, calibrating or switched off; spoken. */
+function emit(e, t) {
+  stats.emitted.push(e.command);
+  const practice = ui.practice.checked || !ui.send.checked || calibration.active;
+  const id = !practice && window.pawlink.isOperator() && window.pawlink.send(e.command);
+  if (id) {
+    sentIds.add(id);
+    record(stats.frameToCommand, performance.now() - t);
+  }
+  ui.sent.textContent = `${e.gesture.replace('_', ' ').toLowerCase()} → ${e.command}${id ? '' : ' (not sent)'}`;
+  ui.sent.dataset.command = id ? e.command : '';
+  speak(SPOKEN[e.command] || e.command);
+}
+
+window.addEventListener('pawlink-ack', (event) => {
+  if (!sentIds.delete(event.detail.id)) return;
+  ui.ack.textContent = event.detail.ms.toFixed(0);
+});
 
 async function startCamera() {
   ui.hint.textContent = 'Starting the camera and the hand and face models…';
@@ -130,6 +188,7 @@ async function startCamera() {
   running = true;
   ui.camera.textContent = 'Camera off';
   ui.camera.setAttribute('aria-pressed', 'true');
+  ui.calibrate.disabled = false;
   ui.hint.textContent = '';
   requestAnimationFrame(frame);
 }
@@ -137,11 +196,12 @@ async function startCamera() {
 function stopCamera() {
   running = false;
   // Forget what was seen: a gesture shown after the camera comes back counts anew.
-  engine = new GestureEngine(settings.holdMs, settings.cooldownMs);
+  newEngine();
   for (const track of ui.video.srcObject?.getTracks() || []) track.stop();
   ui.video.srcObject = null;
   ui.camera.textContent = 'Camera on';
   ui.camera.setAttribute('aria-pressed', 'false');
+  ui.calibrate.disabled = true;
   ui.hint.textContent = 'Camera off.';
 }
 
@@ -149,4 +209,22 @@ ui.camera.addEventListener('click', () => {
   (running ? Promise.resolve(stopCamera()) : startCamera()).catch((e) => {
     ui.hint.textContent = `Camera or models unavailable: ${e.message || e}`;
   });
+});
+
+ui.calibrate.addEventListener('click', () => calibration.start());
+
+bind({
+  hold: $('set-hold'), nod: $('set-nod'), shake: $('set-shake'), rate: $('set-rate'), source: $('set-source'),
+  handModel: $('set-hand-model'),
+  lang: $('set-lang'), speak: ui.speak, reset: $('set-reset'), outputs: document.querySelectorAll('output[data-key]'),
+}, (key) => {
+  stats.headSource = settings.headSource;
+  if (key === 'handModel' && hands) ui.hint.textContent = 'The hand model changes when the page is next loaded.';
+  if (key === 'headSource' || key === 'all') {
+    if (settings.headSource === 'mesh' && hands) {
+      ui.hint.textContent = 'Loading Face Mesh…';
+      faceMesh.load().then(() => { ui.hint.textContent = ''; }, (e) => { ui.hint.textContent = `Face Mesh unavailable: ${e.message || e}`; });
+    }
+  }
+  if (engine) apply(engine);
 });

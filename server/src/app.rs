@@ -221,13 +221,14 @@ async fn healthz(
 /// (`wasm-unsafe-eval` lets the page compile WebAssembly: the gesture rules and MediaPipe.)
 const CSP: &str = "default-src 'self'; connect-src 'self'; img-src 'self' data: blob:; media-src 'self' blob:; style-src 'self'; script-src 'self' 'wasm-unsafe-eval'; worker-src 'self' blob:; frame-ancestors 'none'";
 
-/// Add the security headers every answer carries.
+/// Add the security headers every answer carries; an answer that brings its own policy and
+/// framing rule (the Face Mesh frame) keeps them.
 async fn security_headers(mut response: axum::response::Response) -> axum::response::Response {
     let headers = response.headers_mut();
-    headers.insert(header::CONTENT_SECURITY_POLICY, HeaderValue::from_static(CSP));
+    headers.entry(header::CONTENT_SECURITY_POLICY).or_insert(HeaderValue::from_static(CSP));
     headers.insert(header::X_CONTENT_TYPE_OPTIONS, HeaderValue::from_static("nosniff"));
     headers.insert(header::REFERRER_POLICY, HeaderValue::from_static("no-referrer"));
-    headers.insert(header::X_FRAME_OPTIONS, HeaderValue::from_static("DENY"));
+    headers.entry(header::X_FRAME_OPTIONS).or_insert(HeaderValue::from_static("DENY"));
     response
 }
 
@@ -235,6 +236,7 @@ fn router(state: std::sync::Arc<AppState>) -> Router {
     Router::new()
         .route("/", get(crate::assets::index))
         .route("/healthz", get(healthz))
+        .route("/face-mesh-frame.html", get(crate::assets::face_mesh_frame))
         .route("/ws", get(crate::session::upgrade))
         .route("/assets/{*path}", get(crate::assets::generated))
         .route("/{*path}", get(crate::assets::file))

@@ -23,6 +23,26 @@ const ASSETS: &[Asset] = &[
         content_type: "text/javascript; charset=utf-8",
         body: include_bytes!("../../web/gestures.js"),
     },
+    Asset {
+        path: "gesture-settings.js",
+        content_type: "text/javascript; charset=utf-8",
+        body: include_bytes!("../../web/gesture-settings.js"),
+    },
+    Asset {
+        path: "face-mesh.js",
+        content_type: "text/javascript; charset=utf-8",
+        body: include_bytes!("../../web/face-mesh.js"),
+    },
+    Asset {
+        path: "calibration.js",
+        content_type: "text/javascript; charset=utf-8",
+        body: include_bytes!("../../web/calibration.js"),
+    },
+    Asset {
+        path: "face-mesh-frame.js",
+        content_type: "text/javascript; charset=utf-8",
+        body: include_bytes!("../../web/face-mesh-frame.js"),
+    },
     Asset { path: "style.css", content_type: "text/css; charset=utf-8", body: include_bytes!("../../web/style.css") },
     Asset {
         path: "robots/go1/go1.urdf",
@@ -33,6 +53,24 @@ const ASSETS: &[Asset] = &[
 
 fn respond(asset: &Asset) -> Response {
     ([(header::CONTENT_TYPE, asset.content_type), (header::CACHE_CONTROL, "no-cache")], asset.body).into_response()
+}
+
+/// The Face Mesh frame's security policy: the page's, except that this one document may
+/// evaluate strings as code (the legacy solution's embind glue does) and be framed by the page.
+const FACE_MESH_FRAME_CSP: &str = "default-src 'self'; connect-src 'self'; img-src 'self' data: blob:; style-src 'self'; script-src 'self' 'unsafe-eval' 'wasm-unsafe-eval'; worker-src 'self' blob:; frame-ancestors 'self'";
+
+/// `GET /face-mesh-frame.html`: the hidden frame the optional Face Mesh head source runs in.
+pub async fn face_mesh_frame() -> Response {
+    (
+        [
+            (header::CONTENT_TYPE, "text/html; charset=utf-8"),
+            (header::CACHE_CONTROL, "no-cache"),
+            (header::CONTENT_SECURITY_POLICY, FACE_MESH_FRAME_CSP),
+            (header::X_FRAME_OPTIONS, "SAMEORIGIN"),
+        ],
+        include_bytes!("../../web/face-mesh-frame.html").as_slice(),
+    )
+        .into_response()
 }
 
 /// `GET /`: the page (operator with a token in the URL fragment, viewer without).

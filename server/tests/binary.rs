@@ -45,6 +45,30 @@ async fn the_binary_serves_and_prints_a_working_operator_link() {
     assert!(body.starts_with("HTTP/1.0 200") || body.starts_with("HTTP/1.1 200"), "{body}");
     assert!(body.contains(r#""status":"ok""#));
 
+    // The page may not evaluate strings as code nor be framed; only the Face Mesh frame may do
+    // the one, and be framed by the page.
+    let policy = |path: &str| {
+        let mut http = std::net::TcpStream::connect(addr).unwrap();
+        write!(http, "GET {path} HTTP/1.0\r\nHost: {addr}\r\n\r\n").unwrap();
+        let mut answer = String::new();
+        http.read_to_string(&mut answer).unwrap();
+        let header = |name: &str| {
+            answer
+                .lines()
+                .find_map(|l| {
+                    l.split_once(':').filter(|(k, _)| k.eq_ignore_ascii_case(name)).map(|(_, v)| v.trim().to_owned())
+                })
+                .unwrap_or_default()
+        };
+        (header("content-security-policy"), header("x-frame-options"))
+    };
+    let (page_csp, page_frames) = policy("/");
+    assert!(!page_csp.contains("'unsafe-eval'") && page_csp.contains("frame-ancestors 'none'"), "{page_csp}");
+    assert_eq!(page_frames, "DENY");
+    let (frame_csp, frame_frames) = policy("/face-mesh-frame.html");
+    assert!(frame_csp.contains("'unsafe-eval'") && frame_csp.contains("frame-ancestors 'self'"), "{frame_csp}");
+    assert_eq!(frame_frames, "SAMEORIGIN");
+
     let (mut ws, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/ws")).await.unwrap();
     use futures_util::{SinkExt, StreamExt};
     let hello = serde_json::json!({"type": "hello", "role": "operator", "token": token});

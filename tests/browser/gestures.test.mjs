@@ -58,6 +58,8 @@ test('an open palm on the camera walks the simulated dog forward', async () => {
   }
   const inference = Number(await page.locator('#gesture-infer').innerText());
   assert.ok(inference > 0, 'the page reports its inference time');
+  const ack = Number(await page.locator('#gesture-ack').innerText());
+  assert.ok(Number.isFinite(ack) && ack >= 0, `the page reports the command's send → ack time (${ack})`);
   if (SHOTS) await page.screenshot({ path: join(SHOTS, 'gestures.png'), fullPage: true });
   assert.deepEqual(foreign, []);
   await context.close();

@@ -47,10 +47,11 @@ pub fn bench(root: &Path) -> Result<(), String> {
     if !ok {
         return Err("pawlink-bench failed".into());
     }
+    let nod = format!("{}/nod.y4m", crate::head_media::HEAD_MEDIA);
     let (browser_rows, ok) = capture(
         root,
         "node",
-        &["bench/browser_gestures.mjs", "target/release/pawlink", crate::setup::PALM_CAMERA, "20"],
+        &["bench/browser_gestures.mjs", "target/release/pawlink", crate::setup::PALM_CAMERA, &nod, "20"],
     )?;
     if !ok {
         return Err("the browser gesture benchmark failed".into());

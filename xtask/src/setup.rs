@@ -134,10 +134,12 @@ fn chromium(root: &Path) -> Result<(), String> {
 
 /// Where the fake camera video of an open palm goes.
 pub const PALM_CAMERA: &str = ".cache/media/palm.y4m";
+/// The same palm in a dark room (a tenth of the brightness).
+pub const DARK_CAMERA: &str = ".cache/media/dark.y4m";
 
-/// A fake camera for the gesture test: Debian's `opencv-doc` ships a photo of an open palm.
+/// Fake cameras for the gesture tests: Debian's `opencv-doc` ships a photo of an open palm.
 fn palm_camera(root: &Path) -> Result<(), String> {
-    if root.join(PALM_CAMERA).exists() {
+    if root.join(PALM_CAMERA).exists() && root.join(DARK_CAMERA).exists() {
         return Ok(());
     }
     let media = root.join(".cache/media");
@@ -158,7 +160,8 @@ fn palm_camera(root: &Path) -> Result<(), String> {
     if !has_pillow {
         run(root, "python3", &["-m", "pip", "install", "--quiet", "pillow"])?;
     }
-    run(root, "python3", &["tests/browser/tools/make_camera.py", ".cache/media/handSrc.jpg", PALM_CAMERA, "3"])
+    run(root, "python3", &["tests/browser/tools/make_camera.py", ".cache/media/handSrc.jpg", PALM_CAMERA, "3"])?;
+    run(root, "python3", &["tests/browser/tools/make_camera.py", ".cache/media/handSrc.jpg", DARK_CAMERA, "1", "0.1"])
 }
 
 fn npm_packages(root: &Path) -> Result<(), String> {

@@ -229,6 +229,7 @@ pub fn test(root: &Path) -> Result<(), String> {
                 ("PAWLINK_BIN", &binary.to_string_lossy()),
                 ("PAWLINK_SERVE_ARGS", serve_args),
                 ("PAWLINK_PALM_CAMERA", &root.join(crate::setup::PALM_CAMERA).to_string_lossy()),
+                ("PAWLINK_DARK_CAMERA", &root.join(crate::setup::DARK_CAMERA).to_string_lossy()),
                 ("PAWLINK_HEAD_MEDIA", &root.join(crate::head_media::HEAD_MEDIA).to_string_lossy()),
             ],
             count_node,

@@ -101,20 +101,23 @@ fn face_mesh(root: &Path) -> Result<(), String> {
 
 fn models(root: &Path) -> Result<(), String> {
     let target = root.join("static/models");
-    if target.join("hand_landmarker.task").exists() && target.join("face_detection_short_range.tflite").exists() {
+    let names = ["hand_landmarker.task", "hand_landmarker_lite.task", "face_detection_short_range.tflite"];
+    if names.iter().all(|n| target.join(n).exists()) {
         return Ok(());
     }
     std::fs::create_dir_all(&target).map_err(|e| e.to_string())?;
     crate::setup::download_wheel(root, MEDIAPIPE_WHEEL)?;
     // A .task file is an uncompressed zip of the detector and the landmark model; the lite palm
-    // detector lacks the metadata the task needs, so the full one goes in.
+    // detector lacks the metadata the task needs, so the full one goes in both (full and lite
+    // differ in the landmark model).
     let script = r#"
 import glob, sys, zipfile
 wheel = zipfile.ZipFile(sorted(glob.glob(sys.argv[1] + '/mediapipe-0.10.21-*.whl'))[-1])
 out = sys.argv[2]
-with zipfile.ZipFile(out + '/hand_landmarker.task', 'w', zipfile.ZIP_STORED) as task:
-    task.writestr('hand_detector.tflite', wheel.read('mediapipe/modules/palm_detection/palm_detection_full.tflite'))
-    task.writestr('hand_landmarks_detector.tflite', wheel.read('mediapipe/modules/hand_landmark/hand_landmark_full.tflite'))
+for name, landmarks in (('hand_landmarker', 'full'), ('hand_landmarker_lite', 'lite')):
+    with zipfile.ZipFile(out + '/' + name + '.task', 'w', zipfile.ZIP_STORED) as task:
+        task.writestr('hand_detector.tflite', wheel.read('mediapipe/modules/palm_detection/palm_detection_full.tflite'))
+        task.writestr('hand_landmarks_detector.tflite', wheel.read('mediapipe/modules/hand_landmark/hand_landmark_' + landmarks + '.tflite'))
 open(out + '/face_detection_short_range.tflite', 'wb').write(wheel.read('mediapipe/modules/face_detection/face_detection_short_range.tflite'))
 "#;
     run(

@@ -12,6 +12,9 @@
 //! - yaw signal: the nose tip's offset from the ears' (face sides') midpoint, along the eye
 //!   line, in inter-eye distances (it follows the head turning).
 //!
+//! A gesture is a run of reversals, each within `max_swing_ms` of the one before, so that a
+//! lean or two slow looks aside, which also reverse the signals, do not count.
+//!
 //! Both signals are smoothed over time (a time constant, so the frame rate does not matter)
 //! before their reversals are counted: landmark jitter of a pixel is a sizeable part of a small
 //! nod's signal, and unsmoothed it adds reversals of its own.
@@ -94,8 +97,9 @@ pub struct Reversals {
 impl Reversals {
     /// Take a sample. A first swing counts once the signal has spanned `amplitude`; after it a
     /// reversal counts each time the signal comes back from the swing's extreme by more than
-    /// `amplitude`.
-    pub fn push(&mut self, t_ms: f64, value: f64, amplitude: f64) {
+    /// `amplitude`. A reversal more than `max_swing_ms` after the previous one starts a new run:
+    /// a nod or shake swings back and forth briskly, a lean or a slow look around does not.
+    pub fn push(&mut self, t_ms: f64, value: f64, amplitude: f64, max_swing_ms: f64) {
         let Some(dir) = self.direction else {
             let (low, high) = self.range.map_or((value, value), |(l, h)| (l.min(value), h.max(value)));
             self.range = Some((low, high));
@@ -109,6 +113,9 @@ impl Reversals {
         if (value - self.extreme) * dir > 0.0 {
             self.extreme = value;
         } else if (self.extreme - value) * dir > amplitude {
+            if self.times.last().is_some_and(|&last| t_ms - last > max_swing_ms) {
+                self.times.clear();
+            }
             self.times.push(t_ms);
             self.direction = Some(-dir);
             self.extreme = value;
@@ -140,8 +147,8 @@ impl HeadDetector {
     /// Take a face at `t_ms`; returns a nod or shake when one completes.
     pub fn push(&mut self, t_ms: f64, face: &Face, config: &HeadConfig) -> Option<Gesture> {
         let (pitch, yaw) = self.smooth(t_ms, face.signals(), config.smoothing_ms);
-        self.pitch.push(t_ms, pitch, config.nod_amplitude);
-        self.yaw.push(t_ms, yaw, config.shake_amplitude);
+        self.pitch.push(t_ms, pitch, config.nod_amplitude, config.max_swing_ms);
+        self.yaw.push(t_ms, yaw, config.shake_amplitude, config.max_swing_ms);
         let nods = self.pitch.within(t_ms, config.window_ms);
         let shakes = self.yaw.within(t_ms, config.window_ms);
         let gesture = if nods >= config.reversals && nods >= shakes {

@@ -31,22 +31,23 @@ impl GestureEngine {
     }
 
     /// Change one setting (the page's per-user settings) and start afresh: `hold_ms`,
-    /// `cooldown_ms`, `nod_amplitude`, `shake_amplitude`, `head_window_ms`. Returns false, and
-    /// changes nothing, for an unknown name or a value that is not a positive number.
+    /// `cooldown_ms`, `head_window_ms`, or `nod_sensitivity` / `shake_sensitivity` (1 is the
+    /// default amplitude, 2 half of it). Returns false, and changes nothing, for an unknown name
+    /// or a value that is not a positive number.
     pub fn set(&mut self, name: &str, value: f64) -> bool {
-        let mut config = self.recognizer.config().clone();
-        let slot = match name {
-            "hold_ms" => &mut config.temporal.hold_ms,
-            "cooldown_ms" => &mut config.temporal.cooldown_ms,
-            "nod_amplitude" => &mut config.head.nod_amplitude,
-            "shake_amplitude" => &mut config.head.shake_amplitude,
-            "head_window_ms" => &mut config.head.window_ms,
-            _ => return false,
-        };
         if !(value.is_finite() && value > 0.0) {
             return false;
         }
-        *slot = value;
+        let defaults = GestureConfig::default();
+        let mut config = self.recognizer.config().clone();
+        match name {
+            "hold_ms" => config.temporal.hold_ms = value,
+            "cooldown_ms" => config.temporal.cooldown_ms = value,
+            "head_window_ms" => config.head.window_ms = value,
+            "nod_sensitivity" => config.head.nod_amplitude = defaults.head.nod_amplitude / value,
+            "shake_sensitivity" => config.head.shake_amplitude = defaults.head.shake_amplitude / value,
+            _ => return false,
+        }
         self.recognizer = Recognizer::new(config);
         true
     }
