@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use pawlink_gestures::config::HandConfig;
+use pawlink_gestures::{GestureConfig, Recognizer};
 
 use crate::fit_fingers::{self, Row};
 
@@ -44,10 +45,62 @@ pub fn report(root: &Path) -> Result<(), String> {
         fit_fingers::RUN
     ));
     doc.push_str(&render(&confusion(&rows, &held_out)));
+    doc.push_str(&head_section(root)?);
     std::fs::write(root.join(OUTPUT), &doc).map_err(|e| format!("cannot write {OUTPUT}: {e}"))?;
     print!("{doc}");
     println!("wrote {OUTPUT}");
     Ok(())
+}
+
+/// The head sequences made from the astronaut's turned Face Mesh (see `crate::head_media`), each
+/// run through the whole temporal pipeline.
+fn head_section(root: &Path) -> Result<String, String> {
+    let dir = root.join(crate::head_media::HEAD_MEDIA);
+    let Ok(text) = std::fs::read_to_string(dir.join("manifest.json")) else {
+        return Ok(
+            "\n## Head gestures\n\nNot measured: run `cargo xtask setup --tests` to make the head media.\n".into()
+        );
+    };
+    let manifest: serde_json::Value = serde_json::from_str(&text).map_err(|e| e.to_string())?;
+    let sequences = manifest["sequences"].as_array().ok_or("the head manifest lists no sequences")?;
+    let mut doc = format!(
+        "\n## Head gestures\n\n{} sequences made by `tests/browser/tools/make_head_media.py` from a real \
+         face (scikit-image's astronaut, its MediaPipe Face Mesh turned in 3-D about the neck): nods \
+         and shakes at 1–2.5 Hz and 10–30°, single looks aside and down, leans and drifts, which \
+         should give nothing. Each runs through the whole temporal pipeline (as `pawlink-classify \
+         --mode stream`); a sequence is right when it gives its command (STAND for a nod, SIT for \
+         a shake) and no other, or nothing. `keypoints` and `mesh` are the 6 FaceDetector points \
+         and the 478 mesh points of the turned mesh with landmark noise; `detected` is what \
+         MediaPipe FaceDetector finds in the rendered frames (real images through the real \
+         detector).\n\n| source | nods right | shakes right | look-alikes quiet | wrong |\n|---|---|---|---|---|\n",
+        sequences.len()
+    );
+    for source in ["keypoints", "mesh", "detected"] {
+        let mut tally: BTreeMap<&str, (u32, u32)> = BTreeMap::new();
+        let mut wrong = Vec::new();
+        for s in sequences {
+            let name = s["name"].as_str().unwrap_or_default();
+            let expected = s["command"].as_str();
+            let lines =
+                std::fs::read_to_string(dir.join(format!("{name}.{source}.jsonl"))).map_err(|e| e.to_string())?;
+            let got: Vec<&str> =
+                Recognizer::new(GestureConfig::default()).push_lines(&lines).iter().map(|e| e.command).collect();
+            let right = match expected {
+                Some(c) => !got.is_empty() && got.iter().all(|g| *g == c),
+                None => got.is_empty(),
+            };
+            let entry = tally.entry(expected.unwrap_or(NONE)).or_default();
+            entry.0 += 1;
+            entry.1 += u32::from(right);
+            if !right {
+                wrong.push(format!("{name} → {got:?}"));
+            }
+        }
+        let cell = |k: &str| tally.get(k).map_or("—".into(), |(n, ok)| format!("{ok} / {n}"));
+        let wrong = if wrong.is_empty() { "none".to_owned() } else { wrong.join(", ") };
+        doc.push_str(&format!("| {source} | {} | {} | {} | {wrong} |\n", cell("STAND"), cell("SIT"), cell(NONE)));
+    }
+    Ok(doc)
 }
 
 fn confusion(rows: &[Row], predicted: &[Option<&str>]) -> Confusion {

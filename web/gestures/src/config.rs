@@ -68,8 +68,8 @@ pub struct HeadConfig {
     /// Time constant of the signals' exponential smoothing, ms (0: none).
     pub smoothing_ms: f64,
     /// Longest time between two reversals of one gesture, ms: half the period of the slowest
-    /// nod or shake recognised (800 ms: 0.6 Hz; people nod at 1–2.5 Hz, a lean or a slow look
-    /// around swings slower).
+    /// nod or shake recognised (700 ms: 0.7 Hz; people nod at 1–2.5 Hz, a lean, a slow look
+    /// around or a detector jittering on a face moving across the frame swings slower).
     pub max_swing_ms: f64,
 }
 
@@ -77,15 +77,15 @@ impl Default for HeadConfig {
     fn default() -> Self {
         // Measured on a real face's turned mesh (tests/browser/tools/make_head_media.py): a 10°
         // nod (±5°) moves the nose ≈ 0.09–0.12 eye distances across the eye line from one turn
-        // to the next, a 10° shake ≈ 0.2–0.3 along it; landmark jitter is ≈ 0.01 a frame, less
-        // than half that after 60 ms of smoothing.
+        // to the next, a 10° shake ≈ 0.2–0.3 along it; landmark jitter is ≈ 0.01 a frame (0.02
+        // from the detector on a moving face), about half that after 60 ms of smoothing.
         HeadConfig {
             nod_amplitude: 0.05,
             shake_amplitude: 0.08,
             reversals: 2,
             window_ms: 1500.0,
             smoothing_ms: 60.0,
-            max_swing_ms: 800.0,
+            max_swing_ms: 700.0,
         }
     }
 }

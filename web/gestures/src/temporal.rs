@@ -76,6 +76,15 @@ impl Recognizer {
         self.progress
     }
 
+    /// Run JSON lines in `pawlink-classify`'s input format through the pipeline, skipping lines
+    /// that are not usable frames; every command they trigger.
+    pub fn push_lines(&mut self, text: &str) -> Vec<Emission> {
+        text.lines()
+            .filter_map(|line| crate::input::parse_line(line).ok())
+            .flat_map(|frame| self.push(&frame))
+            .collect()
+    }
+
     /// Take a frame; returns the commands it triggers (at most one per channel).
     pub fn push(&mut self, frame: &Frame) -> Vec<Emission> {
         let mut out = Vec::new();

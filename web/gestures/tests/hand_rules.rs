@@ -85,6 +85,12 @@ fn thresholds_decide_at_their_values() {
     assert_eq!(hand(FIST, 0.0).classify(&no_tuck), None, "a fist's thumb lies on the fingers");
     let steep_thumb = HandConfig { thumb_vertical: 10.0, ..HandConfig::default() };
     assert_eq!(hand(THUMB, -38.0).classify(&steep_thumb), None, "the thumb must rise far enough");
+    let far_thumb = HandConfig { thumb_sticks_out: 10.0, ..HandConfig::default() };
+    assert_ne!(hand(THUMB, -38.0).classify(&far_thumb), Some(Gesture::ThumbUp), "the thumb must stick out");
+    let straighter = HandConfig { thumb_straight: 1.01, ..HandConfig::default() };
+    assert_eq!(hand(OPEN, 0.0).classify(&straighter), None, "no thumb is straighter than a line");
+    let never_flexed = HandConfig { flexed_below: -1e9, ..HandConfig::default() };
+    assert_eq!(hand(FIST, 0.0).classify(&never_flexed), None, "a fist needs flexed fingers");
 }
 
 #[test]

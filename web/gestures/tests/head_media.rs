@@ -9,7 +9,6 @@
 
 use std::path::PathBuf;
 
-use pawlink_gestures::input::parse_line;
 use pawlink_gestures::{GestureConfig, Recognizer};
 
 fn media() -> Option<(PathBuf, serde_json::Value)> {
@@ -25,14 +24,7 @@ fn media() -> Option<(PathBuf, serde_json::Value)> {
 fn commands(path: &std::path::Path) -> Vec<String> {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut recognizer = Recognizer::new(GestureConfig::default());
-    let mut out = Vec::new();
-    for line in text.lines() {
-        // A frame without a face is skipped, as pawlink-classify does.
-        if let Ok(frame) = parse_line(line) {
-            out.extend(recognizer.push(&frame).into_iter().map(|e| e.command.to_owned()));
-        }
-    }
-    out
+    recognizer.push_lines(&text).into_iter().map(|e| e.command.to_owned()).collect()
 }
 
 fn right(expected: Option<&str>, got: &[String]) -> bool {

@@ -138,7 +138,7 @@ fn reversals_count_at_their_amplitude() {
         let mut r = Reversals::default();
         // Down and up twice with a peak-to-peak of `amplitude_seen`, against a 0.05 threshold.
         for (i, v) in [0.0, -1.0, 0.0, -1.0, 0.0].iter().enumerate() {
-            r.push(100.0 * i as f64, v * amplitude_seen, 0.05, 800.0);
+            r.push(100.0 * i as f64, v * amplitude_seen, 0.05, 700.0);
         }
         r.within(400.0, 1500.0)
     };
@@ -152,12 +152,12 @@ fn slow_swings_are_not_a_run() {
     let run_with_gap = |gap_ms: f64| {
         let mut r = Reversals::default();
         for (i, v) in [0.0, -0.2, 0.0, -0.2].iter().enumerate() {
-            r.push(gap_ms * i as f64, *v, 0.05, 800.0);
+            r.push(gap_ms * i as f64, *v, 0.05, 700.0);
         }
         r.within(3.0 * gap_ms, 10_000.0)
     };
-    assert_eq!(run_with_gap(700.0), 2, "brisk swings make a run");
-    assert_eq!(run_with_gap(900.0), 1, "each slow swing starts the run again");
+    assert_eq!(run_with_gap(650.0), 2, "brisk swings make a run");
+    assert_eq!(run_with_gap(750.0), 1, "each slow swing starts the run again");
 }
 
 #[test]
