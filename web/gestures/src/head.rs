@@ -13,7 +13,9 @@
 //!   line, in inter-eye distances (it follows the head turning).
 //!
 //! A gesture is a run of reversals, each within `max_swing_ms` of the one before, so that a
-//! lean or two slow looks aside, which also reverse the signals, do not count.
+//! lean or two slow looks aside, which also reverse the signals, do not count; and a swing of
+//! one signal counts only when the other moved less meanwhile (in units of their amplitudes),
+//! so that a look down, which jolts the detector's ear points, is not a shake.
 //!
 //! Both signals are smoothed over time (a time constant, so the frame rate does not matter)
 //! before their reversals are counted: landmark jitter of a pixel is a sizeable part of a small
@@ -90,39 +92,53 @@ pub struct Reversals {
     direction: Option<f64>,
     /// The extreme value of the current swing.
     extreme: f64,
-    /// Times of the reversals, ms.
+    /// When the current swing began, ms.
+    swing_start: f64,
+    /// Times of the reversals that count, ms.
     times: Vec<f64>,
 }
 
 impl Reversals {
-    /// Take a sample. A first swing counts once the signal has spanned `amplitude`; after it a
-    /// reversal counts each time the signal comes back from the swing's extreme by more than
-    /// `amplitude`. A reversal more than `max_swing_ms` after the previous one starts a new run:
-    /// a nod or shake swings back and forth briskly, a lean or a slow look around does not.
-    pub fn push(&mut self, t_ms: f64, value: f64, amplitude: f64, max_swing_ms: f64) {
+    /// Take a sample. A first swing begins once the signal has spanned `amplitude`; after it a
+    /// reversal happens each time the signal comes back from the swing's extreme by more than
+    /// `amplitude`. Returns the start time of the swing that just ended in a reversal; the
+    /// caller decides whether it counts ([`Reversals::count`]).
+    pub fn push(&mut self, t_ms: f64, value: f64, amplitude: f64) -> Option<f64> {
         let Some(dir) = self.direction else {
             let (low, high) = self.range.map_or((value, value), |(l, h)| (l.min(value), h.max(value)));
             self.range = Some((low, high));
             if high - low > amplitude {
-                let rising = value >= high;
-                self.direction = Some(if rising { 1.0 } else { -1.0 });
+                self.direction = Some(if value >= high { 1.0 } else { -1.0 });
                 self.extreme = value;
+                self.swing_start = t_ms;
             }
-            return;
+            return None;
         };
         if (value - self.extreme) * dir > 0.0 {
             self.extreme = value;
+            None
         } else if (self.extreme - value) * dir > amplitude {
-            if self.times.last().is_some_and(|&last| t_ms - last > max_swing_ms) {
-                self.times.clear();
-            }
-            self.times.push(t_ms);
+            let started = self.swing_start;
             self.direction = Some(-dir);
             self.extreme = value;
+            self.swing_start = t_ms;
+            Some(started)
+        } else {
+            None
         }
     }
 
-    /// Reversals within the last `window_ms` before `now_ms`.
+    /// Count a reversal at `t_ms`. One more than `max_swing_ms` after the previous one starts a
+    /// new run: a nod or shake swings back and forth briskly, a lean or a slow look around does
+    /// not.
+    pub fn count(&mut self, t_ms: f64, max_swing_ms: f64) {
+        if self.times.last().is_some_and(|&last| t_ms - last > max_swing_ms) {
+            self.times.clear();
+        }
+        self.times.push(t_ms);
+    }
+
+    /// Reversals counted within the last `window_ms` before `now_ms`.
     pub fn within(&mut self, now_ms: f64, window_ms: f64) -> usize {
         self.times.retain(|&t| now_ms - t <= window_ms);
         self.times.len()
@@ -141,14 +157,36 @@ pub struct HeadDetector {
     yaw: Reversals,
     /// The smoothed (pitch, yaw) signals and the time of their last sample, ms.
     smoothed: Option<(f64, f64, f64)>,
+    /// Recent smoothed signals in units of their amplitudes: (t ms, pitch, yaw).
+    history: std::collections::VecDeque<(f64, f64, f64)>,
+}
+
+/// Which signal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Axis {
+    Pitch,
+    Yaw,
 }
 
 impl HeadDetector {
     /// Take a face at `t_ms`; returns a nod or shake when one completes.
     pub fn push(&mut self, t_ms: f64, face: &Face, config: &HeadConfig) -> Option<Gesture> {
         let (pitch, yaw) = self.smooth(t_ms, face.signals(), config.smoothing_ms);
-        self.pitch.push(t_ms, pitch, config.nod_amplitude, config.max_swing_ms);
-        self.yaw.push(t_ms, yaw, config.shake_amplitude, config.max_swing_ms);
+        let scaled = (pitch / config.nod_amplitude.max(1e-9), yaw / config.shake_amplitude.max(1e-9));
+        self.history.push_back((t_ms, scaled.0, scaled.1));
+        while self.history.front().is_some_and(|&(t, ..)| t_ms - t > config.window_ms) {
+            self.history.pop_front();
+        }
+        if let Some(start) = self.pitch.push(t_ms, pitch, config.nod_amplitude)
+            && self.dominant(start) == Axis::Pitch
+        {
+            self.pitch.count(t_ms, config.max_swing_ms);
+        }
+        if let Some(start) = self.yaw.push(t_ms, yaw, config.shake_amplitude)
+            && self.dominant(start) == Axis::Yaw
+        {
+            self.yaw.count(t_ms, config.max_swing_ms);
+        }
         let nods = self.pitch.within(t_ms, config.window_ms);
         let shakes = self.yaw.within(t_ms, config.window_ms);
         let gesture = if nods >= config.reversals && nods >= shakes {
@@ -162,6 +200,22 @@ impl HeadDetector {
             self.clear_reversals();
         }
         gesture
+    }
+
+    /// The signal that moved more, in units of its amplitude, since `since_ms`: a swing of one
+    /// signal counts only when the other did not move more meanwhile (a look down jolts the
+    /// detector's ear points sideways; a turn tilts its eye line).
+    fn dominant(&self, since_ms: f64) -> Axis {
+        let span = |pick: fn(&(f64, f64, f64)) -> f64| {
+            let (lo, hi) = self
+                .history
+                .iter()
+                .filter(|h| h.0 >= since_ms)
+                .map(pick)
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+            hi - lo
+        };
+        if span(|h| h.1) >= span(|h| h.2) { Axis::Pitch } else { Axis::Yaw }
     }
 
     /// Exponential smoothing with time constant `tau_ms` (0: none).

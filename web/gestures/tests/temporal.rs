@@ -138,7 +138,10 @@ fn reversals_count_at_their_amplitude() {
         let mut r = Reversals::default();
         // Down and up twice with a peak-to-peak of `amplitude_seen`, against a 0.05 threshold.
         for (i, v) in [0.0, -1.0, 0.0, -1.0, 0.0].iter().enumerate() {
-            r.push(100.0 * i as f64, v * amplitude_seen, 0.05, 700.0);
+            let t = 100.0 * i as f64;
+            if r.push(t, v * amplitude_seen, 0.05).is_some() {
+                r.count(t, 700.0);
+            }
         }
         r.within(400.0, 1500.0)
     };
@@ -152,7 +155,10 @@ fn slow_swings_are_not_a_run() {
     let run_with_gap = |gap_ms: f64| {
         let mut r = Reversals::default();
         for (i, v) in [0.0, -0.2, 0.0, -0.2].iter().enumerate() {
-            r.push(gap_ms * i as f64, *v, 0.05, 700.0);
+            let t = gap_ms * i as f64;
+            if r.push(t, *v, 0.05).is_some() {
+                r.count(t, 700.0);
+            }
         }
         r.within(3.0 * gap_ms, 10_000.0)
     };
@@ -174,4 +180,17 @@ fn one_frame_glitches_of_the_face_are_smoothed_away() {
     assert!(!glitches(raw).is_empty(), "unsmoothed, two jumps read as a nod");
     let out = glitches(GestureConfig::default());
     assert!(out.is_empty(), "smoothed, they are not: {out:?}");
+}
+
+#[test]
+fn a_look_down_that_jolts_the_face_sideways_is_not_a_shake() {
+    // Looking down and back up, with the face points jumping sideways for two frames at each
+    // move, as FaceDetector's ear points do: the pitch moves more than the yaw in those swings.
+    let ramp = |t: f64, start: f64| ((t - start) / 0.3).clamp(0.0, 1.0);
+    let out = head_motion(3.0, move |t| {
+        let frame = (t * 1000.0 / FRAME_MS).round() as i64;
+        let jolt = if matches!(frame, 12 | 13 | 42 | 43) { -6.0 } else { 0.0 };
+        (35.0 * (ramp(t, 0.3) - ramp(t, 1.3)), jolt, 0.0, 0.0, 0.0)
+    });
+    assert!(!out.contains(&Gesture::Shake), "{out:?}");
 }
