@@ -46,6 +46,14 @@ pub fn report(root: &Path) -> Result<(), String> {
     ));
     doc.push_str(&render(&confusion(&rows, &held_out)));
     doc.push_str(&head_section(root)?);
+    doc.push_str(
+        "\n## Real images through the page\n\nThe browser tests play real pictures through the page's \
+         own pipeline (MediaPipe tasks-vision in headless Chromium, the rules as wasm) with a fake \
+         camera: Debian opencv-doc's photo of an open palm sends MOVE_FWD and the simulated dog \
+         walks (`tests/browser/gestures.test.mjs`); the nod video stands it up, the shake video \
+         sits it down, and the look-aside, look-down, lean and drift videos send nothing \
+         (`tests/browser/head.test.mjs`).\n",
+    );
     std::fs::write(root.join(OUTPUT), &doc).map_err(|e| format!("cannot write {OUTPUT}: {e}"))?;
     print!("{doc}");
     println!("wrote {OUTPUT}");

@@ -30,7 +30,11 @@ fn wasm_bindgen_cli(root: &Path) -> Result<(), String> {
     run(root, "cargo", &["install", "wasm-bindgen-cli", "--version", WASM_BINDGEN_VERSION])
 }
 
-/// The gesture crate for the browser: rebuilt every time (cargo makes it quick when unchanged).
+/// The most the page's gesture module may weigh (the project's budget: it loads on every visit).
+const GESTURES_WASM_BUDGET: u64 = 100 * 1024;
+
+/// The gesture crate for the browser: rebuilt every time (cargo makes it quick when unchanged),
+/// and held to its size budget.
 fn gestures_wasm(root: &Path) -> Result<(), String> {
     run(
         root,
@@ -48,7 +52,14 @@ fn gestures_wasm(root: &Path) -> Result<(), String> {
             "static/pkg",
             "target/wasm32-unknown-unknown/release/pawlink_gestures.wasm",
         ],
-    )
+    )?;
+    let module = root.join("static/pkg/pawlink_gestures_bg.wasm");
+    let size = std::fs::metadata(&module).map_err(|e| format!("{}: {e}", module.display()))?.len();
+    if size > GESTURES_WASM_BUDGET {
+        return Err(format!("the gesture module is {size} bytes, over its budget of {GESTURES_WASM_BUDGET}"));
+    }
+    println!("gesture module: {:.1} KB (budget {} KB)", size as f64 / 1024.0, GESTURES_WASM_BUDGET / 1024);
+    Ok(())
 }
 
 fn tasks_vision(root: &Path) -> Result<(), String> {
