@@ -12,7 +12,7 @@ const ui = {
   camera: $('camera'), send: $('gestures-send'), practice: $('gestures-practice'), speak: $('gestures-speak'),
   video: $('video'), overlay: $('overlay'), seen: $('gesture-seen'), hold: $('gesture-hold'),
   sent: $('gesture-sent'), infer: $('gesture-infer'), rules: $('gesture-rules'), ack: $('gesture-ack'),
-  hint: $('gesture-hint'), calibrate: $('calibrate'),
+  hint: $('gesture-hint'), calibrate: $('calibrate'), cooldown: $('gesture-cooldown'),
 };
 const calibration = new Calibration({
   box: $('calibration'), prompt: $('calibration-prompt'), shots: [$('calibration-open'), $('calibration-fist')],
@@ -151,6 +151,7 @@ function frame() {
     ui.seen.textContent = out.candidate ? out.candidate.replace('_', ' ').toLowerCase() : (face ? 'face' : 'nothing');
     ui.seen.dataset.gesture = out.candidate || '';
     ui.hold.value = out.hold;
+    ui.cooldown.textContent = out.cooldown_ms > 0 ? `wait ${(out.cooldown_ms / 1000).toFixed(1)} s` : '';
     ui.hint.textContent = hintFor(hand, face);
     ui.hint.dataset.dark = dark ? 'true' : '';
     draw(hand, face);
