@@ -4,7 +4,8 @@
 //!
 //! Each labelled hand implies its fingers' states: an open palm has all four extended, a fist
 //! none, a pointer (up, sideways or down) only the index, an OK sign all but the index. Hands are
-//! also seen squeezed to 0.8 and 1.25 of their width (an unknown camera aspect). The network is
+//! also seen squeezed to 0.56 and 0.75 and stretched to 1.33 and 1.78 of their width (landmarks
+//! normalised by a 16:9 or 4:3 frame whose size is not known). The network is
 //! trained full-batch with Adam on the masked logistic loss, from a fixed seed, so the same data
 //! gives the same weights. `--cv` first reports a five-fold cross-validation in which frames are
 //! held out in runs of 40 consecutive ones (neighbouring frames of one recording are nearly
@@ -22,7 +23,7 @@ use pawlink_gestures::{Hand, P};
 /// The development set, relative to the repository.
 pub const DATA: &str = "../shared/data/hand_landmarks/real_hands_dev.jsonl";
 const OUTPUT: &str = "web/gestures/src/finger_model.rs";
-const SQUEEZES: [f64; 3] = [0.8, 1.0, 1.25];
+const SQUEEZES: [f64; 5] = [0.5625, 0.75, 1.0, 1.333, 1.778];
 const EPOCHS: usize = 1000;
 const LEARNING_RATE: f64 = 0.01;
 const WEIGHT_DECAY: f64 = 1e-4;
