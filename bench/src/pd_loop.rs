@@ -6,7 +6,7 @@ use std::process::Command;
 use std::time::Instant;
 
 use pawlink_robot::NUM_JOINTS;
-use pawlink_sim::controller::{KD, KP, stand_pose};
+use pawlink_robot::behaviour::{KD, KP, stand_pose};
 use pawlink_sim::{Physics, PhysicsParams};
 
 use crate::Row;

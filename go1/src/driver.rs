@@ -359,12 +359,17 @@ pub fn base_state(state: &HighState) -> BaseState {
 
 /// Battery and temperatures from a HighState.
 pub fn health(state: &HighState) -> Health {
-    let cells: Vec<u16> = state.bms.cell_vol_mv.iter().copied().filter(|&v| v > 0).collect();
+    health_of(&state.bms, &state.motors)
+}
+
+/// Battery and temperatures from the battery state and the motor states (both levels carry them).
+pub fn health_of(bms: &crate::common::Bms, motors: &[crate::common::MotorState]) -> Health {
+    let cells: Vec<u16> = bms.cell_vol_mv.iter().copied().filter(|&v| v > 0).collect();
     Health {
-        battery_percent: Some(f64::from(state.bms.soc)),
+        battery_percent: Some(f64::from(bms.soc)),
         battery_voltage: (!cells.is_empty()).then(|| cells.iter().map(|&v| f64::from(v)).sum::<f64>() / 1000.0),
-        battery_temperature_c: state.bms.bq_ntc.iter().max().map(|&t| f64::from(t)),
-        motor_temperature_max_c: state.motors.iter().take(12).map(|m| m.temperature).max().map(f64::from),
+        battery_temperature_c: bms.bq_ntc.iter().max().map(|&t| f64::from(t)),
+        motor_temperature_max_c: motors.iter().take(12).map(|m| m.temperature).max().map(f64::from),
         link_loss_percent: None,
     }
 }

@@ -12,6 +12,7 @@ pub mod driver;
 pub mod error;
 pub mod high;
 pub mod low;
+pub mod low_backend;
 pub mod low_driver;
 mod pace;
 pub mod safety;

@@ -3,7 +3,9 @@
 //! and the interface every robot backend offers the server.
 
 pub mod backend;
+pub mod behaviour;
 pub mod description;
+pub mod gait;
 pub mod geometry;
 pub mod gesture;
 pub mod joints;

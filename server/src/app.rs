@@ -35,11 +35,26 @@ impl RobotKind {
     }
 }
 
+/// Which of the Go1's two control levels the server drives (the robot is in one at a time; the
+/// remote control switches it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Go1Level {
+    /// Sport mode: the robot's own walking, standing and sitting (HighCmd).
+    #[default]
+    High,
+    /// Joint mode: pawlink's own standing and the learned social gestures (LowCmd); no walking.
+    Low,
+}
+
 /// How to reach a Go1.
 #[derive(Debug, Clone, Copy)]
 pub struct Go1Config {
+    /// The level to drive.
+    pub level: Go1Level,
     /// The robot's high-level controller.
     pub high: SocketAddr,
+    /// The robot's motor controller (low level).
+    pub low: SocketAddr,
     /// The local address the driver sends from.
     pub local: SocketAddr,
 }
@@ -47,11 +62,23 @@ pub struct Go1Config {
 impl Default for Go1Config {
     fn default() -> Self {
         Go1Config {
+            level: Go1Level::High,
             high: pawlink_go1::DEFAULT_HIGH_ADDR.parse().expect("a valid default address"),
+            low: pawlink_go1::DEFAULT_LOW_ADDR.parse().expect("a valid default address"),
             local: SocketAddr::from(([0, 0, 0, 0], 8090)),
         }
     }
 }
+
+/// Why a Go1 in joint mode does not walk (the page shows it with the refusal).
+const NO_WALKING_IN_JOINT_MODE: &str = "the Go1 is in joint mode (--go1-level low), where pawlink runs the social \
+     gestures but cannot walk: lay the dog down, switch it to sport mode with the remote control, and restart \
+     pawlink with --go1-level high";
+
+/// Power guard factor of the low-level link: budget = factor × 100 W (the vendor's scale 1–10).
+const GO1_POWER_FACTOR: u32 = 6;
+/// Largest change of a position target per 2 ms cycle, rad (3 rad/s).
+const GO1_MAX_TARGET_STEP: f64 = 0.006;
 
 /// Everything `pawlink serve` can be told.
 #[derive(Debug, Clone)]
@@ -282,6 +309,28 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
             let (link, handle) = pawlink_sim::spawn_with_gestures(config.sim, library)?;
             (link, Box::new(handle))
         }
+        RobotKind::Go1 if config.go1.level == Go1Level::Low => {
+            let library = load_policies(config.policies.as_deref())?;
+            if let Some(library) = &library {
+                gestures = library.available();
+            }
+            let low = pawlink_go1::low_backend::LowBackendConfig {
+                driver: pawlink_go1::low_driver::LowDriverConfig {
+                    robot: config.go1.low,
+                    local: config.go1.local,
+                    power_factor: GO1_POWER_FACTOR,
+                    max_step: GO1_MAX_TARGET_STEP,
+                },
+                gestures: library.map(|l| l as std::sync::Arc<dyn GestureLibrary>),
+                timing: config.sim.gesture_timing,
+            };
+            let (link, handle) = pawlink_go1::low_backend::spawn(low).map_err(|source| StartError::Go1 {
+                local: config.go1.local,
+                robot: config.go1.low,
+                source,
+            })?;
+            (link, Box::new(handle))
+        }
         RobotKind::Go1 => {
             let driver =
                 pawlink_go1::driver::DriverConfig { robot: config.go1.high, local: config.go1.local, level_flag: 0x00 };
@@ -294,7 +343,10 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         }
     };
     let robot_name = config.robot.name();
-    let arbiter = Arbiter::new(config.arbiter).with_gestures(gestures.clone());
+    let mut arbiter = Arbiter::new(config.arbiter).with_gestures(gestures.clone());
+    if config.robot == RobotKind::Go1 && config.go1.level == Go1Level::Low {
+        arbiter = arbiter.without_walking(NO_WALKING_IN_JOINT_MODE);
+    }
     let control = control::spawn(arbiter, robot, robot_name);
     let viewer = (!config.bind.ip().is_loopback()).then(generate_token);
     let tokens = Tokens { operator: config.operator_token.clone().unwrap_or_else(generate_token), viewer };

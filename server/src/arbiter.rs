@@ -135,6 +135,8 @@ pub struct Arbiter {
     battery: BatteryLevel,
     /// The social gestures the robot backend can perform.
     gestures: Vec<Gesture>,
+    /// Why the robot cannot walk, when it cannot (a Go1 in joint mode).
+    no_walking: Option<String>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -172,7 +174,14 @@ impl Arbiter {
             fault_seen: None,
             battery: BatteryLevel::Normal,
             gestures: Vec::new(),
+            no_walking: None,
         }
+    }
+
+    /// The same arbiter, for a robot that cannot walk now, and why.
+    pub fn without_walking(mut self, why: &str) -> Self {
+        self.no_walking = Some(why.to_owned());
+        self
     }
 
     /// The same arbiter, for a robot that can perform `gestures`.
@@ -294,7 +303,10 @@ impl Arbiter {
             Command::G3 => self.gesture(Gesture::G3, now),
             Command::G4 => self.gesture(Gesture::G4, now),
             Command::G5 => self.gesture(Gesture::G5, now),
-            walk => self.walk(walk_motion(walk).expect("every other command is handled above"), now),
+            walk => match &self.no_walking {
+                Some(why) => Decision::reject(Rejection::Unsupported(why.clone())),
+                None => self.walk(walk_motion(walk).expect("every other command is handled above"), now),
+            },
         }
     }
 

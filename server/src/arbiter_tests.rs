@@ -467,3 +467,20 @@ fn stop_or_a_lost_operator_returns_a_gesture_to_the_stand_and_estop_damps_it() {
         );
     }
 }
+
+#[test]
+fn a_robot_that_cannot_walk_refuses_every_walk_with_its_reason_and_changes_nothing() {
+    let mut a = Arbiter::new(ArbiterConfig::default())
+        .with_gestures(vec![Gesture::G1])
+        .without_walking("joint mode: switch to sport mode to walk");
+    let mut b = Backend::new();
+    send(&mut a, &mut b, Command::Stand, OP);
+    wait(&mut a, &mut b, 3.0);
+    for walk in [Command::MoveFwd, Command::MoveBwd, Command::TurnLeft, Command::TurnRight] {
+        let d = send(&mut a, &mut b, walk, OP);
+        assert!(matches!(&d.verdict, Some(Err(Rejection::Unsupported(why))) if why.contains("sport mode")), "{walk:?}");
+        assert_eq!(d.robot, None, "{walk:?} sends nothing to the robot");
+        assert_eq!(a.mode(), Mode::Standing);
+    }
+    assert!(accepted(&send(&mut a, &mut b, Command::G1, OP)), "gestures still run");
+}

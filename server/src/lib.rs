@@ -15,4 +15,4 @@ pub mod eval;
 pub mod limits;
 pub mod session;
 
-pub use app::{AppState, Go1Config, RobotKind, RunningServer, ServerConfig, start};
+pub use app::{AppState, Go1Config, Go1Level, RobotKind, RunningServer, ServerConfig, start};

@@ -44,6 +44,13 @@ enum CliCommand {
         /// With `--robot go1`: the robot's high-level controller.
         #[arg(long, default_value = pawlink_go1::DEFAULT_HIGH_ADDR)]
         go1_high: SocketAddr,
+        /// With `--robot go1`: the control level the robot is in (high: sport mode; low: joint
+        /// mode, for the learned social gestures; the remote control switches it).
+        #[arg(long, value_enum, default_value_t = pawlink_server::Go1Level::High)]
+        go1_level: pawlink_server::Go1Level,
+        /// With `--robot go1 --go1-level low`: the robot's motor controller.
+        #[arg(long, default_value = pawlink_go1::DEFAULT_LOW_ADDR)]
+        go1_low: SocketAddr,
         /// With `--robot go1`: the local address to talk to the robot from.
         #[arg(long, default_value = "0.0.0.0:8090")]
         go1_local: SocketAddr,
@@ -120,11 +127,13 @@ fn main() -> ExitCode {
             operator_token,
             walk_timeout,
             go1_high,
+            go1_level,
+            go1_low,
             go1_local,
             policies,
             gesture_seconds,
         } => {
-            let go1 = pawlink_server::Go1Config { high: go1_high, local: go1_local };
+            let go1 = pawlink_server::Go1Config { level: go1_level, high: go1_high, low: go1_low, local: go1_local };
             (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds)
         }
         CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics, trace } => {

@@ -14,7 +14,7 @@ async fn setup(faults: Faults) -> (VirtualGo1, pawlink_server::RunningServer) {
     let robot = VirtualGo1::spawn(VirtualConfig { faults, ..VirtualConfig::default() }).unwrap();
     let config = ServerConfig {
         robot: RobotKind::Go1,
-        go1: Go1Config { high: robot.high_addr(), local: "127.0.0.1:0".parse().unwrap() },
+        go1: Go1Config { high: robot.high_addr(), local: "127.0.0.1:0".parse().unwrap(), ..Go1Config::default() },
         ..ServerConfig::default()
     };
     let server = server_with(config).await;

@@ -1,6 +1,6 @@
 //! The simulated Go1: MuJoCo physics of the project's MJCF (`models/go1.xml`, generated from
-//! `pawlink-robot`'s description) and a joint-level controller for the high-level behaviours,
-//! run in real time on its own thread behind the same [`pawlink_robot::RobotLink`] as the real
+//! `pawlink-robot`'s description) and the joint-level behaviour controller
+//! (`pawlink_robot::behaviour`), run in real time on its own thread behind the same [`pawlink_robot::RobotLink`] as the real
 //! robot. Social gestures run as joint-level controllers from a
 //! [`pawlink_robot::GestureLibrary`] (the learned policies), at their own period, with PD
 //! torques at every physics step (`gesture_run`).
@@ -9,8 +9,6 @@
 //! through `MUJOCO_DYNAMIC_LINK_DIR` and records an rpath.
 
 pub mod battery;
-pub mod controller;
-pub mod gait;
 pub mod gesture_run;
 pub mod physics;
 pub mod runner;

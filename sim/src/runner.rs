@@ -12,9 +12,9 @@ use pawlink_robot::{
 };
 
 use crate::battery::Battery;
-use crate::controller::{Controller, Measured, lying_pose};
 use crate::gesture_run::GestureRun;
 use crate::physics::{Physics, PhysicsError, PhysicsParams};
+use pawlink_robot::behaviour::{Controller, Measured, lying_pose};
 
 /// Roll or pitch beyond which the robot counts as fallen, rad.
 pub const FALL_ANGLE: f64 = 0.9;

@@ -1,7 +1,9 @@
 // The social gesture G1 from the operator page, against the real server and the simulated Go1
 // running the shipped policy: the paw goes up within 1.5 s of robot time, stays up through the
 // active phase, and comes down to a four-leg stand; STOP during the gesture returns it safely.
-// Against the Go1 backend (sport mode, no joint-level gestures) the buttons stay disabled.
+// Against a Go1 in joint mode (`--go1-level low`, the virtual Go1 serving LowCmd) the same
+// tests run through the real robot's low-level path; against a Go1 in sport mode (high level,
+// no joint control) the buttons stay disabled.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
@@ -10,7 +12,8 @@ import { launchChromium, startServer, stopServer } from './harness.mjs';
 const BIN = process.env.PAWLINK_BIN;
 const SERVE_ARGS = (process.env.PAWLINK_SERVE_ARGS || '').split(' ').filter(Boolean);
 const SHOTS = process.env.PAWLINK_SCREENSHOTS;
-const ON_GO1 = SERVE_ARGS.includes('go1');
+// A Go1 in sport mode: the robot walks by itself and pawlink has no joint control.
+const SPORT_MODE = SERVE_ARGS.includes('go1') && !SERVE_ARGS.includes('low');
 const FL = 1;
 let server;
 let link;
@@ -70,7 +73,7 @@ async function standUp(page, stream) {
   assert.equal(states.at(-1).mode, 'standing', 'the dog stood up');
 }
 
-test('G1 from the page: the paw lifts within 1.5 s, stays up, and the dog returns to four legs', { skip: ON_GO1 && 'sport mode has no learned gestures' }, async () => {
+test('G1 from the page: the paw lifts within 1.5 s, stays up, and the dog returns to four legs', { skip: SPORT_MODE && 'sport mode has no learned gestures' }, async () => {
   const { page, stream, context } = await operatorPage();
   await standUp(page, stream);
   const button = page.getByRole('button', { name: /Paw lift/ });
@@ -100,7 +103,7 @@ test('G1 from the page: the paw lifts within 1.5 s, stays up, and the dog return
   await context.close();
 });
 
-test('STOP during G1 lowers the paw at once and leaves the dog standing', { skip: ON_GO1 && 'sport mode has no learned gestures' }, async () => {
+test('STOP during G1 lowers the paw at once and leaves the dog standing', { skip: SPORT_MODE && 'sport mode has no learned gestures' }, async () => {
   const { page, stream, context } = await operatorPage();
   await standUp(page, stream);
   await page.getByRole('button', { name: /Paw lift/ }).click();
@@ -118,7 +121,7 @@ test('STOP during G1 lowers the paw at once and leaves the dog standing', { skip
   await context.close();
 });
 
-test('without a joint-level backend the gesture buttons stay disabled', { skip: !ON_GO1 && 'the simulation has the policies' }, async () => {
+test('without a joint-level backend the gesture buttons stay disabled', { skip: !SPORT_MODE && 'this backend has the policies' }, async () => {
   const { page, context } = await operatorPage();
   assert.equal(await page.getByRole('button', { name: /Paw lift/ }).isDisabled(), true);
   await context.close();

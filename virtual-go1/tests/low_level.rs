@@ -4,9 +4,9 @@
 use std::time::Duration;
 
 use pawlink_go1::low_driver::{DampReason, JointTargets, LowDriverConfig, spawn};
+use pawlink_robot::behaviour::stand_pose;
 use pawlink_robot::kinematics::foot_position;
 use pawlink_robot::{Leg, NUM_JOINTS};
-use pawlink_sim::controller::stand_pose;
 use pawlink_virtual_go1::{Level, VirtualConfig, VirtualGo1};
 
 fn wait_for(mut done: impl FnMut() -> bool, seconds: f64) -> bool {

@@ -172,12 +172,14 @@ fn release_binary_runs_bare(root: &Path) -> Result<(), String> {
 struct VirtualGo1Process {
     child: std::process::Child,
     addr: String,
+    low: String,
 }
 
 impl VirtualGo1Process {
-    fn start(binary: &Path) -> Result<Self, String> {
+    /// A virtual Go1 in `level` ("high" or "low").
+    fn start(binary: &Path, level: &str) -> Result<Self, String> {
         let mut child = Command::new(binary)
-            .args(["virtual-go1", "--high", "127.0.0.1:0", "--low", "127.0.0.1:0"])
+            .args(["virtual-go1", "--high", "127.0.0.1:0", "--low", "127.0.0.1:0", "--level", level])
             .stdout(Stdio::piped())
             .spawn()
             .map_err(|e| format!("cannot start the virtual Go1: {e}"))?;
@@ -189,7 +191,13 @@ impl VirtualGo1Process {
             .and_then(|rest| rest.split_whitespace().next())
             .ok_or(format!("unexpected: {line}"))?
             .to_owned();
-        Ok(VirtualGo1Process { child, addr })
+        let low = line
+            .split("udp://")
+            .nth(2)
+            .and_then(|rest| rest.split_whitespace().next())
+            .ok_or(format!("unexpected: {line}"))?
+            .to_owned();
+        Ok(VirtualGo1Process { child, addr, low })
     }
 }
 
@@ -219,12 +227,15 @@ pub fn test(root: &Path) -> Result<(), String> {
         eprintln!("release binary: {e}");
     }
     let binary = root.join("target/release/pawlink");
-    let browser = |serve_args: &str| {
+    // `files`: the test files to run (all when empty).
+    let browser = |serve_args: &str, files: &[&str]| {
+        let mut args = vec!["--test", "--test-concurrency=1", "--test-reporter=tap"];
+        args.extend_from_slice(files);
         run_counted(
             &root.join("tests/browser"),
             "node",
             // One file at a time: with a virtual Go1, all files drive the same robot.
-            &["--test", "--test-concurrency=1", "--test-reporter=tap"],
+            &args,
             &[
                 ("PAWLINK_BIN", &binary.to_string_lossy()),
                 ("PAWLINK_SERVE_ARGS", serve_args),
@@ -236,12 +247,19 @@ pub fn test(root: &Path) -> Result<(), String> {
         )
     };
     println!("browser tests against the simulated Go1:");
-    let sim = browser("")?;
+    let sim = browser("", &[])?;
     println!("browser tests against a virtual Go1 over UDP:");
-    let robot = VirtualGo1Process::start(&binary)?;
-    let go1 = browser(&format!("--robot go1 --go1-high {} --go1-local 127.0.0.1:0", robot.addr))?;
+    let robot = VirtualGo1Process::start(&binary, "high")?;
+    let go1 = browser(&format!("--robot go1 --go1-high {} --go1-local 127.0.0.1:0", robot.addr), &[])?;
     drop(robot);
-    for tally in [sim, go1] {
+    println!("the social gestures against a virtual Go1 in joint mode (LowCmd over UDP):");
+    let robot = VirtualGo1Process::start(&binary, "low")?;
+    let go1_low = browser(
+        &format!("--robot go1 --go1-level low --go1-low {} --go1-local 127.0.0.1:0", robot.low),
+        &["social.test.mjs"],
+    )?;
+    drop(robot);
+    for tally in [sim, go1, go1_low] {
         total.passed += tally.passed;
         total.failed += tally.failed;
     }

@@ -9,10 +9,10 @@
 //! project's stack notes. The gait uses the simulator's true base velocity and orientation,
 //! standing in for the estimator of the real robot's firmware.
 
-use pawlink_robot::kinematics::{foot_position, inverse};
-use pawlink_robot::{Leg, NUM_JOINTS};
+use crate::kinematics::{foot_position, inverse};
+use crate::{Leg, NUM_JOINTS};
 
-use crate::controller::{Measured, STAND_LEG_HEIGHT};
+use crate::behaviour::{Measured, STAND_LEG_HEIGHT};
 
 /// Step frequency, Hz.
 pub const STEP_FREQUENCY: f64 = 2.5;
@@ -50,12 +50,12 @@ fn wrap_angle(a: f64) -> f64 {
 
 /// Nominal stance foot position of a leg (hip frame).
 fn nominal(leg: Leg) -> [f64; 3] {
-    [0.0, leg.side_sign() * pawlink_robot::description::THIGH_OFFSET_Y, -STAND_LEG_HEIGHT]
+    [0.0, leg.side_sign() * crate::description::THIGH_OFFSET_Y, -STAND_LEG_HEIGHT]
 }
 
 /// Hip position in the trunk frame.
 fn hip(leg: Leg) -> [f64; 2] {
-    let [x, y] = pawlink_robot::description::HIP_OFFSET;
+    let [x, y] = crate::description::HIP_OFFSET;
     [leg.fore_aft_sign() * x, leg.side_sign() * y]
 }
 
@@ -136,9 +136,9 @@ impl Trot {
     pub fn step(&mut self, dt: f64, m: &Measured) -> GaitTargets {
         self.command.0 = approach(self.command.0, self.target.0, ACCELERATION * dt);
         self.command.1 = approach(self.command.1, self.target.1, YAW_ACCELERATION * dt);
-        let rot = |v: [f64; 3]| pawlink_robot::geometry::rotate([m.quat[0], -m.quat[1], -m.quat[2], -m.quat[3]], v);
+        let rot = |v: [f64; 3]| crate::geometry::rotate([m.quat[0], -m.quat[1], -m.quat[2], -m.quat[3]], v);
         let v_body = rot(m.vel);
-        let yaw = pawlink_robot::geometry::quat_to_rpy(m.quat)[2];
+        let yaw = crate::geometry::quat_to_rpy(m.quat)[2];
         let heading = self.heading.get_or_insert(yaw);
         *heading = wrap_angle(*heading + self.command.1 * dt);
         let yaw_rate = self.command.1 + HEADING_GAIN * wrap_angle(*heading - yaw);
@@ -207,7 +207,7 @@ impl Trot {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::controller::stand_pose;
+    use crate::behaviour::stand_pose;
 
     fn standing(t: f64) -> Measured {
         Measured { t, q: stand_pose(), dq: [0.0; NUM_JOINTS], quat: [1.0, 0.0, 0.0, 0.0], vel: [0.0; 3] }

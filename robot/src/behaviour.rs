@@ -1,14 +1,15 @@
-//! The simulated Go1's own joint-level controller: it turns high-level behaviours (stand up,
-//! lie down, balance, hold, damp) into joint torques, the way the real Go1's firmware does in
-//! high-level mode. Every behaviour is joint PD control with a feed-forward of the target
-//! velocity and gravity support on the feet; targets are clamped to the joint limits.
-
-use pawlink_robot::joints::{clamp_to_limits, uniform_pose};
-use pawlink_robot::kinematics::torques_for_foot_force;
-pub use pawlink_robot::poses::{STAND_LEG_HEIGHT, stand_pose};
-use pawlink_robot::{Activity, JointKind, Leg, NUM_JOINTS, RobotCommand};
+//! The joint-level behaviour controller: it turns high-level behaviours (stand up, lie down,
+//! balance, hold, damp, and trotting) into motor targets, the way the real Go1's firmware does
+//! in high-level mode. Every behaviour is joint PD control with a feed-forward of the target
+//! velocity and gravity support on the feet; targets are clamped to the joint limits. The
+//! simulation applies it at every physics step; the Go1's low-level backend sends its targets
+//! to the robot's motors (which close the PD themselves).
 
 use crate::gait::Trot;
+use crate::joints::{clamp_to_limits, uniform_pose};
+use crate::kinematics::torques_for_foot_force;
+pub use crate::poses::{STAND_LEG_HEIGHT, stand_pose};
+use crate::{Activity, JointKind, Leg, NUM_JOINTS, RobotCommand};
 
 /// Proportional gain of the posture PD, N·m/rad.
 pub const KP: f64 = 100.0;
@@ -106,7 +107,7 @@ fn mean_leg_height(q: &[f64; NUM_JOINTS]) -> f64 {
         .iter()
         .map(|&leg| {
             let i = 3 * leg.index();
-            -pawlink_robot::kinematics::foot_position(leg, [q[i], q[i + 1], q[i + 2]])[2]
+            -crate::kinematics::foot_position(leg, [q[i], q[i + 1], q[i + 2]])[2]
         })
         .sum::<f64>()
         / 4.0
@@ -251,8 +252,8 @@ impl Controller {
         }
     }
 
-    /// Advance the behaviour by `dt` and return the joint torques for this step.
-    pub fn torques(&mut self, m: &Measured, dt: f64) -> [f64; NUM_JOINTS] {
+    /// Advance the behaviour by `dt` and return the motor targets for this step.
+    pub fn motor_targets(&mut self, m: &Measured, dt: f64) -> MotorTargets {
         let targets = match &mut self.behaviour {
             Behaviour::Walk(trot) => {
                 let gait = trot.step(dt, m);
@@ -264,28 +265,68 @@ impl Controller {
             _ => self.posture_targets(m),
         };
         let Some(mut targets) = targets else {
-            return std::array::from_fn(|i| -KD_DAMP * m.dq[i]);
+            return MotorTargets::damping(m.q);
         };
         clamp_to_limits(&mut targets.q);
         // Weight carried by each stance foot, as a force the foot exerts on the ground, in the
         // trunk frame.
         let feet = targets.stance.iter().filter(|&&s| s).count().max(1) as f64;
         let weight = targets.support * self.total_mass * GRAVITY / feet;
-        let down = pawlink_robot::geometry::rotate(conjugate(m.quat), [0.0, 0.0, -weight]);
+        let down = crate::geometry::rotate(conjugate(m.quat), [0.0, 0.0, -weight]);
         let mut tau = [0.0; NUM_JOINTS];
         for leg in Leg::ALL {
             let i = 3 * leg.index();
             let force = if targets.stance[leg.index()] { down } else { [0.0; 3] };
             let ff = torques_for_foot_force(leg, [m.q[i], m.q[i + 1], m.q[i + 2]], force);
             for (j, (kind, gravity)) in JointKind::ALL.iter().zip(ff).enumerate() {
-                let k = i + j;
-                let pd = targets.kp * (targets.q[k] - m.q[k]) + targets.kd * (targets.dq[k] - m.dq[k]);
                 // The model's own joint damping resists the commanded velocity: feed it forward.
-                let damping = kind.damping() * targets.dq[k];
-                tau[k] = (pd + gravity + damping).clamp(-kind.torque_limit(), kind.torque_limit());
+                tau[i + j] = gravity + kind.damping() * targets.dq[i + j];
             }
         }
-        tau
+        MotorTargets { q: targets.q, dq: targets.dq, kp: [targets.kp; NUM_JOINTS], kd: [targets.kd; NUM_JOINTS], tau }
+    }
+
+    /// Advance the behaviour by `dt` and return the joint torques for this step.
+    pub fn torques(&mut self, m: &Measured, dt: f64) -> [f64; NUM_JOINTS] {
+        self.motor_targets(m, dt).torques(m)
+    }
+}
+
+/// What the motors are told for one step: τ = kp (q* − q) + kd (q̇* − q̇) + τff, clamped to
+/// the motor's torque limit (the Go1's motor PD, which LowCmd carries).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotorTargets {
+    /// Position targets, rad.
+    pub q: [f64; NUM_JOINTS],
+    /// Velocity targets, rad/s.
+    pub dq: [f64; NUM_JOINTS],
+    /// Position gains, N·m/rad.
+    pub kp: [f64; NUM_JOINTS],
+    /// Velocity gains, N·m·s/rad.
+    pub kd: [f64; NUM_JOINTS],
+    /// Feed-forward torques, N·m.
+    pub tau: [f64; NUM_JOINTS],
+}
+
+impl MotorTargets {
+    /// Damping: no position gain, only velocity damping (at the measured pose `q`).
+    pub fn damping(q: [f64; NUM_JOINTS]) -> Self {
+        MotorTargets {
+            q,
+            dq: [0.0; NUM_JOINTS],
+            kp: [0.0; NUM_JOINTS],
+            kd: [KD_DAMP; NUM_JOINTS],
+            tau: [0.0; NUM_JOINTS],
+        }
+    }
+
+    /// The torques the motors apply at the measured state.
+    pub fn torques(&self, m: &Measured) -> [f64; NUM_JOINTS] {
+        std::array::from_fn(|k| {
+            let limit = JointKind::ALL[k % 3].torque_limit();
+            let pd = self.kp[k] * (self.q[k] - m.q[k]) + self.kd[k] * (self.dq[k] - m.dq[k]);
+            (pd + self.tau[k]).clamp(-limit, limit)
+        })
     }
 }
 

@@ -1,0 +1,340 @@
+//! The Go1 in low-level (joint) mode, behind the same [`RobotLink`] as the simulation: standing
+//! up, lying down, holding and damping come from the joint-level behaviour controller
+//! ([`pawlink_robot::behaviour`], the one the simulation runs), the social gestures from a
+//! [`GestureLibrary`] (the learned policies), and their motor targets go to the robot through
+//! the low-level driver ([`crate::low_driver`]: LowCmd at 500 Hz, joint limits, rate limits, the
+//! power guard, damping when the link is lost). Every gesture runs settle → active → return;
+//! STOP or a new command returns it to the stand first; a fault damps.
+//!
+//! Walking needs the robot's own locomotion (sport mode, high level): in low level the server
+//! does not offer it, and this backend turns a walk into a balanced stand with a fault that says
+//! why. The robot does not measure its base position in low level; the state reports the body
+//! height from the legs' kinematics and the IMU's orientation. Time is the robot's own clock
+//! (LowState's tick, ms), so that schedules run in robot time.
+
+use std::io;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use pawlink_protocol::{BaseState, Health, JointState};
+use pawlink_robot::behaviour::{Controller, Measured, MotorTargets};
+use pawlink_robot::{
+    Activity, BackendEnd, GestureController, GestureLibrary, GestureTiming, JointSensors, NUM_JOINTS, RobotCommand,
+    RobotLink, RobotSnapshot, Worker,
+};
+
+use crate::low::LowState;
+use crate::low_driver::{DampReason, JointTargets, LowDriverConfig, LowLink};
+use crate::pace::Pacer;
+
+/// Control period of the behaviours (the driver sends at the same rate).
+pub const PERIOD: Duration = Duration::from_millis(2);
+/// How long the backend waits for the robot's first state before it reports it missing.
+pub const FIRST_STATE_TIMEOUT: Duration = Duration::from_secs(2);
+/// The Go1's mass with its battery, kg (gravity support of the stand).
+pub const GO1_MASS: f64 = 12.0;
+
+/// Settings of the low-level backend.
+#[derive(Clone)]
+pub struct LowBackendConfig {
+    /// The low-level link.
+    pub driver: LowDriverConfig,
+    /// The learned gestures, if any.
+    pub gestures: Option<Arc<dyn GestureLibrary>>,
+    /// How long their phases last.
+    pub timing: GestureTiming,
+}
+
+/// Start the backend: the low-level driver and the control loop on their own threads.
+pub fn spawn(config: LowBackendConfig) -> io::Result<(RobotLink, Worker)> {
+    let driver = crate::low_driver::spawn(config.driver)?;
+    let (link, end) = pawlink_robot::link();
+    let robot = config.driver.robot;
+    let worker = Worker::spawn("go1-low-backend", move |stop| {
+        LowBackend::new(config.gestures, config.timing, driver, end, robot.to_string()).run(stop)
+    })?;
+    Ok((link, worker))
+}
+
+/// A gesture that is running, and the command to carry out once it has returned.
+struct Running {
+    controller: Box<dyn GestureController>,
+    targets: Option<MotorTargets>,
+    next_call: f64,
+    then: Option<RobotCommand>,
+}
+
+struct LowBackend {
+    gestures: Option<Arc<dyn GestureLibrary>>,
+    timing: GestureTiming,
+    driver: LowLink,
+    end: BackendEnd,
+    robot: String,
+    controller: Controller,
+    gesture: Option<Running>,
+    command: Option<RobotCommand>,
+    commands_applied: u64,
+    latency: Option<Duration>,
+    fault: Option<String>,
+    /// Robot time of the latest state, s.
+    t: f64,
+    started: Instant,
+}
+
+impl LowBackend {
+    fn new(
+        gestures: Option<Arc<dyn GestureLibrary>>,
+        timing: GestureTiming,
+        driver: LowLink,
+        end: BackendEnd,
+        robot: String,
+    ) -> Self {
+        LowBackend {
+            gestures,
+            timing,
+            driver,
+            end,
+            robot,
+            controller: Controller::new(GO1_MASS),
+            gesture: None,
+            command: None,
+            commands_applied: 0,
+            latency: None,
+            fault: None,
+            t: 0.0,
+            started: Instant::now(),
+        }
+    }
+
+    fn run(mut self, stop: &AtomicBool) {
+        let mut pacer = Pacer::new(PERIOD);
+        while !stop.load(Ordering::Relaxed) {
+            let low = self.driver.snapshot();
+            if let Some(state) = &low.state {
+                self.t = f64::from(state.tick) / 1000.0;
+            }
+            let t = self.t;
+            let measured = low.state.as_ref().map(|s| measured(s, t));
+            loop {
+                match self.end.commands.try_recv() {
+                    Ok(stamped) => {
+                        self.commands_applied += 1;
+                        self.latency = Some(stamped.received_at.elapsed());
+                        if let Some(m) = &measured {
+                            self.apply(stamped.command, m, low.state.as_ref().expect("with a measurement"));
+                        } else {
+                            self.fault = Some(format!("no state from the Go1's low level at {} yet", self.robot));
+                        }
+                    }
+                    Err(std::sync::mpsc::TryRecvError::Empty) => break,
+                    Err(std::sync::mpsc::TryRecvError::Disconnected) => return,
+                }
+            }
+            if let Some(reason) = &low.damped {
+                self.fault_damp(reason_text(reason), measured.as_ref());
+            }
+            if let (Some(m), Some(state)) = (&measured, &low.state) {
+                let targets = self.targets(m, state);
+                self.driver.set(JointTargets {
+                    q: targets.q,
+                    dq: targets.dq,
+                    kp: targets.kp,
+                    kd: targets.kd,
+                    tau: targets.tau,
+                });
+            }
+            self.end.publish(&self.snapshot(low.state.as_ref(), low.damped.is_some()));
+            pacer.wait();
+        }
+    }
+
+    /// Carry out a command from the arbiter.
+    fn apply(&mut self, command: RobotCommand, m: &Measured, state: &LowState) {
+        if command != RobotCommand::Damp && self.fault.is_some() {
+            // A new command after RESET: the driver follows targets again.
+            self.driver.release();
+        }
+        self.fault = None;
+        if let Some(running) = &mut self.gesture {
+            if command == RobotCommand::Damp {
+                self.gesture = None;
+            } else {
+                // Return to the stand first, then do what was asked.
+                running.controller.finish();
+                running.then = Some(command);
+                self.command = Some(command);
+                return;
+            }
+        }
+        self.start(command, m, state);
+    }
+
+    fn start(&mut self, command: RobotCommand, m: &Measured, state: &LowState) {
+        self.command = Some(command);
+        match command {
+            RobotCommand::Walk { .. } => {
+                self.fault = Some("walking needs the Go1 in sport mode (high level); it is in joint mode".into());
+                self.controller.apply(RobotCommand::BalanceStand, m);
+            }
+            RobotCommand::Gesture(gesture) => {
+                let Some(library) = &self.gestures else {
+                    self.fault = Some(format!("no policy for {}", gesture.name()));
+                    return;
+                };
+                match library.start(gesture, self.timing, &sensors(state, m.t)) {
+                    Ok(controller) => {
+                        self.controller.apply(RobotCommand::HoldPose, m);
+                        self.gesture = Some(Running { controller, targets: None, next_call: m.t, then: None });
+                    }
+                    Err(e) => self.fault_damp(format!("{} could not start: {e}", gesture.name()), Some(m)),
+                }
+            }
+            other => self.controller.apply(other, m),
+        }
+    }
+
+    /// The motor targets of this period.
+    fn targets(&mut self, m: &Measured, state: &LowState) -> MotorTargets {
+        if let Some(running) = &mut self.gesture {
+            if running.targets.is_none() || m.t + 0.5 * PERIOD.as_secs_f64() >= running.next_call {
+                match running.controller.step(&sensors(state, m.t)) {
+                    Ok(Some(command)) => {
+                        running.targets = Some(MotorTargets {
+                            q: command.q,
+                            dq: [0.0; NUM_JOINTS],
+                            kp: [command.kp; NUM_JOINTS],
+                            kd: [command.kd; NUM_JOINTS],
+                            tau: [0.0; NUM_JOINTS],
+                        });
+                        running.next_call += running.controller.period();
+                    }
+                    Ok(None) => {
+                        let then = running.then.take();
+                        self.gesture = None;
+                        self.controller.apply(RobotCommand::BalanceStand, m);
+                        self.command = Some(RobotCommand::BalanceStand);
+                        if let Some(command) = then {
+                            self.start(command, m, state);
+                        }
+                        return self.controller.motor_targets(m, PERIOD.as_secs_f64());
+                    }
+                    Err(e) => {
+                        self.fault_damp(format!("gesture failed: {e}"), Some(m));
+                        return MotorTargets::damping(m.q);
+                    }
+                }
+            }
+            if let Some(targets) = running.targets {
+                return targets;
+            }
+        }
+        self.controller.motor_targets(m, PERIOD.as_secs_f64())
+    }
+
+    /// Damp the robot and say why (once).
+    fn fault_damp(&mut self, why: String, m: Option<&Measured>) {
+        if self.fault.as_deref() == Some(why.as_str()) {
+            return;
+        }
+        self.gesture = None;
+        if let Some(m) = m {
+            self.controller.apply(RobotCommand::Damp, m);
+        }
+        self.command = Some(RobotCommand::Damp);
+        self.fault = Some(why);
+    }
+
+    fn snapshot(&self, state: Option<&LowState>, damped_by_driver: bool) -> RobotSnapshot {
+        let t = self.t;
+        let activity = if damped_by_driver {
+            Activity::Damped
+        } else if self.gesture.is_some() {
+            Activity::Gesturing
+        } else {
+            self.controller.activity(t)
+        };
+        let no_state = (state.is_none() && self.started.elapsed() > FIRST_STATE_TIMEOUT)
+            .then(|| format!("no state from the Go1's low level at {} yet", self.robot));
+        let mut snapshot = RobotSnapshot {
+            t,
+            command: self.command,
+            activity,
+            fault: self.fault.clone().or(no_state),
+            commands_applied: self.commands_applied,
+            last_command_latency: self.latency,
+            gesture: self.gesture.as_ref().map(|g| g.controller.status()),
+            ..RobotSnapshot::default()
+        };
+        if let Some(state) = state {
+            let m = measured(state, t);
+            snapshot.base = base_state(state, &m);
+            snapshot.joints = joint_state(state);
+            snapshot.foot_force = state.foot_force.map(f64::from);
+            snapshot.health = health(state);
+        }
+        snapshot
+    }
+}
+
+fn reason_text(reason: &DampReason) -> String {
+    match reason {
+        DampReason::LinkLost => "no valid low-level state from the Go1 for 100 ms: motors damped".into(),
+        DampReason::Power => "the power guard tripped (too much joint power): motors damped".into(),
+        DampReason::BadState(why) => format!("out-of-range state from the Go1 ({why}): motors damped"),
+    }
+}
+
+/// What the behaviour controller needs, from a LowState (no base velocity in low level).
+fn measured(state: &LowState, t: f64) -> Measured {
+    Measured {
+        t,
+        q: std::array::from_fn(|i| f64::from(state.motors[i].q)),
+        dq: std::array::from_fn(|i| f64::from(state.motors[i].dq)),
+        quat: state.imu.quaternion.map(f64::from),
+        vel: [0.0; 3],
+    }
+}
+
+/// What a gesture controller reads, from a LowState.
+fn sensors(state: &LowState, t: f64) -> JointSensors {
+    JointSensors {
+        t,
+        quat: state.imu.quaternion.map(f64::from),
+        gyro: state.imu.gyroscope.map(f64::from),
+        accel: state.imu.accelerometer.map(f64::from),
+        q: std::array::from_fn(|i| f64::from(state.motors[i].q)),
+        dq: std::array::from_fn(|i| f64::from(state.motors[i].dq)),
+        foot_force: state.foot_force.map(f64::from),
+    }
+}
+
+/// Base state in low level: the IMU's orientation and rates; the body height over the three
+/// lowest feet from the legs' kinematics (one may be raised in a gesture); no position or
+/// velocity.
+fn base_state(state: &LowState, m: &Measured) -> BaseState {
+    let mut feet = pawlink_robot::kinematics::foot_heights([0.0; 3], m.quat, &m.q);
+    feet.sort_by(f64::total_cmp);
+    let height = -feet[..3].iter().sum::<f64>() / 3.0;
+    BaseState {
+        pos: [0.0, 0.0, height],
+        quat: m.quat,
+        rpy: state.imu.rpy.map(f64::from),
+        vel: [0.0; 3],
+        gyro: state.imu.gyroscope.map(f64::from),
+    }
+}
+
+fn joint_state(state: &LowState) -> JointState {
+    let mut joints = JointState::default();
+    for (i, m) in state.motors.iter().take(NUM_JOINTS).enumerate() {
+        joints.q[i] = f64::from(m.q);
+        joints.dq[i] = f64::from(m.dq);
+        joints.tau[i] = f64::from(m.tau_est);
+    }
+    joints
+}
+
+fn health(state: &LowState) -> Health {
+    crate::driver::health_of(&state.bms, &state.motors)
+}
