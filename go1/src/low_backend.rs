@@ -30,6 +30,9 @@ use crate::pace::Pacer;
 
 /// Control period of the behaviours (the driver sends at the same rate).
 pub const PERIOD: Duration = Duration::from_millis(2);
+/// After a new command lifts the driver's damping, how long its old damping reason is ignored
+/// (the driver takes the release on its next cycle).
+const RELEASE_GRACE: Duration = Duration::from_millis(20);
 /// How long the backend waits for the robot's first state before it reports it missing.
 pub const FIRST_STATE_TIMEOUT: Duration = Duration::from_secs(2);
 /// The Go1's mass with its battery, kg (gravity support of the stand).
@@ -80,6 +83,8 @@ struct LowBackend {
     /// Robot time of the latest state, s.
     t: f64,
     started: Instant,
+    /// Until when the driver's damping reason is stale (a new command released it).
+    released_at: Option<Instant>,
 }
 
 impl LowBackend {
@@ -104,6 +109,7 @@ impl LowBackend {
             fault: None,
             t: 0.0,
             started: Instant::now(),
+            released_at: None,
         }
     }
 
@@ -131,7 +137,8 @@ impl LowBackend {
                     Err(std::sync::mpsc::TryRecvError::Disconnected) => return,
                 }
             }
-            if let Some(reason) = &low.damped {
+            let stale = self.released_at.is_some_and(|at| at.elapsed() < RELEASE_GRACE);
+            if let Some(reason) = low.damped.as_ref().filter(|_| !stale) {
                 self.fault_damp(reason_text(reason), measured.as_ref());
             }
             if let (Some(m), Some(state)) = (&measured, &low.state) {
@@ -154,6 +161,7 @@ impl LowBackend {
         if command != RobotCommand::Damp && self.fault.is_some() {
             // A new command after RESET: the driver follows targets again.
             self.driver.release();
+            self.released_at = Some(Instant::now());
         }
         self.fault = None;
         if let Some(running) = &mut self.gesture {
@@ -247,7 +255,8 @@ impl LowBackend {
 
     fn snapshot(&self, state: Option<&LowState>, damped_by_driver: bool) -> RobotSnapshot {
         let t = self.t;
-        let activity = if damped_by_driver {
+        let stale = self.released_at.is_some_and(|at| at.elapsed() < RELEASE_GRACE);
+        let activity = if damped_by_driver && !stale {
             Activity::Damped
         } else if self.gesture.is_some() {
             Activity::Gesturing

@@ -11,7 +11,7 @@ use pawlink_go1::low_driver::LowDriverConfig;
 use pawlink_policies::{PolicyLibrary, RobotSpec};
 use pawlink_robot::{Activity, Gesture, GestureTiming, Leg, RobotCommand, RobotLink, RobotSnapshot};
 use pawlink_sim::{PhysicsParams, SimulatedGo1};
-use pawlink_virtual_go1::{Level, VirtualConfig, VirtualGo1};
+use pawlink_virtual_go1::{Faults, Level, VirtualConfig, VirtualGo1};
 
 const FL: usize = Leg::FrontLeft as usize;
 const TIMING: GestureTiming = GestureTiming { settle: 0.5, active: Some(5.0), ret: 1.0 };
@@ -150,17 +150,7 @@ fn g1_through_the_low_level_path_lifts_the_paw_like_the_direct_simulation() {
 #[test]
 fn walking_in_joint_mode_is_refused_with_a_reason_and_the_dog_keeps_standing() {
     let robot = VirtualGo1::spawn(VirtualConfig { level: Level::Low, ..VirtualConfig::default() }).unwrap();
-    let (link, _backend) = spawn(LowBackendConfig {
-        driver: LowDriverConfig {
-            robot: robot.low_addr(),
-            local: "127.0.0.1:0".parse().unwrap(),
-            power_factor: 10,
-            max_step: 0.006,
-        },
-        gestures: None,
-        timing: TIMING,
-    })
-    .unwrap();
+    let (link, _backend) = joint_mode_backend(&robot);
     wait_until(&link, 5.0, |s| s.fault.is_none() && s.t > 0.0);
     link.send(RobotCommand::StandUp, Instant::now()).unwrap();
     let t0 = link.snapshot().t;
@@ -170,4 +160,49 @@ fn walking_in_joint_mode_is_refused_with_a_reason_and_the_dog_keeps_standing() {
     assert!(s.fault.as_deref().is_some_and(|f| f.contains("sport mode")), "{:?}", s.fault);
     assert_ne!(s.activity, Activity::Walking);
     assert!(s.foot_force.iter().all(|&f| f > 10.0), "still on four feet: {:?}", s.foot_force);
+}
+
+fn joint_mode_backend(robot: &VirtualGo1) -> (RobotLink, pawlink_robot::Worker) {
+    spawn(LowBackendConfig {
+        driver: LowDriverConfig {
+            robot: robot.low_addr(),
+            local: "127.0.0.1:0".parse().unwrap(),
+            power_factor: 10,
+            max_step: 0.006,
+        },
+        gestures: None,
+        timing: TIMING,
+    })
+    .unwrap()
+}
+
+#[test]
+fn lossy_links_are_ridden_out_a_silent_one_damps_and_a_new_command_recovers() {
+    let robot = VirtualGo1::spawn(VirtualConfig {
+        level: Level::Low,
+        faults: Faults { loss: 0.2, delay: Duration::from_millis(50), ..Faults::default() },
+        ..VirtualConfig::default()
+    })
+    .unwrap();
+    let (link, _backend) = joint_mode_backend(&robot);
+    wait_until(&link, 5.0, |s| s.fault.is_none() && s.t > 0.0);
+    link.send(RobotCommand::StandUp, Instant::now()).unwrap();
+    let t0 = link.snapshot().t;
+    let s = wait_until(&link, 20.0, |s| s.t > t0 + 0.5 && s.activity == Activity::Holding);
+    assert_eq!(s.activity, Activity::Holding, "stands with 20 % of the states lost and 50 ms of delay: {:?}", s.fault);
+    assert!(s.fault.is_none(), "{:?}", s.fault);
+
+    robot.set_faults(Faults { silent: true, ..Faults::default() });
+    let s = wait_until(&link, 2.0, |s| s.fault.is_some());
+    assert!(s.fault.as_deref().is_some_and(|f| f.contains("100 ms")), "silence is a fault: {:?}", s.fault);
+    assert_eq!(s.activity, Activity::Damped, "and the motors are damped");
+
+    robot.set_faults(Faults::default());
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(link.snapshot().fault.is_some(), "the fault stays until a new command");
+    link.send(RobotCommand::StandUp, Instant::now()).unwrap();
+    let t1 = link.snapshot().t;
+    let s = wait_until(&link, 20.0, |s| s.t > t1 + 0.5 && s.activity == Activity::Holding && s.fault.is_none());
+    assert_eq!(s.activity, Activity::Holding, "stands again: {:?}", s.fault);
+    assert!(s.foot_force.iter().all(|&f| f > 10.0), "on four feet: {:?}", s.foot_force);
 }
