@@ -71,21 +71,28 @@ pub struct HeadConfig {
     /// nod or shake recognised (700 ms: 0.7 Hz; people nod at 1–2.5 Hz, a lean, a slow look
     /// around or a detector jittering on a face moving across the frame swings slower).
     pub max_swing_ms: f64,
+    /// How far the face may move across the image during a swing, in inter-eye distances per
+    /// amplitude the swing's signal moved, for the swing to count (a nod or a shake barely
+    /// moves the face; a person swaying or drifting across the frame moves it far while the
+    /// detector's points jitter).
+    pub travel_per_amplitude: f64,
 }
 
 impl Default for HeadConfig {
     fn default() -> Self {
         // Measured on a real face's turned mesh (tests/browser/tools/make_head_media.py): a 10°
         // nod (±5°) moves the nose ≈ 0.09–0.12 eye distances across the eye line from one turn
-        // to the next, a 10° shake ≈ 0.2–0.3 along it; landmark jitter is ≈ 0.01 a frame (0.02
-        // from the detector on a moving face), about half that after 60 ms of smoothing.
+        // to the next, a 10° shake ≈ 0.2–0.3 along it; landmark jitter is ≈ 0.01 a frame (0.02–0.03
+        // from the detector on a face moving across the frame), about a third of that after 80 ms
+        // of smoothing.
         HeadConfig {
-            nod_amplitude: 0.05,
+            nod_amplitude: 0.045,
             shake_amplitude: 0.08,
             reversals: 2,
             window_ms: 1500.0,
-            smoothing_ms: 60.0,
+            smoothing_ms: 80.0,
             max_swing_ms: 700.0,
+            travel_per_amplitude: 0.3,
         }
     }
 }

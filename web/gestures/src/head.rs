@@ -14,8 +14,10 @@
 //!
 //! A gesture is a run of reversals, each within `max_swing_ms` of the one before, so that a
 //! lean or two slow looks aside, which also reverse the signals, do not count; and a swing of
-//! one signal counts only when the other moved less meanwhile (in units of their amplitudes),
-//! so that a look down, which jolts the detector's ear points, is not a shake.
+//! one signal counts only when neither the other signal (in units of their amplitudes) nor the
+//! face's place in the image (in `travel_per_amplitude`) changed more meanwhile, so that a look
+//! down, which jolts the detector's ear points, is not a shake, and a person swaying across the
+//! frame, whose detector points jitter, is not nodding.
 //!
 //! Both signals are smoothed over time (a time constant, so the frame rate does not matter)
 //! before their reversals are counted: landmark jitter of a pixel is a sizeable part of a small
@@ -59,6 +61,12 @@ impl Face {
             return Err(FrameError::Degenerate);
         }
         Ok(face)
+    }
+
+    /// Where the face is: the eyes' midpoint, in inter-eye distances from the image origin.
+    pub fn position(&self) -> P {
+        let size = self.right_eye.dist(self.left_eye);
+        P { x: (self.right_eye.x + self.left_eye.x) / 2.0 / size, y: (self.right_eye.y + self.left_eye.y) / 2.0 / size }
     }
 
     /// (pitch, yaw) signals in inter-eye distances.
@@ -155,35 +163,39 @@ impl Reversals {
 pub struct HeadDetector {
     pitch: Reversals,
     yaw: Reversals,
-    /// The smoothed (pitch, yaw) signals and the time of their last sample, ms.
-    smoothed: Option<(f64, f64, f64)>,
-    /// Recent smoothed signals in units of their amplitudes: (t ms, pitch, yaw).
-    history: std::collections::VecDeque<(f64, f64, f64)>,
+    /// The time of the last sample, ms, and the smoothed signals: pitch, yaw, face x, face y.
+    smoothed: Option<(f64, [f64; 4])>,
+    /// Recent smoothed signals, each in its own unit (pitch and yaw in their amplitudes, the
+    /// face's position in `travel_per_amplitude`), with their time.
+    history: std::collections::VecDeque<(f64, [f64; 4])>,
 }
 
-/// Which signal.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Axis {
-    Pitch,
-    Yaw,
-}
+/// Which signal: the pitch, the yaw, the face's position across and down the image.
+const PITCH: usize = 0;
+const YAW: usize = 1;
+const ACROSS: usize = 2;
+const DOWN: usize = 3;
 
 impl HeadDetector {
     /// Take a face at `t_ms`; returns a nod or shake when one completes.
     pub fn push(&mut self, t_ms: f64, face: &Face, config: &HeadConfig) -> Option<Gesture> {
-        let (pitch, yaw) = self.smooth(t_ms, face.signals(), config.smoothing_ms);
-        let scaled = (pitch / config.nod_amplitude.max(1e-9), yaw / config.shake_amplitude.max(1e-9));
-        self.history.push_back((t_ms, scaled.0, scaled.1));
-        while self.history.front().is_some_and(|&(t, ..)| t_ms - t > config.window_ms) {
+        let (pitch, yaw) = face.signals();
+        let at = face.position();
+        let [pitch, yaw, x, y] = self.smooth(t_ms, [pitch, yaw, at.x, at.y], config.smoothing_ms);
+        let travel = config.travel_per_amplitude.max(1e-9);
+        let scaled =
+            [pitch / config.nod_amplitude.max(1e-9), yaw / config.shake_amplitude.max(1e-9), x / travel, y / travel];
+        self.history.push_back((t_ms, scaled));
+        while self.history.front().is_some_and(|&(t, _)| t_ms - t > config.window_ms) {
             self.history.pop_front();
         }
         if let Some(start) = self.pitch.push(t_ms, pitch, config.nod_amplitude)
-            && self.dominant(start) == Axis::Pitch
+            && self.dominant(start) == PITCH
         {
             self.pitch.count(t_ms, config.max_swing_ms);
         }
         if let Some(start) = self.yaw.push(t_ms, yaw, config.shake_amplitude)
-            && self.dominant(start) == Axis::Yaw
+            && self.dominant(start) == YAW
         {
             self.yaw.count(t_ms, config.max_swing_ms);
         }
@@ -202,33 +214,35 @@ impl HeadDetector {
         gesture
     }
 
-    /// The signal that moved more, in units of its amplitude, since `since_ms`: a swing of one
-    /// signal counts only when the other did not move more meanwhile (a look down jolts the
-    /// detector's ear points sideways; a turn tilts its eye line).
-    fn dominant(&self, since_ms: f64) -> Axis {
-        let span = |pick: fn(&(f64, f64, f64)) -> f64| {
+    /// What changed most since `since_ms`, each signal in its own unit: a swing of the pitch or
+    /// the yaw counts only when neither the other one nor the face's place in the image changed
+    /// more meanwhile (a look down jolts the detector's ear points sideways; a turn tilts its
+    /// eye line; a face moving across the frame makes the detector's points jitter).
+    fn dominant(&self, since_ms: f64) -> usize {
+        let span = |k: usize| {
             let (lo, hi) = self
                 .history
                 .iter()
                 .filter(|h| h.0 >= since_ms)
-                .map(pick)
+                .map(|h| h.1[k])
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
             hi - lo
         };
-        if span(|h| h.1) >= span(|h| h.2) { Axis::Pitch } else { Axis::Yaw }
+        let spans = [span(PITCH), span(YAW), span(ACROSS), span(DOWN)];
+        (0..spans.len()).fold(PITCH, |best, k| if spans[k] > spans[best] { k } else { best })
     }
 
     /// Exponential smoothing with time constant `tau_ms` (0: none).
-    fn smooth(&mut self, t_ms: f64, (pitch, yaw): (f64, f64), tau_ms: f64) -> (f64, f64) {
-        let (p, y) = match self.smoothed {
-            Some((t0, p0, y0)) if tau_ms > 0.0 => {
+    fn smooth(&mut self, t_ms: f64, now: [f64; 4], tau_ms: f64) -> [f64; 4] {
+        let out = match self.smoothed {
+            Some((t0, old)) if tau_ms > 0.0 => {
                 let a = 1.0 - (-(t_ms - t0).max(0.0) / tau_ms).exp();
-                (p0 + a * (pitch - p0), y0 + a * (yaw - y0))
+                std::array::from_fn(|k| old[k] + a * (now[k] - old[k]))
             }
-            _ => (pitch, yaw),
+            _ => now,
         };
-        self.smoothed = Some((t_ms, p, y));
-        (p, y)
+        self.smoothed = Some((t_ms, out));
+        out
     }
 
     /// Forget the reversals seen so far (a gesture was recognised).

@@ -194,3 +194,14 @@ fn a_look_down_that_jolts_the_face_sideways_is_not_a_shake() {
     });
     assert!(!out.contains(&Gesture::Shake), "{out:?}");
 }
+
+#[test]
+fn a_small_wobble_while_the_face_sweeps_across_the_frame_is_not_a_nod() {
+    // The same small pitch wobble (±6° at 2 Hz, like a detector's jitter on a moving face), once
+    // on a face that stays put and once on one sweeping across the frame.
+    let wobble = move |t: f64| sine(t, 2.0, 6.0);
+    let still = head_motion(2.0, move |t| (wobble(t), 0.0, 0.0, 0.0, 0.0));
+    assert!(still.contains(&Gesture::Nod), "on a still face it is a (small) nod: {still:?}");
+    let sweeping = head_motion(2.0, move |t| (wobble(t), 0.0, 0.0, 0.6 * t - 0.6, 0.0));
+    assert!(!sweeping.contains(&Gesture::Nod), "on a face sweeping across the frame it is not: {sweeping:?}");
+}
