@@ -8,11 +8,14 @@
 // frame until the next arrives.
 /** A mesh result older than this is no face. */
 const STALE_MS = 1000;
+/** A frame the mesh has not answered within this long is given up, and the next one posted. */
+const ANSWER_TIMEOUT_MS = 3000;
 const LOAD_TIMEOUT_MS = 90000;
 
 let frame = null;
 let loading = null;
 let busy = false;
+let postedAt = 0;
 let nextId = 1;
 let newest = null;
 
@@ -49,8 +52,10 @@ export function load() {
 /** Post the next frame of `video` unless one is being meshed; the newest face (points with
  * x, y, z) or null. */
 export function latest(video) {
+  if (busy && performance.now() - postedAt > ANSWER_TIMEOUT_MS) busy = false;
   if (frame && !busy) {
     busy = true;
+    postedAt = performance.now();
     const id = nextId++;
     createImageBitmap(video).then(
       (bitmap) => frame.contentWindow.postMessage({ type: 'frame', id, bitmap }, window.location.origin, [bitmap]),

@@ -102,6 +102,13 @@ test('Face Mesh as the head source hands 478 points to the rules', { skip: SKIP 
   await page.locator('#gesture-settings summary').click();
   await page.locator('#set-source').selectOption('mesh');
   await page.getByRole('button', { name: 'Camera on' }).click();
-  await page.waitForFunction(() => window.pawlinkGestureStats?.faceTrace.some((f) => f.face.length === 478), null, { timeout: 150000 });
+  // Either the rules get 478-point faces, or the page says why not (then the test fails with it).
+  await page.waitForFunction(() => window.pawlinkGestureStats?.faceTrace.some((f) => f.face.length === 478)
+    || /unavailable|did not start/.test(document.getElementById('gesture-hint').textContent), null, { timeout: 150000 });
+  const { meshed, hint } = await page.evaluate(() => ({
+    meshed: window.pawlinkGestureStats.faceTrace.some((f) => f.face.length === 478),
+    hint: document.getElementById('gesture-hint').textContent,
+  }));
+  assert.ok(meshed, `478-point faces reach the rules (the page says: "${hint}")`);
   assert.equal(await page.evaluate(() => window.pawlinkGestureStats.headSource), 'mesh');
 }));
