@@ -25,7 +25,7 @@ use pawlink_robot::{
 };
 
 use crate::low::LowState;
-use crate::low_driver::{DampReason, JointTargets, LowDriverConfig, LowLink};
+use crate::low_driver::{DampReason, LowDriverConfig, LowLink};
 use crate::pace::Pacer;
 
 /// Control period of the behaviours (the driver sends at the same rate).
@@ -143,13 +143,7 @@ impl LowBackend {
             }
             if let (Some(m), Some(state)) = (&measured, &low.state) {
                 let targets = self.targets(m, state);
-                self.driver.set(JointTargets {
-                    q: targets.q,
-                    dq: targets.dq,
-                    kp: targets.kp,
-                    kd: targets.kd,
-                    tau: targets.tau,
-                });
+                self.driver.set(targets);
             }
             self.end.publish(&self.snapshot(low.state.as_ref(), low.damped.is_some()));
             pacer.wait();

@@ -27,27 +27,8 @@ pub const PERIOD: Duration = Duration::from_millis(2);
 /// Without a valid state for this long the robot is damped.
 pub const STATE_TIMEOUT: Duration = Duration::from_millis(100);
 
-/// PD targets for the 12 joints (SDK order).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointTargets {
-    /// Positions, rad.
-    pub q: [f64; NUM_JOINTS],
-    /// Velocities, rad/s.
-    pub dq: [f64; NUM_JOINTS],
-    /// Position gains.
-    pub kp: [f64; NUM_JOINTS],
-    /// Velocity gains.
-    pub kd: [f64; NUM_JOINTS],
-    /// Feed-forward torques, N·m.
-    pub tau: [f64; NUM_JOINTS],
-}
-
-impl JointTargets {
-    /// Hold `q` with uniform gains.
-    pub fn hold(q: [f64; NUM_JOINTS], kp: f64, kd: f64) -> Self {
-        JointTargets { q, dq: [0.0; NUM_JOINTS], kp: [kp; NUM_JOINTS], kd: [kd; NUM_JOINTS], tau: [0.0; NUM_JOINTS] }
-    }
-}
+/// The motor targets the driver sends: the same type the behaviour controller produces.
+pub use pawlink_robot::behaviour::MotorTargets;
 
 /// Settings of the low-level link.
 #[derive(Debug, Clone, Copy)]
@@ -88,14 +69,14 @@ pub struct LowSnapshot {
 
 /// The caller's end; dropping it stops the driver (after one damping command).
 pub struct LowLink {
-    targets: mpsc::Sender<Option<JointTargets>>,
+    targets: mpsc::Sender<Option<MotorTargets>>,
     latest: Arc<Mutex<LowSnapshot>>,
     _worker: Worker,
 }
 
 impl LowLink {
     /// New targets (taken at the next cycle, rate-limited).
-    pub fn set(&self, targets: JointTargets) {
+    pub fn set(&self, targets: MotorTargets) {
         let _ = self.targets.send(Some(targets));
     }
 
@@ -125,9 +106,9 @@ pub fn spawn(config: LowDriverConfig) -> io::Result<LowLink> {
 struct LowDriver {
     config: LowDriverConfig,
     socket: UdpSocket,
-    inbox: mpsc::Receiver<Option<JointTargets>>,
+    inbox: mpsc::Receiver<Option<MotorTargets>>,
     latest: Arc<Mutex<LowSnapshot>>,
-    wanted: Option<JointTargets>,
+    wanted: Option<MotorTargets>,
     sent_q: Option<[f64; NUM_JOINTS]>,
     guard: PowerGuard,
     snapshot: LowSnapshot,
@@ -144,7 +125,7 @@ impl LowDriver {
     fn new(
         config: LowDriverConfig,
         socket: UdpSocket,
-        inbox: mpsc::Receiver<Option<JointTargets>>,
+        inbox: mpsc::Receiver<Option<MotorTargets>>,
         latest: Arc<Mutex<LowSnapshot>>,
     ) -> Self {
         LowDriver {

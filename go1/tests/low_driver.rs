@@ -5,7 +5,7 @@ use std::net::{SocketAddr, UdpSocket};
 use std::time::{Duration, Instant};
 
 use pawlink_go1::low::{LOW_CMD_LENGTH, MODE_DAMPING, MODE_SERVO};
-use pawlink_go1::low_driver::{DampReason, JointTargets, LowDriverConfig, LowLink, spawn};
+use pawlink_go1::low_driver::{DampReason, LowDriverConfig, LowLink, MotorTargets, spawn};
 use pawlink_go1::{CrcForm, LowCmd, LowState};
 use pawlink_robot::{JointKind, NUM_JOINTS};
 
@@ -61,7 +61,7 @@ fn targets_are_clamped_to_the_joint_limits_and_ramped() {
     for _ in 0..5 {
         robot.exchange(Some(&state));
     }
-    link.set(JointTargets::hold([5.0; NUM_JOINTS], 20.0, 0.5));
+    link.set(MotorTargets::hold([5.0; NUM_JOINTS], 20.0, 0.5));
     let mut last = [0.0f32; NUM_JOINTS];
     let mut servo_seen = false;
     for _ in 0..600 {
@@ -96,7 +96,7 @@ fn the_power_guard_damps_after_five_overloaded_cycles_and_can_be_released() {
         m.dq = 2.0;
     }
     robot.exchange(Some(&healthy(0.0)));
-    link.set(JointTargets::hold([0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8], 20.0, 0.5));
+    link.set(MotorTargets::hold([0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8], 20.0, 0.5));
     let mut cycles = 0;
     loop {
         let cmd = robot.exchange(Some(&hot));
@@ -124,7 +124,7 @@ fn silence_or_a_broken_state_damps_the_robot() {
     let mut robot = StandIn::new();
     let link = driver(&robot, 10);
     robot.exchange(Some(&healthy(0.0)));
-    link.set(JointTargets::hold([0.0; NUM_JOINTS], 20.0, 0.5));
+    link.set(MotorTargets::hold([0.0; NUM_JOINTS], 20.0, 0.5));
     assert!((0..50).any(|_| robot.exchange(Some(&healthy(0.0))).motors[0].mode == MODE_SERVO));
     // The robot stops answering.
     let quiet = Instant::now();

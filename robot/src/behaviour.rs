@@ -309,6 +309,11 @@ pub struct MotorTargets {
 }
 
 impl MotorTargets {
+    /// Hold `q` with uniform gains.
+    pub fn hold(q: [f64; NUM_JOINTS], kp: f64, kd: f64) -> Self {
+        MotorTargets { q, dq: [0.0; NUM_JOINTS], kp: [kp; NUM_JOINTS], kd: [kd; NUM_JOINTS], tau: [0.0; NUM_JOINTS] }
+    }
+
     /// Damping: no position gain, only velocity damping (at the measured pose `q`).
     pub fn damping(q: [f64; NUM_JOINTS]) -> Self {
         MotorTargets {

@@ -5,7 +5,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { launchChromium, startServer, stopServer } from './harness.mjs';
+import { launchChromium, originOnlyContext, startServer, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 const PALM = process.env.PAWLINK_PALM_CAMERA;
@@ -29,14 +29,7 @@ after(async () => {
 async function withPage(camera, body) {
   const browser = await launchChromium(camera);
   try {
-    const origin = new URL(link).origin;
-    const context = await browser.newContext({ viewport: { width: 1280, height: 1400 } });
-    const foreign = [];
-    await context.route('**/*', (route) => {
-      if (new URL(route.request().url()).origin === origin) return route.continue();
-      foreign.push(route.request().url());
-      return route.abort();
-    });
+    const { context, foreign } = await originOnlyContext(browser, link, { width: 1280, height: 1400 });
     const page = await context.newPage();
     await page.goto(link);
     await page.waitForFunction(() => document.getElementById('connection').dataset.state === 'connected', null, { timeout: 30000 });

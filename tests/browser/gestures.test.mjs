@@ -4,7 +4,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { launchChromium, startServer, stopServer } from './harness.mjs';
+import { launchChromium, originOnlyContext, startServer, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 const CAMERA = process.env.PAWLINK_PALM_CAMERA;
@@ -26,14 +26,7 @@ after(async () => {
 });
 
 test('an open palm on the camera walks the simulated dog forward', async () => {
-  const origin = new URL(link).origin;
-  const context = await browser.newContext({ viewport: { width: 1280, height: 1000 } });
-  const foreign = [];
-  await context.route('**/*', (route) => {
-    if (new URL(route.request().url()).origin === origin) return route.continue();
-    foreign.push(route.request().url());
-    return route.abort();
-  });
+  const { context, foreign } = await originOnlyContext(browser, link);
   const page = await context.newPage();
   let latest = null;
   page.on('websocket', (ws) => ws.on('framereceived', ({ payload }) => {

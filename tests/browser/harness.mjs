@@ -39,3 +39,17 @@ export async function stopServer(server) {
   server.kill();
   await exited;
 }
+
+/** A browser context for the page at `link` whose requests off the page's origin are blocked and
+ * recorded in `foreign` (the page must never make one). */
+export async function originOnlyContext(browser, link, viewport = { width: 1280, height: 1000 }) {
+  const origin = new URL(link).origin;
+  const context = await browser.newContext({ viewport });
+  const foreign = [];
+  await context.route('**/*', (route) => {
+    if (new URL(route.request().url()).origin === origin) return route.continue();
+    foreign.push(route.request().url());
+    return route.abort();
+  });
+  return { context, foreign };
+}

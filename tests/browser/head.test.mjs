@@ -6,7 +6,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { launchChromium, startServer, stopServer } from './harness.mjs';
+import { launchChromium, originOnlyContext, startServer, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 const MEDIA = process.env.PAWLINK_HEAD_MEDIA;
@@ -43,14 +43,7 @@ async function withCamera(video, body) {
 /** A page whose camera plays `video`, connected as the operator, with the robot's states. */
 async function open(video) {
   const browser = await launchChromium(join(MEDIA, `${video}.y4m`));
-  const origin = new URL(link).origin;
-  const context = await browser.newContext({ viewport: { width: 1280, height: 1000 } });
-  const foreign = [];
-  await context.route('**/*', (route) => {
-    if (new URL(route.request().url()).origin === origin) return route.continue();
-    foreign.push(route.request().url());
-    return route.abort();
-  });
+  const { context, foreign } = await originOnlyContext(browser, link);
   const page = await context.newPage();
   const robot = { latest: null };
   page.on('websocket', (ws) => ws.on('framereceived', ({ payload }) => {

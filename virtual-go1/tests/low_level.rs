@@ -3,7 +3,7 @@
 
 use std::time::Duration;
 
-use pawlink_go1::low_driver::{DampReason, JointTargets, LowDriverConfig, spawn};
+use pawlink_go1::low_driver::{DampReason, LowDriverConfig, MotorTargets, spawn};
 use pawlink_robot::behaviour::stand_pose;
 use pawlink_robot::kinematics::foot_position;
 use pawlink_robot::{Leg, NUM_JOINTS};
@@ -31,7 +31,7 @@ fn joint_targets_over_udp_stand_the_virtual_robot_up_and_the_other_level_is_igno
     })
     .unwrap();
     assert!(wait_for(|| link.snapshot().state.is_some(), 2.0), "LowState arrives");
-    link.set(JointTargets::hold(stand_pose(), 80.0, 2.5));
+    link.set(MotorTargets::hold(stand_pose(), 80.0, 2.5));
     let stood = wait_for(
         || {
             let Some(state) = link.snapshot().state else { return false };
