@@ -17,7 +17,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use pawlink_protocol::{BaseState, Health, JointState};
+use pawlink_protocol::{BaseState, JointState};
 use pawlink_robot::behaviour::{Controller, Measured, MotorTargets};
 use pawlink_robot::{
     Activity, BackendEnd, GestureController, GestureLibrary, GestureTiming, JointSensors, NUM_JOINTS, RobotCommand,
@@ -121,14 +121,15 @@ impl LowBackend {
                 self.t = f64::from(state.tick) / 1000.0;
             }
             let t = self.t;
-            let measured = low.state.as_ref().map(|s| measured(s, t));
+            // The latest state and what the controllers read from it, measured once a cycle.
+            let now = low.state.as_ref().map(|s| (s, measured(s, t)));
             loop {
                 match self.end.commands.try_recv() {
                     Ok(stamped) => {
                         self.commands_applied += 1;
                         self.latency = Some(stamped.received_at.elapsed());
-                        if let Some(m) = &measured {
-                            self.apply(stamped.command, m, low.state.as_ref().expect("with a measurement"));
+                        if let Some((state, m)) = &now {
+                            self.apply(stamped.command, m, state);
                         } else {
                             self.fault = Some(format!("no state from the Go1's low level at {} yet", self.robot));
                         }
@@ -139,13 +140,13 @@ impl LowBackend {
             }
             let stale = self.released_at.is_some_and(|at| at.elapsed() < RELEASE_GRACE);
             if let Some(reason) = low.damped.as_ref().filter(|_| !stale) {
-                self.fault_damp(reason_text(reason), measured.as_ref());
+                self.fault_damp(reason_text(reason), now.as_ref().map(|(_, m)| m));
             }
-            if let (Some(m), Some(state)) = (&measured, &low.state) {
+            if let Some((state, m)) = &now {
                 let targets = self.targets(m, state);
                 self.driver.set(targets);
             }
-            self.end.publish(&self.snapshot(low.state.as_ref(), low.damped.is_some()));
+            self.end.publish(&self.snapshot(now.as_ref(), low.damped.is_some()));
             pacer.wait();
         }
     }
@@ -247,7 +248,7 @@ impl LowBackend {
         self.fault = Some(why);
     }
 
-    fn snapshot(&self, state: Option<&LowState>, damped_by_driver: bool) -> RobotSnapshot {
+    fn snapshot(&self, now: Option<&(&LowState, Measured)>, damped_by_driver: bool) -> RobotSnapshot {
         let t = self.t;
         let stale = self.released_at.is_some_and(|at| at.elapsed() < RELEASE_GRACE);
         let activity = if damped_by_driver && !stale {
@@ -257,7 +258,7 @@ impl LowBackend {
         } else {
             self.controller.activity(t)
         };
-        let no_state = (state.is_none() && self.started.elapsed() > FIRST_STATE_TIMEOUT)
+        let no_state = (now.is_none() && self.started.elapsed() > FIRST_STATE_TIMEOUT)
             .then(|| format!("no state from the Go1's low level at {} yet", self.robot));
         let mut snapshot = RobotSnapshot {
             t,
@@ -269,12 +270,11 @@ impl LowBackend {
             gesture: self.gesture.as_ref().map(|g| g.controller.status()),
             ..RobotSnapshot::default()
         };
-        if let Some(state) = state {
-            let m = measured(state, t);
-            snapshot.base = base_state(state, &m);
+        if let Some((state, m)) = now {
+            snapshot.base = base_state(state, m);
             snapshot.joints = joint_state(state);
             snapshot.foot_force = state.foot_force.map(f64::from);
-            snapshot.health = health(state);
+            snapshot.health = crate::driver::health_of(&state.bms, &state.motors);
         }
         snapshot
     }
@@ -336,8 +336,4 @@ fn joint_state(state: &LowState) -> JointState {
         joints.tau[i] = f64::from(m.tau_est);
     }
     joints
-}
-
-fn health(state: &LowState) -> Health {
-    crate::driver::health_of(&state.bms, &state.motors)
 }

@@ -271,11 +271,13 @@ fn router(state: std::sync::Arc<AppState>) -> Router {
         .layer(axum::middleware::map_response(security_headers))
 }
 
-/// The gesture policies for the simulated Go1: from `dir` (which must load), or the shipped
-/// ones (a checkout without them runs without gestures, with a warning).
-fn load_policies(
-    dir: Option<&std::path::Path>,
-) -> Result<Option<std::sync::Arc<pawlink_policies::PolicyLibrary>>, StartError> {
+/// The gestures a policy library offers, and the library as a backend takes it.
+type Policies = (Vec<pawlink_robot::Gesture>, Option<std::sync::Arc<dyn GestureLibrary>>);
+
+/// The gesture policies for a joint-level backend (the simulation, a Go1 in joint mode), with
+/// the gestures they offer: from `dir` (which must load), or the shipped ones (a checkout
+/// without them runs without gestures, with a warning).
+fn load_policies(dir: Option<&std::path::Path>) -> Result<Policies, StartError> {
     let robot = pawlink_policies::RobotSpec::go1(Some(pawlink_sim::GO1_MJCF));
     let library = match dir {
         Some(dir) => pawlink_policies::PolicyLibrary::load_dir(dir, &robot)?,
@@ -284,7 +286,7 @@ fn load_policies(
                 Ok(library) => library,
                 Err(e) => {
                     tracing::warn!("social gestures are off: {e}");
-                    return Ok(None);
+                    return Ok((Vec::new(), None));
                 }
             }
         }
@@ -292,28 +294,25 @@ fn load_policies(
     for warning in library.warnings() {
         tracing::warn!("{warning}");
     }
-    tracing::info!(gestures = ?library.available(), "gesture policies loaded");
-    Ok(Some(std::sync::Arc::new(library)))
+    let gestures = library.available();
+    tracing::info!(?gestures, "gesture policies loaded");
+    Ok((gestures, Some(std::sync::Arc::new(library))))
 }
 
 /// Start the robot backend, the control actor and the listener.
 pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
+    let joint_mode = config.robot == RobotKind::Go1 && config.go1.level == Go1Level::Low;
     let mut gestures = Vec::new();
     let (robot, backend): (_, Box<dyn std::any::Any + Send>) = match config.robot {
         RobotKind::Sim => {
-            let library = load_policies(config.policies.as_deref())?;
-            if let Some(library) = &library {
-                gestures = library.available();
-            }
-            let library = library.map(|l| l as std::sync::Arc<dyn GestureLibrary>);
+            let (offered, library) = load_policies(config.policies.as_deref())?;
+            gestures = offered;
             let (link, handle) = pawlink_sim::spawn_with_gestures(config.sim, library)?;
             (link, Box::new(handle))
         }
-        RobotKind::Go1 if config.go1.level == Go1Level::Low => {
-            let library = load_policies(config.policies.as_deref())?;
-            if let Some(library) = &library {
-                gestures = library.available();
-            }
+        RobotKind::Go1 if joint_mode => {
+            let (offered, library) = load_policies(config.policies.as_deref())?;
+            gestures = offered;
             let low = pawlink_go1::low_backend::LowBackendConfig {
                 driver: pawlink_go1::low_driver::LowDriverConfig {
                     robot: config.go1.low,
@@ -321,7 +320,7 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
                     power_factor: GO1_POWER_FACTOR,
                     max_step: GO1_MAX_TARGET_STEP,
                 },
-                gestures: library.map(|l| l as std::sync::Arc<dyn GestureLibrary>),
+                gestures: library,
                 timing: config.sim.gesture_timing,
             };
             let (link, handle) = pawlink_go1::low_backend::spawn(low).map_err(|source| StartError::Go1 {
@@ -344,7 +343,7 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
     };
     let robot_name = config.robot.name();
     let mut arbiter = Arbiter::new(config.arbiter).with_gestures(gestures.clone());
-    if config.robot == RobotKind::Go1 && config.go1.level == Go1Level::Low {
+    if joint_mode {
         arbiter = arbiter.without_walking(NO_WALKING_IN_JOINT_MODE);
     }
     let control = control::spawn(arbiter, robot, robot_name);
