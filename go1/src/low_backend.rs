@@ -85,6 +85,11 @@ struct LowBackend {
     started: Instant,
     /// Until when the driver's damping reason is stale (a new command released it).
     released_at: Option<Instant>,
+    /// Whether the driver has the motors damped (as of this cycle).
+    driver_damped: bool,
+    /// Whether any state has arrived yet (before that, silence is reported after
+    /// [`FIRST_STATE_TIMEOUT`], not as a lost link).
+    seen_state: bool,
 }
 
 impl LowBackend {
@@ -110,6 +115,8 @@ impl LowBackend {
             t: 0.0,
             started: Instant::now(),
             released_at: None,
+            driver_damped: false,
+            seen_state: false,
         }
     }
 
@@ -119,7 +126,9 @@ impl LowBackend {
             let low = self.driver.snapshot();
             if let Some(state) = &low.state {
                 self.t = f64::from(state.tick) / 1000.0;
+                self.seen_state = true;
             }
+            self.driver_damped = low.damped.is_some();
             let t = self.t;
             // The latest state and what the controllers read from it, measured once a cycle.
             let now = low.state.as_ref().map(|s| (s, measured(s, t)));
@@ -139,7 +148,8 @@ impl LowBackend {
                 }
             }
             let stale = self.released_at.is_some_and(|at| at.elapsed() < RELEASE_GRACE);
-            if let Some(reason) = low.damped.as_ref().filter(|_| !stale) {
+            // The driver damps from the start until a state arrives: that is no lost link yet.
+            if let Some(reason) = low.damped.as_ref().filter(|_| !stale && self.seen_state) {
                 self.fault_damp(reason_text(reason), now.as_ref().map(|(_, m)| m));
             }
             if let Some((state, m)) = &now {
@@ -153,8 +163,8 @@ impl LowBackend {
 
     /// Carry out a command from the arbiter.
     fn apply(&mut self, command: RobotCommand, m: &Measured, state: &LowState) {
-        if command != RobotCommand::Damp && self.fault.is_some() {
-            // A new command after RESET: the driver follows targets again.
+        if command != RobotCommand::Damp && (self.fault.is_some() || self.driver_damped) {
+            // A new command after RESET (or the first one): the driver follows targets again.
             self.driver.release();
             self.released_at = Some(Instant::now());
         }
