@@ -77,7 +77,12 @@ function connect() {
     else if (viewerToken) hello.token = viewerToken;
     ws.send(JSON.stringify(hello));
   });
-  ws.addEventListener('message', (e) => handle(JSON.parse(e.data)));
+  ws.addEventListener('message', (e) => {
+    const msg = JSON.parse(e.data);
+    // The 3D view (viewer.js) takes the state as it came, to parse it in wasm.
+    if (msg.type === 'state') window.dispatchEvent(new CustomEvent('pawlink-state', { detail: e.data }));
+    handle(msg);
+  });
   ws.addEventListener('close', (e) => {
     if (socket !== ws) return;
     role = null;

@@ -22,6 +22,12 @@ fn lerp(a: &[f64; NUM_JOINTS], b: &[f64; NUM_JOINTS], w: f64) -> [f64; NUM_JOINT
     std::array::from_fn(|i| a[i] + w * (b[i] - a[i]))
 }
 
+/// A policy's foot target in the robot's body frame: a mirrored policy works on the robot's
+/// mirror image, so its target is reflected left ↔ right.
+fn robot_frame_target(manifest: &crate::manifest::Manifest) -> Option<[f64; 3]> {
+    manifest.foot_target_body.map(|[x, y, z]| if manifest.mirror { [x, -y, z] } else { [x, y, z] })
+}
+
 /// One step of a gesture's program: a policy and how long it runs, s.
 #[derive(Clone)]
 pub struct Segment {
@@ -65,6 +71,8 @@ pub struct GesturePlayer {
     gesture: Gesture,
     program: Program,
     name: String,
+    /// The running policy's foot target in the robot's body frame, if it has one.
+    foot_target_body: Option<[f64; 3]>,
     timing: GestureTiming,
     /// Length of the active phase, s.
     active: f64,
@@ -91,6 +99,7 @@ impl GesturePlayer {
         let p = program.segments[0].policy.lock().unwrap_or_else(|e| e.into_inner());
         let m = p.manifest();
         let (name, kp, kd, period) = (m.name.clone(), m.kp, m.kd, m.control_period);
+        let foot_target_body = robot_frame_target(m);
         let stand = std::array::from_fn(|i| m.default_pose[i]);
         let filter = p.filter(sensors.q);
         drop(p);
@@ -98,6 +107,7 @@ impl GesturePlayer {
             gesture,
             program,
             name,
+            foot_target_body,
             timing,
             active,
             kp,
@@ -117,7 +127,12 @@ impl GesturePlayer {
 
 impl GestureController for GesturePlayer {
     fn status(&self) -> GestureStatus {
-        GestureStatus { gesture: self.gesture, policy: self.name.clone(), phase: self.phase }
+        GestureStatus {
+            gesture: self.gesture,
+            policy: self.name.clone(),
+            phase: self.phase,
+            foot_target_body: self.foot_target_body,
+        }
     }
 
     fn period(&self) -> f64 {
@@ -145,6 +160,7 @@ impl GestureController for GesturePlayer {
                 let mut policy = segment.policy.lock().unwrap_or_else(|e| e.into_inner());
                 if policy.manifest().name != self.name {
                     self.name.clone_from(&policy.manifest().name);
+                    self.foot_target_body = robot_frame_target(policy.manifest());
                 }
                 let target = policy.act(sensors, &mut self.filter)?;
                 drop(policy);

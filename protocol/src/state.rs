@@ -87,7 +87,7 @@ pub struct FootState {
 }
 
 /// The social gesture being performed.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GestureState {
     /// `G1` … `G5`.
     pub gesture: String,
@@ -95,6 +95,9 @@ pub struct GestureState {
     pub policy: String,
     /// `settling`, `active` or `returning`.
     pub phase: String,
+    /// Where the lifted foot is being sent, body frame, m (G2/G3 pointing); absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub foot_target_body: Option<[f64; 3]>,
 }
 
 /// The robot's health: battery, temperatures, link quality. `None` where the backend cannot tell.

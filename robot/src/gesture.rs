@@ -80,6 +80,9 @@ pub struct GestureStatus {
     pub policy: String,
     /// Where it is.
     pub phase: GesturePhase,
+    /// Where the lifted foot is being sent, body frame, m, for a gesture that has such a target
+    /// (G2/G3 pointing); `None` otherwise.
+    pub foot_target_body: Option<[f64; 3]>,
 }
 
 /// What the robot reports that a joint-level controller may use: the real Go1's low-level

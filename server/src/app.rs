@@ -98,6 +98,8 @@ pub struct ServerConfig {
     /// Folder of gesture policies. `None`: the shipped ones in this checkout, if present;
     /// a folder given explicitly must load.
     pub policies: Option<std::path::PathBuf>,
+    /// A robot description (URDF and meshes) for the 3D viewer; `None`: the built-in model.
+    pub robot_description: Option<std::path::PathBuf>,
 }
 
 impl Default for ServerConfig {
@@ -110,6 +112,7 @@ impl Default for ServerConfig {
             sim: SimConfig::default(),
             go1: Go1Config::default(),
             policies: None,
+            robot_description: None,
         }
     }
 }
@@ -136,6 +139,8 @@ pub struct AppState {
     pub static_dir: Option<std::path::PathBuf>,
     /// The social gestures the robot can perform, by name.
     pub gestures: Vec<String>,
+    /// The robot description the viewer draws, when one was given (else the built-in model).
+    pub robot_description: Option<crate::robot_files::RobotDescription>,
     operator: Mutex<Option<OperatorSlot>>,
     next_client: AtomicU64,
 }
@@ -226,6 +231,9 @@ pub enum StartError {
     /// Gesture policies given explicitly could not be loaded.
     #[error(transparent)]
     Policies(#[from] pawlink_policies::policy::PolicyError),
+    /// The robot description folder cannot be used.
+    #[error(transparent)]
+    RobotDescription(#[from] crate::robot_files::DescriptionError),
     /// The address could not be bound.
     #[error("cannot listen on {addr}: {source}")]
     Bind {
@@ -266,6 +274,8 @@ fn router(state: std::sync::Arc<AppState>) -> Router {
         .route("/face-mesh-frame.html", get(crate::assets::face_mesh_frame))
         .route("/ws", get(crate::session::upgrade))
         .route("/assets/{*path}", get(crate::assets::generated))
+        .route("/robot/description.urdf", get(crate::robot_files::description))
+        .route("/robot/files/{*path}", get(crate::robot_files::file))
         .route("/{*path}", get(crate::assets::file))
         .with_state(state)
         .layer(axum::middleware::map_response(security_headers))
@@ -341,6 +351,8 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
             (link, Box::new(handle))
         }
     };
+    let robot_description =
+        config.robot_description.as_deref().map(crate::robot_files::RobotDescription::open).transpose()?;
     let robot_name = config.robot.name();
     let mut arbiter = Arbiter::new(config.arbiter).with_gestures(gestures.clone());
     if joint_mode {
@@ -356,6 +368,7 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         walk_timeout: config.arbiter.walk_timeout,
         static_dir: crate::assets::find_static_dir(),
         gestures: gestures.iter().map(|g| g.to_string()).collect(),
+        robot_description,
         operator: Mutex::new(None),
         next_client: AtomicU64::new(0),
     });

@@ -4,6 +4,9 @@ use axum::extract::Path;
 use axum::http::{StatusCode, header};
 use axum::response::{IntoResponse, Response};
 
+/// The project's own Go1 description (primitive visuals), served when no other is given.
+pub const BUILT_IN_URDF: &[u8] = include_bytes!("../../static/robots/go1/go1.urdf");
+
 /// An embedded file.
 struct Asset {
     path: &'static str,
@@ -39,6 +42,16 @@ const ASSETS: &[Asset] = &[
         body: include_bytes!("../../web/calibration.js"),
     },
     Asset {
+        path: "viewer.js",
+        content_type: "text/javascript; charset=utf-8",
+        body: include_bytes!("../../web/viewer.js"),
+    },
+    Asset {
+        path: "replay.html",
+        content_type: "text/html; charset=utf-8",
+        body: include_bytes!("../../web/replay.html"),
+    },
+    Asset {
         path: "face-mesh-frame.js",
         content_type: "text/javascript; charset=utf-8",
         body: include_bytes!("../../web/face-mesh-frame.js"),
@@ -47,7 +60,7 @@ const ASSETS: &[Asset] = &[
     Asset {
         path: "robots/go1/go1.urdf",
         content_type: "application/xml; charset=utf-8",
-        body: include_bytes!("../../static/robots/go1/go1.urdf"),
+        body: BUILT_IN_URDF,
     },
 ];
 
@@ -111,7 +124,7 @@ fn content_type(path: &str) -> &'static str {
 }
 
 /// Whether a request path may name a file: plain names only, no `..`, no absolute paths.
-fn safe_relative(path: &str) -> bool {
+pub(crate) fn safe_relative(path: &str) -> bool {
     !path.is_empty()
         && path.split('/').all(|part| {
             !part.is_empty()

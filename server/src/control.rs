@@ -175,6 +175,7 @@ impl Actor {
                 gesture: g.gesture.to_string(),
                 policy: g.policy.clone(),
                 phase: g.phase.name().to_owned(),
+                foot_target_body: g.foot_target_body,
             }),
             operator_connected: self.operator.is_some(),
             robot: self.robot_name.clone(),

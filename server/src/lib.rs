@@ -13,6 +13,7 @@ pub mod auth;
 pub mod control;
 pub mod eval;
 pub mod limits;
+pub mod robot_files;
 pub mod session;
 
 pub use app::{AppState, Go1Config, Go1Level, RobotKind, RunningServer, ServerConfig, start};

@@ -61,6 +61,11 @@ enum CliCommand {
         /// G4 waiting 8 s).
         #[arg(long)]
         gesture_seconds: Option<f64>,
+        /// A robot description for the 3D viewer: a URDF file, or a folder with one (in it or
+        /// in its urdf/ folder) and the meshes it names (STL, OBJ, COLLADA). Default: the
+        /// project's own Go1 model.
+        #[arg(long)]
+        robot_description: Option<std::path::PathBuf>,
     },
     /// Evaluate a deployed gesture policy in the simulation and print its metrics.
     Eval {
@@ -120,7 +125,7 @@ fn main() -> ExitCode {
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
-    let (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds) = match Cli::parse().command {
+    let (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds, robot_description) = match Cli::parse().command {
         CliCommand::Serve {
             robot,
             bind,
@@ -132,9 +137,10 @@ fn main() -> ExitCode {
             go1_local,
             policies,
             gesture_seconds,
+            robot_description,
         } => {
             let go1 = pawlink_server::Go1Config { level: go1_level, high: go1_high, low: go1_low, local: go1_local };
-            (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds)
+            (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds, robot_description)
         }
         CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics, trace } => {
             let options = EvalOptions { episodes, seconds, seed, json, randomise_physics, trace };
@@ -173,6 +179,7 @@ fn main() -> ExitCode {
         go1,
         sim,
         policies,
+        robot_description,
     };
     let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
     runtime.block_on(async move {

@@ -1,5 +1,5 @@
 //! The page's generated assets under `static/` (not committed), built offline from the
-//! registries: the gesture rules as wasm (`static/pkg/`), MediaPipe's tasks-vision runtime
+//! registries: the gesture rules as wasm (`static/pkg/`), the 3D viewer as wasm (`static/viz/`), MediaPipe's tasks-vision runtime
 //! (`static/mediapipe/`, from the npm package pinned in `web/package.json`), the legacy Face Mesh
 //! solution (`static/face_mesh/`, likewise), and the models
 //! (`static/models/`), assembled from the PyPI wheel `mediapipe==0.10.21`, which carries them.
@@ -15,6 +15,7 @@ const MEDIAPIPE_WHEEL: &str = "mediapipe==0.10.21";
 pub fn ensure(root: &Path) -> Result<(), String> {
     wasm_bindgen_cli(root)?;
     gestures_wasm(root)?;
+    viewer_wasm(root)?;
     tasks_vision(root)?;
     face_mesh(root)?;
     models(root)
@@ -59,6 +60,34 @@ fn gestures_wasm(root: &Path) -> Result<(), String> {
         return Err(format!("the gesture module is {size} bytes, over its budget of {GESTURES_WASM_BUDGET}"));
     }
     println!("gesture module: {:.1} KB (budget {} KB)", size as f64 / 1024.0, GESTURES_WASM_BUDGET / 1024);
+    Ok(())
+}
+
+/// The 3D viewer (wgpu) for the browser, built small (`wasm-viewer` profile) into `static/viz/`;
+/// its size is reported (BENCHMARKS.md keeps the figure; the aim is under 1 MB gzipped).
+fn viewer_wasm(root: &Path) -> Result<(), String> {
+    run(
+        root,
+        "cargo",
+        &["build", "-p", "pawlink-viz", "--lib", "--target", "wasm32-unknown-unknown", "--profile", "wasm-viewer"],
+    )?;
+    run(
+        root,
+        "wasm-bindgen",
+        &[
+            "--target",
+            "web",
+            "--no-typescript",
+            "--remove-name-section",
+            "--remove-producers-section",
+            "--out-dir",
+            "static/viz",
+            "target/wasm32-unknown-unknown/wasm-viewer/pawlink_viz.wasm",
+        ],
+    )?;
+    let module = root.join("static/viz/pawlink_viz_bg.wasm");
+    let size = std::fs::metadata(&module).map_err(|e| format!("{}: {e}", module.display()))?.len();
+    println!("viewer module: {:.2} MB", size as f64 / 1e6);
     Ok(())
 }
 
