@@ -10,13 +10,17 @@ const handle = {
   ready: false, frames: 0, lastStateT: null, backend: null, stale: true, messages: [], error: null,
   // For tests: where a foot (SDK leg 0–3) or a world point was drawn in the last frame, in CSS
   // pixels from the canvas's top-left corner; and the offscreen frame's pixels (WebGPU only).
-  projectFoot: () => null, projectPoint: () => null, readPixels: async () => null, viewer: null,
+  // Timings for the benchmark: ms per viewer.frame() call and between drawn frames (last 2000).
+  stats: { call: [], interval: [] },
+  projectFoot: () => null, projectPoint: () => null, drawnBase: () => null, readPixels: async () => null, viewer: null,
 };
 window.pawlinkViewer = handle;
 
 const query = new URLSearchParams(location.search);
 const gpu = query.get('gpu') || 'auto';           // auto | webgpu | webgl2
 const offscreen = query.get('viewer') === 'offscreen';
+// `?size=1280x720` fixes the drawing size (the benchmark's), whatever the canvas's CSS size.
+const fixedSize = (query.get('size') || '').match(/^(\d{2,4})x(\d{2,4})$/);
 const RECORD_SECONDS = 120;
 
 const el = (id) => document.getElementById(id);
@@ -74,6 +78,7 @@ async function loadMeshes(viewer, base) {
 }
 
 function canvasSize() {
+  if (fixedSize) return [Number(fixedSize[1]), Number(fixedSize[2])];
   if (offscreen) return [1280, 720];
   const ratio = Math.min(window.devicePixelRatio || 1, 2);
   const rect = canvas.getBoundingClientRect();
@@ -221,7 +226,8 @@ async function start() {
     const p = viewer.projectPoint(x, y, z);
     return p.length ? [p[0] * cssScale(), p[1] * cssScale()] : null;
   };
-  handle.readPixels = async () => ({ width: canvasSize()[0], height: canvasSize()[1], data: Array.from(await viewer.readPixels()) });
+  handle.drawnBase = () => { const b = viewer.drawnBase(); return b.length ? b : null; };
+  handle.readPixels = async () => ({ width: canvasSize()[0], height: canvasSize()[1], data: await viewer.readPixels() });
 
   window.addEventListener('pawlink-state', (e) => {
     if (handle.replaying) return;
@@ -243,6 +249,7 @@ async function start() {
 
   const seek = el('replay-seek');
   const clock = el('replay-time');
+  let lastFrameAt = null;
   const frame = () => {
     const now = performance.now();
     if (!offscreen) {
@@ -254,6 +261,14 @@ async function start() {
       t = viewer.frame(now);
     } catch (e) {
       handle.error = String(e);
+    }
+    if (t !== undefined && t !== null) {
+      const { call, interval } = handle.stats;
+      call.push(performance.now() - now);
+      if (lastFrameAt !== null) interval.push(now - lastFrameAt);
+      lastFrameAt = now;
+      if (call.length > 2000) call.shift();
+      if (interval.length > 2000) interval.shift();
     }
     if (t !== undefined && t !== null) {
       if (!handle.ready && !handle.replaying) showStatus('');

@@ -57,11 +57,7 @@ const ASSETS: &[Asset] = &[
         body: include_bytes!("../../web/face-mesh-frame.js"),
     },
     Asset { path: "style.css", content_type: "text/css; charset=utf-8", body: include_bytes!("../../web/style.css") },
-    Asset {
-        path: "robots/go1/go1.urdf",
-        content_type: "application/xml; charset=utf-8",
-        body: BUILT_IN_URDF,
-    },
+    Asset { path: "robots/go1/go1.urdf", content_type: "application/xml; charset=utf-8", body: BUILT_IN_URDF },
 ];
 
 fn respond(asset: &Asset) -> Response {

@@ -125,42 +125,44 @@ fn main() -> ExitCode {
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
-    let (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds, robot_description) = match Cli::parse().command {
-        CliCommand::Serve {
-            robot,
-            bind,
-            operator_token,
-            walk_timeout,
-            go1_high,
-            go1_level,
-            go1_low,
-            go1_local,
-            policies,
-            gesture_seconds,
-            robot_description,
-        } => {
-            let go1 = pawlink_server::Go1Config { level: go1_level, high: go1_high, low: go1_low, local: go1_local };
-            (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds, robot_description)
-        }
-        CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics, trace } => {
-            let options = EvalOptions { episodes, seconds, seed, json, randomise_physics, trace };
-            return eval(&gesture, options, policies);
-        }
-        CliCommand::VirtualGo1 { high, low, level, loss, delay_ms, corrupt } => {
-            let level = match level {
-                LevelArg::High => pawlink_virtual_go1::Level::High,
-                LevelArg::Low => pawlink_virtual_go1::Level::Low,
-            };
-            let faults = pawlink_virtual_go1::Faults {
-                loss,
-                delay: std::time::Duration::from_millis(delay_ms),
-                corrupt,
-                ..pawlink_virtual_go1::Faults::default()
-            };
-            let config = pawlink_virtual_go1::VirtualConfig { high, low, level, faults, ..Default::default() };
-            return virtual_go1(config, loss, corrupt);
-        }
-    };
+    let (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds, robot_description) =
+        match Cli::parse().command {
+            CliCommand::Serve {
+                robot,
+                bind,
+                operator_token,
+                walk_timeout,
+                go1_high,
+                go1_level,
+                go1_low,
+                go1_local,
+                policies,
+                gesture_seconds,
+                robot_description,
+            } => {
+                let go1 =
+                    pawlink_server::Go1Config { level: go1_level, high: go1_high, low: go1_low, local: go1_local };
+                (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds, robot_description)
+            }
+            CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics, trace } => {
+                let options = EvalOptions { episodes, seconds, seed, json, randomise_physics, trace };
+                return eval(&gesture, options, policies);
+            }
+            CliCommand::VirtualGo1 { high, low, level, loss, delay_ms, corrupt } => {
+                let level = match level {
+                    LevelArg::High => pawlink_virtual_go1::Level::High,
+                    LevelArg::Low => pawlink_virtual_go1::Level::Low,
+                };
+                let faults = pawlink_virtual_go1::Faults {
+                    loss,
+                    delay: std::time::Duration::from_millis(delay_ms),
+                    corrupt,
+                    ..pawlink_virtual_go1::Faults::default()
+                };
+                let config = pawlink_virtual_go1::VirtualConfig { high, low, level, faults, ..Default::default() };
+                return virtual_go1(config, loss, corrupt);
+            }
+        };
     if !(walk_timeout > 0.0 && walk_timeout.is_finite()) {
         eprintln!("pawlink: --walk-timeout must be a positive number of seconds");
         return ExitCode::FAILURE;

@@ -39,7 +39,8 @@ pub fn convex_hull(points: &[Vec2]) -> Vec<Vec2> {
     let mut hull: Vec<Vec2> = Vec::with_capacity(pts.len() * 2);
     for pass in 0..2 {
         let start = hull.len();
-        let ordered: Box<dyn Iterator<Item = &Vec2>> = if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
+        let ordered: Box<dyn Iterator<Item = &Vec2>> =
+            if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
         for &p in ordered {
             while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 1e-9 {
                 hull.pop();
@@ -60,7 +61,8 @@ pub fn support_polygon(feet: &[FootLoad]) -> Vec<Vec2> {
 /// The centre of pressure: the force-weighted mean of the feet in contact; `None` in the air.
 pub fn centre_of_pressure(feet: &[FootLoad]) -> Option<Vec2> {
     let total: f32 = feet.iter().filter(|f| f.in_contact()).map(|f| f.force).sum();
-    (total > 0.0).then(|| feet.iter().filter(|f| f.in_contact()).map(|f| f.ground.truncate() * f.force).sum::<Vec2>() / total)
+    (total > 0.0)
+        .then(|| feet.iter().filter(|f| f.in_contact()).map(|f| f.ground.truncate() * f.force).sum::<Vec2>() / total)
 }
 
 /// Signed distance of `p` inside a counter-clockwise convex polygon (negative outside); `None`

@@ -74,7 +74,8 @@ pub fn cuboid(size: Vec3) -> TriMesh {
             let (u, v) = if sign > 0.0 { (u, v) } else { (v, u) };
             let centre = n * h;
             let corner = |a: f32, b: f32| centre + u * h * a + v * h * b;
-            let i = [corner(-1.0, -1.0), corner(1.0, -1.0), corner(1.0, 1.0), corner(-1.0, 1.0)].map(|p| mesh.vertex(p, n));
+            let i =
+                [corner(-1.0, -1.0), corner(1.0, -1.0), corner(1.0, 1.0), corner(-1.0, 1.0)].map(|p| mesh.vertex(p, n));
             mesh.indices.extend([i[0], i[1], i[2], i[0], i[2], i[3]]);
         }
     }
@@ -88,8 +89,14 @@ pub fn cylinder(radius: f32, length: f32, segments: u32) -> TriMesh {
     for k in 0..segments {
         let (a0, a1) = (TAU * k as f32 / segments as f32, TAU * (k + 1) as f32 / segments as f32);
         let (d0, d1) = (Vec3::new(a0.cos(), a0.sin(), 0.0), Vec3::new(a1.cos(), a1.sin(), 0.0));
-        let side = [d0 * radius - Vec3::Z * h, d1 * radius - Vec3::Z * h, d1 * radius + Vec3::Z * h, d0 * radius + Vec3::Z * h];
-        let i = [mesh.vertex(side[0], d0), mesh.vertex(side[1], d1), mesh.vertex(side[2], d1), mesh.vertex(side[3], d0)];
+        let side = [
+            d0 * radius - Vec3::Z * h,
+            d1 * radius - Vec3::Z * h,
+            d1 * radius + Vec3::Z * h,
+            d0 * radius + Vec3::Z * h,
+        ];
+        let i =
+            [mesh.vertex(side[0], d0), mesh.vertex(side[1], d1), mesh.vertex(side[2], d1), mesh.vertex(side[3], d0)];
         mesh.indices.extend([i[0], i[1], i[2], i[0], i[2], i[3]]);
         for (z, n) in [(h, Vec3::Z), (-h, -Vec3::Z)] {
             let c = mesh.vertex(Vec3::Z * z, n);

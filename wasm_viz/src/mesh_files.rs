@@ -143,9 +143,10 @@ fn collada(text: &str) -> Result<TriMesh, String> {
                 let empty = matches!(event, Event::Empty(_));
                 let name = String::from_utf8_lossy(e.local_name().as_ref()).into_owned();
                 let attr = |key: &str| {
-                    e.attributes().flatten().find(|a| a.key.local_name().as_ref() == key.as_bytes()).map(|a| {
-                        String::from_utf8_lossy(&a.value).into_owned()
-                    })
+                    e.attributes()
+                        .flatten()
+                        .find(|a| a.key.local_name().as_ref() == key.as_bytes())
+                        .map(|a| String::from_utf8_lossy(&a.value).into_owned())
                 };
                 match name.as_str() {
                     "unit" => {
@@ -153,13 +154,17 @@ fn collada(text: &str) -> Result<TriMesh, String> {
                             unit = m;
                         }
                     }
-                    "geometry" => geometries.push(ColladaGeometry { id: attr("id").unwrap_or_default(), ..Default::default() }),
+                    "geometry" => {
+                        geometries.push(ColladaGeometry { id: attr("id").unwrap_or_default(), ..Default::default() })
+                    }
                     "source" if path.last().is_some_and(|p| p == "mesh") => {
                         current_source = Some((attr("id").unwrap_or_default(), 3));
                     }
                     "float_array" if current_source.is_some() => text_target = Some("float_array"),
                     "accessor" => {
-                        if let (Some(source), Some(stride)) = (current_source.as_mut(), attr("stride").and_then(|s| s.parse().ok())) {
+                        if let (Some(source), Some(stride)) =
+                            (current_source.as_mut(), attr("stride").and_then(|s| s.parse().ok()))
+                        {
                             source.1 = stride;
                         }
                     }
@@ -220,7 +225,10 @@ fn collada(text: &str) -> Result<TriMesh, String> {
                             }
                         }
                         Some("vcount") => {
-                            vcount = content.split_whitespace().map(|w| w.parse().map_err(|_| format!("bad vcount: {w}"))).collect::<Result<_, _>>()?
+                            vcount = content
+                                .split_whitespace()
+                                .map(|w| w.parse().map_err(|_| format!("bad vcount: {w}")))
+                                .collect::<Result<_, _>>()?
                         }
                         Some("p") => {
                             let indices: Vec<usize> = content
@@ -228,7 +236,14 @@ fn collada(text: &str) -> Result<TriMesh, String> {
                                 .map(|w| w.parse().map_err(|_| format!("bad index: {w}")))
                                 .collect::<Result<_, _>>()?;
                             let primitive = path.iter().rev().nth(1).cloned().unwrap_or_default();
-                            let triangles = primitive_triangles(&primitive, &indices, &inputs, &vcount, &sources, &vertices_source)?;
+                            let triangles = primitive_triangles(
+                                &primitive,
+                                &indices,
+                                &inputs,
+                                &vcount,
+                                &sources,
+                                &vertices_source,
+                            )?;
                             if let Some(g) = geometries.last_mut() {
                                 g.triangles.extend(triangles);
                             }
@@ -242,10 +257,8 @@ fn collada(text: &str) -> Result<TriMesh, String> {
                 match name.as_str() {
                     "source" => current_source = None,
                     "vertices" => current_vertices = None,
-                    "node" => {
-                        if node_stack.len() > 1 {
-                            node_stack.pop();
-                        }
+                    "node" if node_stack.len() > 1 => {
+                        node_stack.pop();
                     }
                     _ => {}
                 }
@@ -263,10 +276,7 @@ fn collada(text: &str) -> Result<TriMesh, String> {
     let placed: Vec<(&ColladaGeometry, Mat4)> = if instances.is_empty() {
         geometries.iter().map(|g| (g, Mat4::IDENTITY)).collect()
     } else {
-        instances
-            .iter()
-            .filter_map(|(url, m)| geometries.iter().find(|g| &g.id == url).map(|g| (g, *m)))
-            .collect()
+        instances.iter().filter_map(|(url, m)| geometries.iter().find(|g| &g.id == url).map(|g| (g, *m))).collect()
     };
     for (geometry, transform) in placed {
         let part = TriMesh::from_triangles(geometry.triangles.clone());
@@ -287,11 +297,14 @@ fn primitive_triangles(
     let (_, source, offset) =
         inputs.iter().find(|(s, _, _)| s == "VERTEX").ok_or("a primitive without a VERTEX input")?;
     let position_source = vertices_source.get(source).unwrap_or(source);
-    let (data, data_stride) = sources.get(position_source).ok_or_else(|| format!("missing source {position_source}"))?;
+    let (data, data_stride) =
+        sources.get(position_source).ok_or_else(|| format!("missing source {position_source}"))?;
     let point = |corner: usize| -> Result<Vec3, String> {
         let i = *indices.get(corner * stride + offset).ok_or("index list too short")?;
         let at = i * data_stride;
-        data.get(at..at + 3).map(|v| Vec3::new(v[0], v[1], v[2])).ok_or_else(|| format!("vertex index {i} out of range"))
+        data.get(at..at + 3)
+            .map(|v| Vec3::new(v[0], v[1], v[2]))
+            .ok_or_else(|| format!("vertex index {i} out of range"))
     };
     let corners = indices.len() / stride;
     let mut out = Vec::new();

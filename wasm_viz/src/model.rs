@@ -148,7 +148,9 @@ fn shape(geometry: &urdf_rs::Geometry) -> Shape {
         urdf_rs::Geometry::Cylinder { radius, length } => {
             Shape::Cylinder { radius: *radius as f32, length: *length as f32 }
         }
-        urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule { radius: *radius as f32, length: *length as f32 },
+        urdf_rs::Geometry::Capsule { radius, length } => {
+            Shape::Capsule { radius: *radius as f32, length: *length as f32 }
+        }
         urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius as f32 },
         urdf_rs::Geometry::Mesh { filename, scale } => Shape::Mesh {
             filename: filename.clone(),

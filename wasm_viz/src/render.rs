@@ -72,13 +72,26 @@ struct GrowingBuffer {
 impl GrowingBuffer {
     fn new(device: &wgpu::Device, usage: wgpu::BufferUsages) -> GrowingBuffer {
         let usage = usage | wgpu::BufferUsages::COPY_DST;
-        GrowingBuffer { buffer: device.create_buffer(&wgpu::BufferDescriptor { label: None, size: 4096, usage, mapped_at_creation: false }), usage }
+        GrowingBuffer {
+            buffer: device.create_buffer(&wgpu::BufferDescriptor {
+                label: None,
+                size: 4096,
+                usage,
+                mapped_at_creation: false,
+            }),
+            usage,
+        }
     }
 
     fn write(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, data: &[u8]) {
         if data.len() as u64 > self.buffer.size() {
             let size = (data.len() as u64).next_power_of_two();
-            self.buffer = device.create_buffer(&wgpu::BufferDescriptor { label: None, size, usage: self.usage, mapped_at_creation: false });
+            self.buffer = device.create_buffer(&wgpu::BufferDescriptor {
+                label: None,
+                size,
+                usage: self.usage,
+                mapped_at_creation: false,
+            });
         }
         if !data.is_empty() {
             queue.write_buffer(&self.buffer, 0, data);
@@ -139,7 +152,13 @@ fn offscreen_texture(device: &wgpu::Device, format: wgpu::TextureFormat, width: 
 impl Renderer {
     /// Set up on `canvas` (WebGPU if the browser offers an adapter and `allow_webgpu`, else
     /// WebGL2), or offscreen with WebGPU when `canvas` is `None`.
-    pub async fn new(canvas: Option<web_sys::HtmlCanvasElement>, width: u32, height: u32, allow_webgpu: bool, allow_webgl: bool) -> Result<Renderer, String> {
+    pub async fn new(
+        canvas: Option<web_sys::HtmlCanvasElement>,
+        width: u32,
+        height: u32,
+        allow_webgpu: bool,
+        allow_webgl: bool,
+    ) -> Result<Renderer, String> {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
         desc.backends = wgpu::Backends::empty();
         if allow_webgpu {
@@ -179,8 +198,9 @@ impl Renderer {
         let (width, height) = (width.max(1), height.max(1));
         let (target, format) = match surface {
             Some(surface) => {
-                let mut config =
-                    surface.get_default_config(&adapter, width, height).ok_or("the canvas cannot be drawn on by this adapter")?;
+                let mut config = surface
+                    .get_default_config(&adapter, width, height)
+                    .ok_or("the canvas cannot be drawn on by this adapter")?;
                 // A plain (not sRGB) format: colours reach the screen as written.
                 let caps = surface.get_capabilities(&adapter);
                 if let Some(plain) = caps.formats.iter().find(|f| !f.is_srgb()) {
@@ -201,7 +221,10 @@ impl Renderer {
         });
         let globals = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("globals"),
-            contents: bytemuck::bytes_of(&Globals { view_proj: Mat4::IDENTITY.to_cols_array_2d(), light: [0.0, 0.0, 1.0, 0.0] }),
+            contents: bytemuck::bytes_of(&Globals {
+                view_proj: Mat4::IDENTITY.to_cols_array_2d(),
+                light: [0.0, 0.0, 1.0, 0.0],
+            }),
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -209,7 +232,11 @@ impl Renderer {
             entries: &[wgpu::BindGroupLayoutEntry {
                 binding: 0,
                 visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
                 count: None,
             }],
         });
@@ -223,34 +250,40 @@ impl Renderer {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let pipeline = |label: &str, vs: &str, fs: &str, buffers: &[Option<wgpu::VertexBufferLayout>], topology, blend: bool| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&pipeline_layout),
-                vertex: wgpu::VertexState { module: &shader, entry_point: Some(vs), buffers, compilation_options: Default::default() },
-                primitive: wgpu::PrimitiveState { topology, cull_mode: None, ..Default::default() },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(!blend),
-                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &shader,
-                    entry_point: Some(fs),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format,
-                        blend: blend.then_some(wgpu::BlendState::ALPHA_BLENDING),
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                    compilation_options: Default::default(),
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
+        let pipeline =
+            |label: &str, vs: &str, fs: &str, buffers: &[Option<wgpu::VertexBufferLayout>], topology, blend: bool| {
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(label),
+                    layout: Some(&pipeline_layout),
+                    vertex: wgpu::VertexState {
+                        module: &shader,
+                        entry_point: Some(vs),
+                        buffers,
+                        compilation_options: Default::default(),
+                    },
+                    primitive: wgpu::PrimitiveState { topology, cull_mode: None, ..Default::default() },
+                    depth_stencil: Some(wgpu::DepthStencilState {
+                        format: DEPTH_FORMAT,
+                        depth_write_enabled: Some(!blend),
+                        depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                        stencil: Default::default(),
+                        bias: Default::default(),
+                    }),
+                    multisample: Default::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &shader,
+                        entry_point: Some(fs),
+                        targets: &[Some(wgpu::ColorTargetState {
+                            format,
+                            blend: blend.then_some(wgpu::BlendState::ALPHA_BLENDING),
+                            write_mask: wgpu::ColorWrites::ALL,
+                        })],
+                        compilation_options: Default::default(),
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
+            };
         let mesh_layout = wgpu::VertexBufferLayout {
             array_stride: std::mem::size_of::<MeshVertex>() as u64,
             step_mode: wgpu::VertexStepMode::Vertex,
@@ -266,10 +299,24 @@ impl Renderer {
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4],
         };
-        let lit = pipeline("lit", "vs_lit", "fs_lit", &[Some(mesh_layout), Some(instance_layout)], wgpu::PrimitiveTopology::TriangleList, false);
-        let flat_triangles =
-            pipeline("flats", "vs_flat", "fs_flat", &[Some(flat_layout.clone())], wgpu::PrimitiveTopology::TriangleList, true);
-        let flat_lines = pipeline("lines", "vs_flat", "fs_flat", &[Some(flat_layout)], wgpu::PrimitiveTopology::LineList, true);
+        let lit = pipeline(
+            "lit",
+            "vs_lit",
+            "fs_lit",
+            &[Some(mesh_layout), Some(instance_layout)],
+            wgpu::PrimitiveTopology::TriangleList,
+            false,
+        );
+        let flat_triangles = pipeline(
+            "flats",
+            "vs_flat",
+            "fs_flat",
+            &[Some(flat_layout.clone())],
+            wgpu::PrimitiveTopology::TriangleList,
+            true,
+        );
+        let flat_lines =
+            pipeline("lines", "vs_flat", "fs_flat", &[Some(flat_layout)], wgpu::PrimitiveTopology::LineList, true);
         let depth = depth_view(&device, width, height);
         let instances = GrowingBuffer::new(&device, wgpu::BufferUsages::VERTEX);
         let flats = GrowingBuffer::new(&device, wgpu::BufferUsages::VERTEX);
@@ -348,20 +395,27 @@ impl Renderer {
         self.queue.write_buffer(
             &self.globals,
             0,
-            bytemuck::bytes_of(&Globals { view_proj: view_proj.to_cols_array_2d(), light: light.extend(0.0).to_array() }),
+            bytemuck::bytes_of(&Globals {
+                view_proj: view_proj.to_cols_array_2d(),
+                light: light.extend(0.0).to_array(),
+            }),
         );
         let mut solids = list.solids.clone();
         solids.sort_by_key(|s| s.mesh);
         let data: Vec<InstanceData> =
             solids.iter().map(|s| InstanceData { model: s.transform.to_cols_array_2d(), colour: s.colour }).collect();
         self.instances.write(&self.device, &self.queue, bytemuck::cast_slice(&data));
-        let flat = |v: &[FlatVertex]| v.iter().map(|v| FlatData { pos: v.pos.to_array(), colour: v.colour }).collect::<Vec<_>>();
+        let flat = |v: &[FlatVertex]| {
+            v.iter().map(|v| FlatData { pos: v.pos.to_array(), colour: v.colour }).collect::<Vec<_>>()
+        };
         self.flats.write(&self.device, &self.queue, bytemuck::cast_slice(&flat(&list.flats)));
         self.lines.write(&self.device, &self.queue, bytemuck::cast_slice(&flat(&list.lines)));
 
         let frame = match &self.target {
             Target::Surface { surface, .. } => match surface.get_current_texture() {
-                wgpu::CurrentSurfaceTexture::Success(frame) | wgpu::CurrentSurfaceTexture::Suboptimal(frame) => Some(frame),
+                wgpu::CurrentSurfaceTexture::Success(frame) | wgpu::CurrentSurfaceTexture::Suboptimal(frame) => {
+                    Some(frame)
+                }
                 wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
                     if let Target::Surface { surface, config } = &self.target {
                         surface.configure(&self.device, config);
@@ -442,12 +496,17 @@ impl Renderer {
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
         });
-        let mut encoder = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("read back") });
+        let mut encoder =
+            self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("read back") });
         encoder.copy_texture_to_buffer(
             texture.as_image_copy(),
             wgpu::TexelCopyBufferInfo {
                 buffer: &buffer,
-                layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(padded), rows_per_image: Some(self.height) },
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded),
+                    rows_per_image: Some(self.height),
+                },
             },
             wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
         );

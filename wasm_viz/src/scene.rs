@@ -109,7 +109,12 @@ pub const UNIT_CONE: usize = 3;
 impl MeshSet {
     fn new() -> MeshSet {
         MeshSet {
-            meshes: vec![mesh::cuboid(Vec3::ONE), mesh::cylinder(1.0, 1.0, 24), mesh::sphere(1.0), mesh::cone(1.0, 1.0, 16)],
+            meshes: vec![
+                mesh::cuboid(Vec3::ONE),
+                mesh::cylinder(1.0, 1.0, 24),
+                mesh::sphere(1.0),
+                mesh::cone(1.0, 1.0, 16),
+            ],
         }
     }
 
@@ -147,7 +152,9 @@ pub struct Scene {
 fn primitive(meshes: &mut MeshSet, shape: &Shape) -> Option<(usize, Affine3A)> {
     Some(match shape {
         Shape::Box { size } => (UNIT_BOX, Affine3A::from_scale(*size)),
-        Shape::Cylinder { radius, length } => (UNIT_CYLINDER, Affine3A::from_scale(Vec3::new(*radius, *radius, *length))),
+        Shape::Cylinder { radius, length } => {
+            (UNIT_CYLINDER, Affine3A::from_scale(Vec3::new(*radius, *radius, *length)))
+        }
         Shape::Sphere { radius } => (UNIT_SPHERE, Affine3A::from_scale(Vec3::splat(*radius))),
         Shape::Capsule { radius, length } => (meshes.add(mesh::capsule(*radius, *length, 20, 6)), Affine3A::IDENTITY),
         Shape::Mesh { .. } => return None,
@@ -163,17 +170,32 @@ impl Scene {
         for (l, link) in model.links.iter().enumerate() {
             for visual in &link.visuals {
                 if let Some((mesh, scale)) = primitive(&mut meshes, &visual.shape) {
-                    visuals.push(VisualDraw { link: l, mesh, local: visual.origin * scale, colour: visual.colour, waiting_for: None });
+                    visuals.push(VisualDraw {
+                        link: l,
+                        mesh,
+                        local: visual.origin * scale,
+                        colour: visual.colour,
+                        waiting_for: None,
+                    });
                 } else if let Shape::Mesh { filename, .. } = &visual.shape {
                     let fallback: Vec<(usize, Affine3A)> = link
                         .collision_primitives
                         .iter()
                         .filter_map(|(origin, shape)| primitive(&mut meshes, shape).map(|(m, s)| (m, *origin * s)))
                         .collect();
-                    let fallback =
-                        if fallback.is_empty() { vec![(UNIT_BOX, visual.origin * Affine3A::from_scale(Vec3::splat(0.04)))] } else { fallback };
+                    let fallback = if fallback.is_empty() {
+                        vec![(UNIT_BOX, visual.origin * Affine3A::from_scale(Vec3::splat(0.04)))]
+                    } else {
+                        fallback
+                    };
                     for (mesh, local) in fallback {
-                        visuals.push(VisualDraw { link: l, mesh, local, colour: visual.colour, waiting_for: Some(filename.clone()) });
+                        visuals.push(VisualDraw {
+                            link: l,
+                            mesh,
+                            local,
+                            colour: visual.colour,
+                            waiting_for: Some(filename.clone()),
+                        });
                     }
                 }
             }
@@ -258,7 +280,8 @@ impl Scene {
         let q = self.joint_map.to_model(&sample.q, self.model.joints.len());
         let warnings = if overlays.limits { balance::limit_warnings(&self.model, &q) } else { Vec::new() };
         for visual in &self.visuals {
-            let warning = warnings.iter().filter(|(j, _)| self.model.joints[*j].child == visual.link).map(|(_, l)| *l).max();
+            let warning =
+                warnings.iter().filter(|(j, _)| self.model.joints[*j].child == visual.link).map(|(_, l)| *l).max();
             let mut colour = match warning {
                 Some(LimitLevel::At) => [0.9, 0.12, 0.1, 1.0],
                 Some(LimitLevel::Near) => [0.95, 0.62, 0.1, 1.0],
@@ -268,7 +291,11 @@ impl Scene {
                 let grey = (colour[0] + colour[1] + colour[2]) / 3.0 * 0.6 + 0.3;
                 colour = [grey, grey, grey, 1.0];
             }
-            out.solids.push(Instance { mesh: visual.mesh, transform: Mat4::from(poses[visual.link] * visual.local), colour });
+            out.solids.push(Instance {
+                mesh: visual.mesh,
+                transform: Mat4::from(poses[visual.link] * visual.local),
+                colour,
+            });
         }
         if overlays.grid {
             grid(&mut out.lines, sample.base_pos.truncate());
@@ -361,8 +388,18 @@ fn grid(out: &mut Vec<FlatVertex>, around: Vec2) {
         let colour = if k % 4 == 0 { [0.42, 0.45, 0.5, 1.0] } else { [0.6, 0.63, 0.67, 1.0] };
         for s in 0..steps {
             let (a, b) = (-half + s as f32 * step, -half + (s + 1) as f32 * step);
-            line(out, Vec3::new(centre.x + offset, centre.y + a, 0.0), Vec3::new(centre.x + offset, centre.y + b, 0.0), colour);
-            line(out, Vec3::new(centre.x + a, centre.y + offset, 0.0), Vec3::new(centre.x + b, centre.y + offset, 0.0), colour);
+            line(
+                out,
+                Vec3::new(centre.x + offset, centre.y + a, 0.0),
+                Vec3::new(centre.x + offset, centre.y + b, 0.0),
+                colour,
+            );
+            line(
+                out,
+                Vec3::new(centre.x + a, centre.y + offset, 0.0),
+                Vec3::new(centre.x + b, centre.y + offset, 0.0),
+                colour,
+            );
         }
     }
 }
@@ -395,7 +432,13 @@ fn shadow(out: &mut Vec<FlatVertex>, sample: &Sample) {
         let forward = sample.base_rot * Vec3::X;
         forward.y.atan2(forward.x)
     };
-    ellipse(out, Vec3::new(sample.base_pos.x, sample.base_pos.y, 0.001), Vec2::new(0.26, 0.1), heading, [0.0, 0.0, 0.0, alpha]);
+    ellipse(
+        out,
+        Vec3::new(sample.base_pos.x, sample.base_pos.y, 0.001),
+        Vec2::new(0.26, 0.1),
+        heading,
+        [0.0, 0.0, 0.0, alpha],
+    );
 }
 
 /// A vertical arrow from `from` up `length` metres: a shaft and a cone head.
@@ -404,12 +447,20 @@ fn arrow(out: &mut Vec<Instance>, from: Vec3, length: f32, colour: [f32; 4]) {
     let shaft = length - head;
     out.push(Instance {
         mesh: UNIT_CYLINDER,
-        transform: Mat4::from_scale_rotation_translation(Vec3::new(0.006, 0.006, shaft), Quat::IDENTITY, from + Vec3::Z * (shaft / 2.0)),
+        transform: Mat4::from_scale_rotation_translation(
+            Vec3::new(0.006, 0.006, shaft),
+            Quat::IDENTITY,
+            from + Vec3::Z * (shaft / 2.0),
+        ),
         colour,
     });
     out.push(Instance {
         mesh: UNIT_CONE,
-        transform: Mat4::from_scale_rotation_translation(Vec3::new(0.014, 0.014, head), Quat::IDENTITY, from + Vec3::Z * shaft),
+        transform: Mat4::from_scale_rotation_translation(
+            Vec3::new(0.014, 0.014, head),
+            Quat::IDENTITY,
+            from + Vec3::Z * shaft,
+        ),
         colour,
     });
 }

@@ -37,13 +37,13 @@ impl Timeline {
     /// Add a sample. One older than the newest is dropped (`false`), unless it is older by more
     /// than a second, which means the robot's clock restarted: then the timeline starts again.
     pub fn push(&mut self, sample: Sample) -> bool {
-        if let Some(last) = self.samples.back() {
-            if sample.t <= last.t {
-                if last.t - sample.t > 1.0 {
-                    self.samples.clear();
-                } else {
-                    return false;
-                }
+        if let Some(last) = self.samples.back()
+            && sample.t <= last.t
+        {
+            if last.t - sample.t > 1.0 {
+                self.samples.clear();
+            } else {
+                return false;
             }
         }
         if self.capacity.is_some_and(|c| self.samples.len() >= c) {
@@ -101,7 +101,11 @@ impl LiveClock {
         self.offset = Some(match self.offset {
             // Late arrivals (network jitter) pull the estimate only slowly; early ones at once.
             Some(offset) if (measured - offset).abs() < RESYNC_S => {
-                if measured < offset { measured } else { offset + 0.05 * (measured - offset) }
+                if measured < offset {
+                    measured
+                } else {
+                    offset + 0.05 * (measured - offset)
+                }
             }
             _ => {
                 self.last_drawn_t = f64::NEG_INFINITY;

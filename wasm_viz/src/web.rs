@@ -50,7 +50,13 @@ fn model_or_fallback(urdf: &str, messages: &mut Vec<String>) -> RobotModel {
 impl Viewer {
     /// A viewer drawing `urdf` on `canvas` (`None`: offscreen, WebGPU only). `gpu` is `auto`,
     /// `webgpu` or `webgl2`.
-    pub async fn create(canvas: Option<web_sys::HtmlCanvasElement>, width: u32, height: u32, urdf: String, gpu: String) -> Result<Viewer, JsValue> {
+    pub async fn create(
+        canvas: Option<web_sys::HtmlCanvasElement>,
+        width: u32,
+        height: u32,
+        urdf: String,
+        gpu: String,
+    ) -> Result<Viewer, JsValue> {
         let (webgpu, webgl) = match gpu.as_str() {
             "auto" => (true, true),
             "webgpu" => (true, false),
@@ -269,6 +275,18 @@ impl Viewer {
         let Some(sample) = &self.last_drawn else { return Vec::new() };
         let Some(Some(foot)) = self.scene.feet(sample).get(leg).copied() else { return Vec::new() };
         self.project(foot)
+    }
+
+    /// The base pose of the last frame: `[x, y, z, w, qx, qy, qz]` (empty before the first).
+    #[wasm_bindgen(js_name = drawnBase)]
+    pub fn drawn_base(&self) -> Vec<f32> {
+        self.last_drawn
+            .as_ref()
+            .map(|s| {
+                let (p, r) = (s.base_pos, s.base_rot);
+                vec![p.x, p.y, p.z, r.w, r.x, r.y, r.z]
+            })
+            .unwrap_or_default()
     }
 
     /// Where the world point (x, y, z) appears in the last frame, canvas pixels.

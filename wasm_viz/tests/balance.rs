@@ -1,7 +1,9 @@
 //! The balance overlays' quantities: support polygon, centre of pressure, margins, joint limits.
 
 use glam::{Vec2, Vec3};
-use pawlink_viz::balance::{FootLoad, LimitLevel, centre_of_pressure, convex_hull, inside_margin, limit_warnings, support_polygon};
+use pawlink_viz::balance::{
+    FootLoad, LimitLevel, centre_of_pressure, convex_hull, inside_margin, limit_warnings, support_polygon,
+};
 use pawlink_viz::model::RobotModel;
 
 fn foot(x: f32, y: f32, force: f32) -> FootLoad {
@@ -10,7 +12,14 @@ fn foot(x: f32, y: f32, force: f32) -> FootLoad {
 
 #[test]
 fn the_hull_drops_inner_and_collinear_points_and_runs_counter_clockwise() {
-    let points = [Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(0.5, 0.0), Vec2::new(1.0, 1.0), Vec2::new(0.0, 1.0), Vec2::new(0.5, 0.5)];
+    let points = [
+        Vec2::new(0.0, 0.0),
+        Vec2::new(1.0, 0.0),
+        Vec2::new(0.5, 0.0),
+        Vec2::new(1.0, 1.0),
+        Vec2::new(0.0, 1.0),
+        Vec2::new(0.5, 0.5),
+    ];
     let hull = convex_hull(&points);
     assert_eq!(hull.len(), 4, "{hull:?}");
     let area: f32 = (0..hull.len()).map(|i| hull[i].perp_dot(hull[(i + 1) % hull.len()])).sum::<f32>() / 2.0;
@@ -24,7 +33,8 @@ fn three_legs_carry_a_triangle_and_the_cop_sits_inside_it() {
     let polygon = support_polygon(&feet);
     assert_eq!(polygon.len(), 3);
     let cop = centre_of_pressure(&feet).unwrap();
-    let expected = (Vec2::new(0.19, -0.13) * 40.0 + Vec2::new(-0.19, -0.13) * 45.0 + Vec2::new(-0.19, 0.13) * 35.0) / 120.0;
+    let expected =
+        (Vec2::new(0.19, -0.13) * 40.0 + Vec2::new(-0.19, -0.13) * 45.0 + Vec2::new(-0.19, 0.13) * 35.0) / 120.0;
     assert!(cop.distance(expected) < 1e-6);
     assert!(inside_margin(&polygon, cop).unwrap() > 0.0);
     // A point beyond the lifted corner is outside.

@@ -66,7 +66,13 @@ fn collada_applies_node_transforms_and_unit() {
     let (lo, hi) = mesh.bounds().unwrap();
     // 100 units of 1 cm = 1 m; lifted 50 cm by the node.
     assert!(lo.distance(Vec3::new(0.0, 0.0, 0.5)) < 1e-5 && hi.distance(Vec3::new(1.0, 1.0, 0.5)) < 1e-5, "{lo} {hi}");
-    assert!(load("broken.dae", b"<COLLADA><library_geometries><geometry id=\"g\"><mesh><triangles><p>0 1 2</p></triangles>").is_err());
+    assert!(
+        load(
+            "broken.dae",
+            b"<COLLADA><library_geometries><geometry id=\"g\"><mesh><triangles><p>0 1 2</p></triangles>"
+        )
+        .is_err()
+    );
     assert!(matches!(load("model.ply", b"ply"), Err(MeshError::Unsupported(_))));
 }
 
@@ -77,7 +83,11 @@ fn unitrees_collada_and_menageries_stl_meshes_read_at_go1_size() {
         eprintln!("skipped: ../shared/go1/reference is not here");
         return;
     }
-    for file in ["unitree_ros_go1_description/meshes/hip.dae", "unitree_ros_go1_description/meshes/calf.dae", "mujoco_menagerie_unitree_go1/assets/calf.stl"] {
+    for file in [
+        "unitree_ros_go1_description/meshes/hip.dae",
+        "unitree_ros_go1_description/meshes/calf.dae",
+        "mujoco_menagerie_unitree_go1/assets/calf.stl",
+    ] {
         let bytes = std::fs::read(shared.join(file)).unwrap();
         let mesh = load(file, &bytes).unwrap();
         let (lo, hi) = mesh.bounds().unwrap();
@@ -103,7 +113,13 @@ fn closed_and_outward(mesh: &TriMesh) {
 
 #[test]
 fn primitives_face_outwards_and_have_their_size() {
-    for m in [mesh::cuboid(Vec3::new(1.0, 2.0, 3.0)), mesh::cylinder(0.5, 2.0, 16), mesh::capsule(0.5, 1.0, 16, 4), mesh::sphere(1.0), mesh::cone(1.0, 2.0, 12)] {
+    for m in [
+        mesh::cuboid(Vec3::new(1.0, 2.0, 3.0)),
+        mesh::cylinder(0.5, 2.0, 16),
+        mesh::capsule(0.5, 1.0, 16, 4),
+        mesh::sphere(1.0),
+        mesh::cone(1.0, 2.0, 12),
+    ] {
         closed_and_outward(&m);
     }
     let (lo, hi) = mesh::cuboid(Vec3::new(1.0, 2.0, 3.0)).bounds().unwrap();

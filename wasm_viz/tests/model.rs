@@ -59,7 +59,9 @@ fn joints_map_by_name_whatever_order_the_urdf_lists_them_in() {
     let mut urdf = String::from(r#"<robot name="shuffled"><link name="trunk"/>"#);
     let legs = ["RL", "FL", "FR"];
     for leg in legs {
-        for (part, parent) in [("hip", "trunk".to_owned()), ("thigh", format!("{leg}_hip")), ("calf", format!("{leg}_thigh"))] {
+        for (part, parent) in
+            [("hip", "trunk".to_owned()), ("thigh", format!("{leg}_hip")), ("calf", format!("{leg}_thigh"))]
+        {
             urdf += &format!(
                 r#"<link name="{leg}_{part}"/><joint name="{leg}_{part}" type="revolute"><parent link="{parent}"/><child link="{leg}_{part}"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>"#
             );

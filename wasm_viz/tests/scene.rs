@@ -13,7 +13,16 @@ fn standing(force: [f32; 4]) -> Sample {
         q[leg * 3 + 1] = 0.9;
         q[leg * 3 + 2] = -1.8;
     }
-    Sample { t: 1.0, base_pos: Vec3::new(0.0, 0.0, 0.3), base_rot: Quat::IDENTITY, q, foot_force: force, gesture: None, foot_target: None, mode: "standing".into() }
+    Sample {
+        t: 1.0,
+        base_pos: Vec3::new(0.0, 0.0, 0.3),
+        base_rot: Quat::IDENTITY,
+        q,
+        foot_force: force,
+        gesture: None,
+        foot_target: None,
+        mode: "standing".into(),
+    }
 }
 
 fn scene() -> Scene {
@@ -39,7 +48,8 @@ fn each_loaded_foot_gets_an_arrow_and_overlays_switch_off() {
 #[test]
 fn the_support_polygon_is_green_when_balanced_and_red_when_the_cop_leaves_it() {
     let scene = scene();
-    let polygon_colour = |s: &Sample| scene.draw(s, &Overlays { grid: false, ..Overlays::default() }, false).lines[0].colour;
+    let polygon_colour =
+        |s: &Sample| scene.draw(s, &Overlays { grid: false, ..Overlays::default() }, false).lines[0].colour;
     let balanced = polygon_colour(&standing([30.0; 4]));
     assert!(balanced[1] > 0.5 && balanced[0] < 0.3, "{balanced:?}");
     // Two diagonal feet: a line, no area: the CoP cannot be inside.
@@ -56,7 +66,11 @@ fn the_foot_target_is_placed_in_the_body_frame() {
     let list = scene.draw(&s, &Overlays::default(), false);
     // Turned 90° left: body x is world y, body y is world −x.
     let expected = Vec3::new(-0.13, 0.35, 0.2);
-    let found = list.solids.iter().filter(|i| i.mesh == UNIT_SPHERE).any(|i| i.transform.w_axis.truncate().distance(expected) < 1e-5);
+    let found = list
+        .solids
+        .iter()
+        .filter(|i| i.mesh == UNIT_SPHERE)
+        .any(|i| i.transform.w_axis.truncate().distance(expected) < 1e-5);
     assert!(found, "no target marker at {expected}");
 }
 
@@ -67,7 +81,13 @@ fn a_stale_robot_is_drawn_grey() {
     let stale = scene.draw(&standing([30.0; 4]), &Overlays::default(), true);
     let head = [0.85, 0.55, 0.15, 1.0];
     assert!(live.solids.iter().any(|s| s.colour == head));
-    assert!(stale.solids.iter().take(scene.model.links.iter().map(|l| l.visuals.len()).sum()).all(|s| s.colour[0] == s.colour[1]));
+    assert!(
+        stale
+            .solids
+            .iter()
+            .take(scene.model.links.iter().map(|l| l.visuals.len()).sum())
+            .all(|s| s.colour[0] == s.colour[1])
+    );
 }
 
 #[test]
@@ -84,5 +104,8 @@ fn the_camera_puts_its_target_in_the_middle_and_follows_the_robot() {
     assert!(!camera.follow, "panning ends follow mode");
     camera.zoom(1e9);
     assert!(camera.distance <= 12.0);
-    assert!(camera.project(camera.eye() - (camera.target - camera.eye()), 1280.0, 720.0).is_none(), "behind the camera");
+    assert!(
+        camera.project(camera.eye() - (camera.target - camera.eye()), 1280.0, 720.0).is_none(),
+        "behind the camera"
+    );
 }

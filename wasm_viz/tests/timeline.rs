@@ -81,8 +81,9 @@ fn the_live_clock_draws_a_little_behind_the_newest_state_and_moves_smoothly() {
         }
         last = t;
     }
-    assert!(!clock.is_stale(2188.0 + STALE_AFTER_MS - 1.0));
-    assert!(clock.is_stale(2188.0 + STALE_AFTER_MS + 1.0));
+    // The last state arrived at 2185 ms.
+    assert!(!clock.is_stale(2185.0 + STALE_AFTER_MS - 1.0));
+    assert!(clock.is_stale(2185.0 + STALE_AFTER_MS + 1.0));
 }
 
 #[test]

@@ -57,6 +57,15 @@ pub fn bench(root: &Path) -> Result<(), String> {
         return Err("the browser gesture benchmark failed".into());
     }
     rows.push_str(&browser_rows);
+    let (viewer_rows, ok) = capture(
+        root,
+        "node",
+        &["bench/browser_viewer.mjs", "target/release/pawlink", "static/viz/pawlink_viz_bg.wasm", "10"],
+    )?;
+    if !ok {
+        return Err("the browser viewer benchmark failed".into());
+    }
+    rows.push_str(&viewer_rows);
     let training = crate::train::python(root)?
         .args(["-m", "pawlink_train.throughput"])
         .output()

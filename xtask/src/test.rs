@@ -214,6 +214,12 @@ pub fn test(root: &Path) -> Result<(), String> {
     crate::setup::setup(root, crate::setup::Scope::Tests)?;
     run(root, "cargo", &["fmt", "--all", "--", "--check"])?;
     run(root, "cargo", &["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"])?;
+    // The viewer's browser half (wgpu, wasm-bindgen) only compiles for wasm32.
+    run(
+        root,
+        "cargo",
+        &["clippy", "-p", "pawlink-viz", "--lib", "--target", "wasm32-unknown-unknown", "--", "-D", "warnings"],
+    )?;
     // --no-fail-fast: one failing test binary must not hide the results of the others.
     let mut total = run_counted(root, "cargo", &["test", "--workspace", "--no-fail-fast"], &[], count_cargo)?;
     run(root, "cargo", &["build", "--release", "-p", "pawlink-server"])?;
