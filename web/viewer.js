@@ -215,7 +215,8 @@ async function start() {
   const messages = viewer.messages();
   if (description.note) messages.unshift(description.note);
   showMessages(messages);
-  showStatus('Waiting for the robot state…');
+  // The stand-alone replay page has no connection (app.js is not loaded there).
+  showStatus(window.pawlink ? 'Waiting for the robot state…' : 'Open a recording (JSON lines of state messages) to replay it.');
   await loadMeshes(viewer, description.base);
   if (description.note) showMessages([description.note, ...viewer.messages()]);
   handle.projectFoot = (leg) => {

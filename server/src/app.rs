@@ -311,6 +311,9 @@ fn load_policies(dir: Option<&std::path::Path>) -> Result<Policies, StartError> 
 
 /// Start the robot backend, the control actor and the listener.
 pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
+    // Checked before anything starts: a bad folder must not leave a robot running.
+    let robot_description =
+        config.robot_description.as_deref().map(crate::robot_files::RobotDescription::open).transpose()?;
     let joint_mode = config.robot == RobotKind::Go1 && config.go1.level == Go1Level::Low;
     let mut gestures = Vec::new();
     let (robot, backend): (_, Box<dyn std::any::Any + Send>) = match config.robot {
@@ -351,8 +354,6 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
             (link, Box::new(handle))
         }
     };
-    let robot_description =
-        config.robot_description.as_deref().map(crate::robot_files::RobotDescription::open).transpose()?;
     let robot_name = config.robot.name();
     let mut arbiter = Arbiter::new(config.arbiter).with_gestures(gestures.clone());
     if joint_mode {

@@ -193,6 +193,21 @@ test('a replayed joint vector (front-left thigh raised) puts the paw where forwa
   assert.ok(expected[1] < below[1] - 10, `the paw is drawn above the ground (${expected[1]} vs ${below[1]})`);
   assert.deepEqual(errors, []);
   await context.close();
+
+  // The same log on the stand-alone replay page, which opens no connection at all.
+  const { context: alone, foreign } = await originOnlyContext(browser, link);
+  const sockets = [];
+  const replay = await alone.newPage();
+  replay.on('websocket', (ws) => sockets.push(ws.url()));
+  await replay.goto(new URL('/replay.html', link).href);
+  await replay.waitForFunction(() => window.pawlinkViewer?.viewer, null, { timeout: 60000 });
+  await replay.locator('#replay-file').setInputFiles({ name: 'raised.jsonl', mimeType: 'application/x-ndjson', buffer: Buffer.from(lines.join('\n')) });
+  await replay.waitForFunction(() => window.pawlinkViewer.ready && window.pawlinkViewer.frames > 3, null, { timeout: 20000 });
+  const alonePaw = await replay.evaluate(() => window.pawlinkViewer.projectFoot(1));
+  assert.ok(alonePaw, 'the replay page draws the paw');
+  assert.deepEqual(sockets, [], 'the replay page opens no websocket');
+  assert.deepEqual(foreign, []);
+  await alone.close();
 });
 
 test('WebGPU draws the robot offscreen', async () => {

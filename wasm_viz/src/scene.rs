@@ -23,7 +23,8 @@ pub struct Overlays {
     pub support: bool,
     /// The centre of pressure.
     pub cop: bool,
-    /// The lifted foot's target during a social gesture.
+    /// The gesture's paw during a social gesture (a ring below it, its height) and, where the
+    /// gesture has one, the paw's target.
     pub target: bool,
     /// Links coloured where their joint is near or at a limit.
     pub limits: bool,
@@ -353,6 +354,18 @@ impl Scene {
             line(&mut out.lines, (c - Vec2::Y * s).extend(0.006), (c + Vec2::Y * s).extend(0.006), colour);
         }
         if overlays.target
+            && let Some((gesture, _)) = &sample.gesture
+        {
+            // The gesture's paw: a ring on the ground below it and its height as a line.
+            let leg = crate::sample::lifted_leg(gesture);
+            if let Some(foot) = self.feet[leg].map(|f| Vec3::from(poses[f].translation)) {
+                let colour = [0.85, 0.2, 0.75, 1.0];
+                let ground = Vec3::new(foot.x, foot.y, 0.003);
+                line(&mut out.lines, ground, foot, colour);
+                ring(&mut out.lines, ground, 0.05, colour);
+            }
+        }
+        if overlays.target
             && let Some((leg, target_body)) = sample.foot_target
         {
             let target = sample.base_pos + sample.base_rot * target_body;
@@ -401,6 +414,18 @@ fn grid(out: &mut Vec<FlatVertex>, around: Vec2) {
                 colour,
             );
         }
+    }
+}
+
+/// A circle of line segments in the ground plane.
+fn ring(out: &mut Vec<FlatVertex>, centre: Vec3, radius: f32, colour: [f32; 4]) {
+    let segments = 24;
+    let at = |k: u32| {
+        let a = TAU * k as f32 / segments as f32;
+        centre + Vec3::new(a.cos(), a.sin(), 0.0) * radius
+    };
+    for k in 0..segments {
+        line(out, at(k), at(k + 1), colour);
     }
 }
 

@@ -75,6 +75,21 @@ fn the_foot_target_is_placed_in_the_body_frame() {
 }
 
 #[test]
+fn a_gestures_paw_is_marked_on_the_ground_below_it() {
+    let scene = scene();
+    let mut s = standing([30.0, 2.0, 30.0, 30.0]);
+    let plain = scene.draw(&s, &Overlays { grid: false, ..Overlays::default() }, false).lines.len();
+    s.gesture = Some(("G1".into(), "active".into()));
+    let marked = scene.draw(&s, &Overlays { grid: false, ..Overlays::default() }, false);
+    // One height line and a ring of 24 segments, in the marker's colour, under the FL foot.
+    let magenta: Vec<_> = marked.lines.iter().filter(|v| v.colour == [0.85, 0.2, 0.75, 1.0]).collect();
+    assert_eq!(marked.lines.len() - plain, 2 * 25);
+    let fl = scene.feet(&s)[1].unwrap();
+    assert!(magenta.iter().any(|v| v.pos.distance(fl) < 1e-6), "the height line ends at the paw");
+    assert!(magenta.iter().all(|v| (v.pos.truncate() - fl.truncate()).length() < 0.051));
+}
+
+#[test]
 fn a_stale_robot_is_drawn_grey() {
     let scene = scene();
     let live = scene.draw(&standing([30.0; 4]), &Overlays::default(), false);
