@@ -168,6 +168,7 @@ function stateLine(t, q, forces) {
 
 test('a replayed joint vector (front-left thigh raised) puts the paw where forward kinematics does; replay runs at any speed', async () => {
   const { page, context, errors } = await openViewer(new URL('/', link).href);
+  assert.ok(await page.locator('#viewer-reset').isEnabled(), "a viewer may use the view's own tools");
   const stand = [0, 0.9, -1.8, 0, 0.9, -1.8, 0, 0.9, -1.8, 0, 0.9, -1.8];
   const raised = [...stand];
   raised[4] = -0.2; // FL thigh forward and up
