@@ -5,8 +5,12 @@
 //!
 //! - **G4 waiting**: the paw-lift policy (G1) and the four-leg `stance` policy in turn,
 //!   0.75 s each (a lift–rest cycle of 1.5 s), active 8 s by default;
-//! - **G5 waving**: the extension policy (G2) and the paw-lift policy (G1) in turn, 0.4 s each:
-//!   the raised paw swings between reaching forward and held up.
+//! - **G2 / G3 pointing**: the paw-lift policy for [`EXTENSION_LEAD_IN`] (mirrored for G3), then
+//!   the extension policy: the lift raises the paw with its learned three-leg balance and the
+//!   extension takes over from there (started from a four-leg stand, the extension policy lifts
+//!   and reaches at once and in 14 of 100 deployed 30 s episodes rolled over the diagonal);
+//! - **G5 waving**: the paw-lift policy (G1) and the extension policy (G2) in turn, 0.4 s each,
+//!   starting with the lift: the raised paw swings between held up and reaching forward.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -26,6 +30,8 @@ pub const WAITING_SEGMENT: f64 = 0.75;
 pub const WAITING_ACTIVE: f64 = 8.0;
 /// Extend and hold times of G5, s.
 pub const WAVING_SEGMENT: f64 = 0.4;
+/// How long the pointing gestures (G2, G3) run the paw lift before the extension, s.
+pub const EXTENSION_LEAD_IN: f64 = 1.0;
 
 /// The folder of shipped policies in this checkout (`policies/models`).
 pub fn shipped_models_dir() -> PathBuf {
@@ -37,6 +43,10 @@ pub struct PolicyLibrary {
     primitives: BTreeMap<String, Arc<Mutex<Policy>>>,
     programs: BTreeMap<&'static str, (Gesture, Program)>,
     warnings: Vec<String>,
+}
+
+fn policy_mirror(policy: &Arc<Mutex<Policy>>) -> bool {
+    policy.lock().unwrap_or_else(|e| e.into_inner()).manifest().mirror
 }
 
 /// Whether two policies can share one action filter (one program).
@@ -66,12 +76,17 @@ impl PolicyLibrary {
             .filter(|p| p.extension().is_some_and(|x| x == "json") && !p.to_string_lossy().ends_with(".parity.json"))
             .collect();
         paths.sort();
+        let mut lift_path = None;
         for path in paths {
             let policy = Policy::load(&path, robot)?;
             warnings.extend(policy.warnings().iter().cloned());
             let (name, gesture_name) = (policy.manifest().name.clone(), policy.manifest().gesture.clone());
             let policy = Arc::new(Mutex::new(policy));
             match Gesture::from_name(&gesture_name) {
+                Some(Gesture::G1) if !policy_mirror(&policy) => {
+                    lift_path = Some(path.clone());
+                    programs.insert(Gesture::G1.name(), (Gesture::G1, Program::single(policy.clone())));
+                }
                 Some(gesture) => {
                     programs.insert(gesture.name(), (gesture, Program::single(policy.clone())));
                 }
@@ -81,27 +96,47 @@ impl PolicyLibrary {
             primitives.insert(name, policy);
         }
         let mut library = PolicyLibrary { primitives, programs, warnings };
-        library.compose();
+        library.compose(robot, lift_path.as_deref());
         Ok(library)
     }
 
-    /// Add the composite gestures whose parts are present.
-    fn compose(&mut self) {
+    /// Add the composite gestures whose parts are present. `lift_path`: the paw-lift policy's
+    /// manifest, loaded again mirrored for G3's lead-in.
+    fn compose(&mut self, robot: &RobotSpec, lift_path: Option<&Path>) {
         let single = |g: Gesture| self.programs.get(g.name()).map(|(_, p)| p.segments[0].policy.clone());
-        let (lift, extend) = (single(Gesture::G1), single(Gesture::G2));
+        let (lift, extend, point_right) = (single(Gesture::G1), single(Gesture::G2), single(Gesture::G3));
         let stance = self.primitives.get(STANCE).cloned();
         if let (Some(lift), Some(stance)) = (&lift, &stance) {
             let parts = vec![(lift.clone(), WAITING_SEGMENT), (stance.clone(), WAITING_SEGMENT)];
-            self.add_composite(Gesture::G4, parts, Some(WAITING_ACTIVE));
+            self.add_composite(Gesture::G4, parts, Some(WAITING_ACTIVE), false);
         }
         if let (Some(extend), Some(lift)) = (&extend, &lift) {
-            let parts = vec![(extend.clone(), WAVING_SEGMENT), (lift.clone(), WAVING_SEGMENT)];
-            self.add_composite(Gesture::G5, parts, None);
+            let parts = vec![(lift.clone(), WAVING_SEGMENT), (extend.clone(), WAVING_SEGMENT)];
+            self.add_composite(Gesture::G5, parts, None, false);
+            let parts = vec![(lift.clone(), EXTENSION_LEAD_IN), (extend.clone(), f64::INFINITY)];
+            self.add_composite(Gesture::G2, parts, None, true);
+        }
+        if let (Some(point_right), Some(path)) = (point_right, lift_path) {
+            match Policy::load(path, robot) {
+                Ok(lift) => {
+                    let lift_right = Arc::new(Mutex::new(lift.mirrored()));
+                    let parts = vec![(lift_right, EXTENSION_LEAD_IN), (point_right, f64::INFINITY)];
+                    self.add_composite(Gesture::G3, parts, None, true);
+                }
+                Err(e) => self.warnings.push(format!("G3: the mirrored paw lift cannot be loaded: {e}")),
+            }
         }
     }
 
-    fn add_composite(&mut self, gesture: Gesture, parts: Vec<(Arc<Mutex<Policy>>, f64)>, default_active: Option<f64>) {
-        if self.programs.contains_key(gesture.name()) {
+    /// Offer `gesture` as `parts` in turn; `replace`: in place of the single policy it has.
+    fn add_composite(
+        &mut self,
+        gesture: Gesture,
+        parts: Vec<(Arc<Mutex<Policy>>, f64)>,
+        default_active: Option<f64>,
+        replace: bool,
+    ) {
+        if self.programs.contains_key(gesture.name()) && !replace {
             return;
         }
         let first = parts[0].0.lock().unwrap_or_else(|e| e.into_inner());

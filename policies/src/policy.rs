@@ -41,6 +41,15 @@ impl Policy {
         &self.checked.manifest
     }
 
+    /// The same network run on the robot's mirror image (left ↔ right), named `<name>_mirror`:
+    /// a front-left policy working the front-right leg.
+    pub fn mirrored(mut self) -> Policy {
+        let m = &mut self.checked.manifest;
+        m.mirror = !m.mirror;
+        m.name = format!("{}_mirror", m.name);
+        self
+    }
+
     /// Warnings from the compatibility check.
     pub fn warnings(&self) -> &[String] {
         &self.checked.warnings

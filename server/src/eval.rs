@@ -25,8 +25,9 @@ pub struct EvalConfig {
     pub randomise_physics: bool,
     /// The leg the gesture lifts (SDK index: FL for G1, G2, G4, G5; FR for G3).
     pub lifted_leg: usize,
-    /// Where the lifted foot should be, body frame, m (the extension gestures G2, G3).
-    pub foot_target: Option<[f64; 3]>,
+    /// Whether the gesture sends the paw to a target (G2, G3, G5): each state is then judged
+    /// against the target its running policy reports (a state without one is off target).
+    pub measures_target: bool,
     /// States run by this policy are rest phases (G4's four-leg stance): not counted as lifts.
     pub rest_policy: Option<String>,
 }
@@ -259,7 +260,9 @@ fn run_episode(
             m.rest_states += 1;
             continue;
         }
-        if let Some(target) = config.foot_target {
+        if config.measures_target
+            && let Some(target) = s.gesture.as_ref().and_then(|g| g.foot_target_body)
+        {
             let foot = pawlink_robot::kinematics::feet_in_body(&s.joints.q)[leg];
             let d = (0..3).map(|i| (foot[i] - target[i]).powi(2)).sum::<f64>().sqrt();
             on_target += usize::from(d < TARGET_TOLERANCE);
@@ -292,7 +295,7 @@ fn run_episode(
         }
     }
     if n > 0 {
-        m.on_target = config.foot_target.map(|_| on_target as f64 / n as f64);
+        m.on_target = config.measures_target.then(|| on_target as f64 / n as f64);
         let n = n as f64;
         m.lift_success = successes as f64 / n;
         m.mean_height /= n;
@@ -352,7 +355,7 @@ pub fn evaluate(
         first_lift_max: lifts.iter().copied().reduce(f64::max),
         first_raise_mean: mean_of(&raises),
         first_raise_max: raises.iter().copied().reduce(f64::max),
-        on_target: config.foot_target.map(|_| mean(|e| e.on_target.unwrap_or(0.0))),
+        on_target: config.measures_target.then(|| mean(|e| e.on_target.unwrap_or(0.0))),
         falls: episodes.iter().filter(|e| e.fell).count(),
         episode_duration: mean(|e| e.duration),
     };

@@ -263,17 +263,27 @@ fn eval(gesture: &str, options: EvalOptions, dir: Option<std::path::PathBuf>) ->
     for warning in library.warnings() {
         eprintln!("pawlink: warning: {warning}");
     }
-    let Some(policy) = library.policy(gesture) else {
+    let Some(program) = library.program(gesture) else {
         eprintln!("pawlink: no policy for {gesture} in {}", dir.display());
         return ExitCode::FAILURE;
     };
-    let (target_height, mirror, foot_target) = {
-        let p = policy.lock().unwrap_or_else(|e| e.into_inner());
-        let m = p.manifest();
-        (m.target_height, m.mirror, m.foot_target_body)
+    // The height the gesture's policies hold, and whether one of them sends the paw to a target.
+    let (target_height, measures_target) = {
+        let manifests: Vec<(f64, bool)> = program
+            .segments
+            .iter()
+            .map(|segment| {
+                let p = segment.policy.lock().unwrap_or_else(|e| e.into_inner());
+                (p.manifest().target_height, p.manifest().foot_target_body.is_some())
+            })
+            .collect();
+        (manifests[0].0, manifests.iter().any(|(_, target)| *target))
     };
-    let lifted_leg = if mirror { pawlink_robot::Leg::FrontRight } else { pawlink_robot::Leg::FrontLeft } as usize;
-    let foot_target = foot_target.map(|t| if mirror { [t[0], -t[1], t[2]] } else { t });
+    let lifted_leg = if gesture == pawlink_robot::Gesture::G3 {
+        pawlink_robot::Leg::FrontRight
+    } else {
+        pawlink_robot::Leg::FrontLeft
+    } as usize;
     let rest_policy = (gesture == pawlink_robot::Gesture::G4).then(|| pawlink_policies::library::STANCE.to_owned());
     let config = pawlink_server::eval::EvalConfig {
         gesture,
@@ -283,7 +293,7 @@ fn eval(gesture: &str, options: EvalOptions, dir: Option<std::path::PathBuf>) ->
         target_height,
         randomise_physics,
         lifted_leg,
-        foot_target,
+        measures_target,
         rest_policy,
     };
     let library: std::sync::Arc<dyn pawlink_robot::GestureLibrary> = std::sync::Arc::new(library);

@@ -196,3 +196,51 @@ fn a_gesture_that_cannot_start_is_a_fault_and_the_motors_stay_damped() {
     assert_eq!(s.activity, Activity::Damped);
     assert!(s.gesture.is_none());
 }
+
+#[test]
+fn pointing_begins_with_the_paw_lift_and_waving_alternates_lift_and_reach() {
+    let library = PolicyLibrary::load_dir(
+        &pawlink_policies::library::shipped_models_dir(),
+        &RobotSpec::go1(Some(pawlink_sim::GO1_MJCF)),
+    )
+    .unwrap();
+    assert_eq!(pawlink_robot::GestureLibrary::available(&library), Gesture::ALL.to_vec());
+    let program = |g: Gesture| {
+        library
+            .program(g)
+            .unwrap()
+            .segments
+            .iter()
+            .map(|s| (s.policy.lock().unwrap().manifest().name.clone(), s.seconds))
+            .collect::<Vec<_>>()
+    };
+    let lead = pawlink_policies::library::EXTENSION_LEAD_IN;
+    assert_eq!(program(Gesture::G2), [("g1".to_owned(), lead), ("g2".to_owned(), f64::INFINITY)]);
+    assert_eq!(program(Gesture::G3), [("g1_mirror".to_owned(), lead), ("g3".to_owned(), f64::INFINITY)]);
+    let waving = pawlink_policies::library::WAVING_SEGMENT;
+    assert_eq!(program(Gesture::G5), [("g1".to_owned(), waving), ("g2".to_owned(), waving)]);
+}
+
+#[test]
+fn g3_lifts_the_front_right_paw_and_points_it_to_its_mirrored_target() {
+    let timing = GestureTiming { settle: 0.5, active: Some(4.0), ret: 1.0 };
+    let mut robot = standing_robot(timing);
+    robot.apply(RobotCommand::Gesture(Gesture::G3));
+    let fr = Leg::FrontRight as usize;
+    let start = robot.time();
+    let (mut judged, mut near) = (0usize, 0usize);
+    run_for(&mut robot, 4.5, |s| {
+        assert!(s.fault.is_none(), "{:?}", s.fault);
+        let Some(g) = &s.gesture else { return };
+        if s.t - start < 2.5 || g.phase != GesturePhase::Active {
+            return;
+        }
+        let target = g.foot_target_body.expect("the extension policy reports its target");
+        assert!(target[1] < 0.0, "a right-side target");
+        let foot = pawlink_robot::kinematics::feet_in_body(&s.joints.q)[fr];
+        let d = (0..3).map(|i| (foot[i] - target[i]).powi(2)).sum::<f64>().sqrt();
+        judged += 1;
+        near += usize::from(d < 0.03 && s.foot_force[fr] < 5.0 && s.foot_force[FL] > 10.0);
+    });
+    assert!(judged > 500 && near as f64 >= 0.9 * judged as f64, "FR on target in {near} of {judged} states");
+}

@@ -21,9 +21,10 @@ fn get(addr: std::net::SocketAddr, path: &str) -> (String, String) {
 async fn the_built_in_model_is_served_without_a_description_folder() {
     let server = common::server().await;
     let addr = server.addr;
-    let (urdf, files) = tokio::task::spawn_blocking(move || (get(addr, "/robot/description.urdf"), get(addr, "/robot/files/go1.urdf")))
-        .await
-        .unwrap();
+    let (urdf, files) =
+        tokio::task::spawn_blocking(move || (get(addr, "/robot/description.urdf"), get(addr, "/robot/files/go1.urdf")))
+            .await
+            .unwrap();
     assert!(urdf.0.contains(" 200 "), "{}", urdf.0);
     assert!(urdf.1.contains(r#"<robot name="go1">"#));
     assert!(files.0.contains(" 404 "), "no folder, no files: {}", files.0);

@@ -121,6 +121,44 @@ test('STOP during G1 lowers the paw at once and leaves the dog standing', { skip
   await context.close();
 });
 
+// G2 and G3 point with the front-left / front-right paw (lift first, then the extension policy
+// sends the paw to its target), G4 lifts and lowers the front-left paw, G5 swings it.
+const COMPOSED = [
+  { gesture: 'G2', button: /Go left/, leg: 1 },
+  { gesture: 'G3', button: /Go right/, leg: 0 },
+  { gesture: 'G4', button: /Waiting/, leg: 1 },
+  { gesture: 'G5', button: /Wave/, leg: 1 },
+];
+
+test('G2–G5 from the page: each lifts its paw (G2/G3 reach their target), shows its phase, and STOP brings it back to four legs', { skip: SPORT_MODE && 'sport mode has no learned gestures' }, async () => {
+  const { page, stream, context } = await operatorPage();
+  await standUp(page, stream);
+  for (const { gesture, button, leg } of COMPOSED) {
+    const control = page.getByRole('button', { name: button });
+    assert.equal(await control.isEnabled(), true, `${gesture} is offered`);
+    const paw = (s) => s.foot_force[leg] < 5 && s.feet[leg].height > 0.03;
+    const watching = stream.collect(`${gesture} running`, 4, (s) => s.gesture?.gesture === gesture && s.gesture.phase === 'active' && paw(s));
+    await control.click();
+    const running = await watching;
+    const last = running.at(-1);
+    assert.ok(last.gesture?.gesture === gesture && paw(last), `${gesture}: the paw of leg ${leg} went up`);
+    await page.waitForFunction((g) => document.getElementById('gesture').innerText.startsWith(`${g}: active`), gesture, { timeout: 10000 });
+    if (gesture === 'G2' || gesture === 'G3') {
+      const held = await stream.collect(`${gesture} pointing`, 2.0);
+      const judged = held.filter((s) => s.gesture?.foot_target_body);
+      const near = judged.filter((s) => Math.hypot(...s.feet[leg].pos_body.map((v, i) => v - s.gesture.foot_target_body[i])) < 0.03);
+      assert.ok(judged.length > 50 && near.length >= 0.9 * judged.length,
+        `${gesture}: the paw within 3 cm of its target in ${near.length} of ${judged.length} states`);
+      if (gesture === 'G3') assert.ok(judged[0].gesture.foot_target_body[1] < 0, 'G3 points to the right');
+    }
+    await page.keyboard.press(' ');
+    const after = await stream.collect(`STOP during ${gesture}`, 4, (s) => s.mode === 'standing' && s.gesture === null && fourFeetDown(s));
+    assert.ok(fourFeetDown(after.at(-1)) && after.at(-1).mode === 'standing', `${gesture}: four feet down after STOP`);
+    assert.ok(after.every((s) => Math.abs(s.base.rpy[0]) < 0.5 && Math.abs(s.base.rpy[1]) < 0.5), `${gesture}: no tipping`);
+  }
+  await context.close();
+});
+
 test('without a joint-level backend the gesture buttons stay disabled', { skip: !SPORT_MODE && 'this backend has the policies' }, async () => {
   const { page, context } = await operatorPage();
   assert.equal(await page.getByRole('button', { name: /Paw lift/ }).isDisabled(), true);

@@ -66,13 +66,18 @@ def export_onnx(actor, path: Path) -> float:
     return float(np.abs(got - expected).max())
 
 
-def training_summary(run_stage_dir: Path) -> dict:
-    """Figures of the last iterations of a stage's log."""
+def training_summary(run_stage_dir: Path, iterations: int | None = None) -> dict:
+    """Figures of the last iterations of a stage's log, up to `iterations` (the checkpoint's,
+    when it is an earlier one than the log's end)."""
     log = run_stage_dir / "log.csv"
     if not log.exists():
         return {}
     with open(log, newline="") as f:
         rows = list(csv.DictReader(f))
+    if iterations is not None:
+        rows = rows[:iterations]
+    if not rows:
+        return {}
     tail = rows[-10:]
 
     def mean(key: str):
@@ -193,7 +198,9 @@ def main(argv=None) -> int:
     if diff > ONNX_TOLERANCE:
         print(f"export: onnxruntime differs from torch by {diff:.2e} (> {ONNX_TOLERANCE})", file=sys.stderr)
         return 1
-    training = training_summary(a.checkpoint.parent)
+    # The checkpoint's last iteration (0-based): the log's rows up to it describe this policy.
+    saved_iteration = torch.load(a.checkpoint, weights_only=False).get("iteration")
+    training = training_summary(a.checkpoint.parent, None if saved_iteration is None else saved_iteration + 1)
     training["onnx_vs_torch_max_abs"] = diff
     (a.out / f"{name}.json").write_text(
         json.dumps(manifest(name, a.gesture, stage, onnx_path.name, training, a.mirror), indent=1, allow_nan=False)
