@@ -10,7 +10,10 @@
 //!   docs/gesture-accuracy.md; `cargo xtask fit-fingers [--cv]` refits the finger network of
 //!   those rules;
 //! - `cargo xtask train [ARGS…]`: train policies (`python -m pawlink_train.train ARGS`) in the
-//!   cached training environment; `cargo xtask export-policy [ARGS…]` exports one to ONNX.
+//!   cached training environment; `cargo xtask export-policy [ARGS…]` exports one to ONNX;
+//! - `cargo xtask ablation`, `cargo xtask seeds [N]`: the curriculum ablation and the seed
+//!   study of policies/RESULTS.md, each end to end (train what is missing, export, evaluate,
+//!   plot, print the table).
 
 mod bench;
 mod fit_fingers;
@@ -19,6 +22,7 @@ mod head_media;
 mod models;
 mod setup;
 mod shell;
+mod studies;
 mod test;
 mod train;
 mod web_assets;
@@ -39,7 +43,7 @@ fn demo(root: &Path, args: &[String]) -> Result<(), String> {
     shell::run(root, &root.join("target/release/pawlink").to_string_lossy(), &serve)
 }
 
-const USAGE: &str = "usage: cargo xtask <demo [ARGS…] | test | bench | setup [--tests] | gen-models | gesture-report | fit-fingers [--cv] | train [ARGS…] | export-policy [ARGS…]>";
+const USAGE: &str = "usage: cargo xtask <demo [ARGS…] | test | bench | setup [--tests] | gen-models | gesture-report | fit-fingers [--cv] | train [ARGS…] | export-policy [ARGS…] | ablation | seeds [N]>";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -57,6 +61,8 @@ fn main() -> ExitCode {
         Some("gen-models") => models::write_all(&root).map_err(|e| e.to_string()),
         Some("train") => train::module(&root, "train", &args[1..]),
         Some("export-policy") => train::module(&root, "export", &args[1..]),
+        Some("ablation") => studies::ablation(&root),
+        Some("seeds") => studies::seeds(&root, &args[1..]),
         _ => Err(USAGE.to_owned()),
     };
     match result {
