@@ -20,10 +20,13 @@ use crate::limits::{RateLimit, origin_allowed};
 
 /// How long a new connection may take to say `hello`.
 const HELLO_TIMEOUT: Duration = Duration::from_secs(5);
-/// Interval of the server's pings.
-const PING_INTERVAL: Duration = Duration::from_millis(150);
-/// A connection that answers nothing for this long is closed (and an operator loses control).
-pub const LIVENESS_TIMEOUT: Duration = Duration::from_millis(1000);
+/// Interval of the server's pings (also how often silence is checked).
+const PING_INTERVAL: Duration = Duration::from_millis(100);
+/// The deadman: an operator whose connection answers nothing for this long is dropped, which
+/// stops the robot (a walk ends in a stand, a gesture returns to the stand).
+pub const OPERATOR_LIVENESS: Duration = Duration::from_millis(500);
+/// A viewer that answers nothing for this long is closed (it moves nothing: more patience).
+pub const VIEWER_LIVENESS: Duration = Duration::from_millis(1000);
 /// Longest wait for a client to take a frame before it counts as stuck.
 const SEND_TIMEOUT: Duration = Duration::from_secs(1);
 
@@ -149,6 +152,7 @@ impl Session {
         let mut updates = self.app.control.subscribe();
         let mut ping = tokio::time::interval(PING_INTERVAL);
         let mut last_heard = Instant::now();
+        let liveness = if self.role == Role::Operator { OPERATOR_LIVENESS } else { VIEWER_LIVENESS };
         loop {
             tokio::select! {
                 incoming = self.socket.recv() => {
@@ -188,7 +192,7 @@ impl Session {
                     Err(RecvError::Closed) => return,
                 },
                 _ = ping.tick() => {
-                    if last_heard.elapsed() > LIVENESS_TIMEOUT {
+                    if last_heard.elapsed() > liveness {
                         tracing::info!(client = self.client, "no answer to pings: closing");
                         self.close(close_code::AWAY, "no answer to pings").await;
                         return;
