@@ -202,11 +202,15 @@ function addEvent(e) {
 
 /** Send a command; its id (a positive number), or 0 when there is no connection. Its ack comes
  * as a `pawlink-ack` event on window ({id, command, status, ms}). */
-function send(command) {
+/** Send `command`; `source` ({ kind: 'button' | 'key' | 'gesture', gesture, latency_ms }) goes
+ * to the server's event log. Returns the command's id (0 when not connected). */
+function send(command, source) {
   if (!socket || socket.readyState !== WebSocket.OPEN || !role) return 0;
   const id = nextId++;
   pending.set(id, { command, sentAt: performance.now() });
-  socket.send(JSON.stringify({ type: 'command', id, command }));
+  const message = { type: 'command', id, command };
+  if (source) message.source = source;
+  socket.send(JSON.stringify(message));
   return id;
 }
 
@@ -214,7 +218,7 @@ function send(command) {
 window.pawlink = { send, isOperator: () => role === 'operator' };
 
 for (const button of ui.buttons) {
-  button.addEventListener('click', () => send(button.dataset.command));
+  button.addEventListener('click', () => send(button.dataset.command, { kind: 'button' }));
 }
 
 const keyAliases = { '=': '+', '_': '-' };
@@ -227,7 +231,7 @@ document.addEventListener('keydown', (e) => {
   const button = ui.buttons.find((b) => b.dataset.key === key);
   if (button && !button.disabled) {
     e.preventDefault();
-    send(button.dataset.command);
+    send(button.dataset.command, { kind: 'key' });
   }
 });
 

@@ -165,7 +165,8 @@ function frame() {
 function emit(e, t) {
   stats.emitted.push(e.command);
   const practice = ui.practice.checked || !ui.send.checked || calibration.active;
-  const id = !practice && window.pawlink.isOperator() && window.pawlink.send(e.command);
+  const source = { kind: 'gesture', gesture: e.gesture, latency_ms: Math.round((performance.now() - t) * 10) / 10 };
+  const id = !practice && window.pawlink.isOperator() && window.pawlink.send(e.command, source);
   if (id) {
     sentIds.add(id);
     record(stats.frameToCommand, performance.now() - t);

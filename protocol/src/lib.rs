@@ -8,7 +8,8 @@ pub mod state;
 
 pub use command::{Command, UnknownCommand};
 pub use messages::{
-    AckStatus, ClientMessage, DecodeError, ErrorCode, Event, EventKind, Role, ServerMessage, Welcome, decode_client,
+    AckStatus, ClientMessage, CommandSource, DecodeError, ErrorCode, Event, EventKind, MAX_GESTURE_NAME, Role,
+    ServerMessage, SourceKind, Welcome, decode_client,
 };
 pub use state::{
     BaseState, CRITICAL_BATTERY_PERCENT, FootState, GestureState, Health, JointState, LOW_BATTERY_PERCENT, Mode,

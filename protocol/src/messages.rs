@@ -34,7 +34,55 @@ pub enum ClientMessage {
         id: u64,
         /// The command.
         command: Command,
+        /// Where it came from (for the event log); optional.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        source: Option<CommandSource>,
     },
+}
+
+/// What made a client send a command: a button, a key, or a recognised gesture.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SourceKind {
+    /// A button on the page.
+    Button,
+    /// A keyboard shortcut.
+    Key,
+    /// A hand or head gesture seen by the camera.
+    Gesture,
+}
+
+/// Where a command came from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CommandSource {
+    /// Button, key or gesture.
+    pub kind: SourceKind,
+    /// The recognised gesture (`OPEN_PALM`, `NOD`, …), for a gesture: at most
+    /// [`MAX_GESTURE_NAME`] letters, digits and `_`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gesture: Option<String>,
+    /// Camera frame → command sent, ms, for a gesture.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub latency_ms: Option<f64>,
+}
+
+/// Longest gesture name a command's source may carry.
+pub const MAX_GESTURE_NAME: usize = 32;
+
+impl CommandSource {
+    /// Why this source is not acceptable, if it is not.
+    fn problem(&self) -> Option<&'static str> {
+        if let Some(name) = &self.gesture
+            && (name.len() > MAX_GESTURE_NAME || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'))
+        {
+            return Some("source.gesture must be at most 32 letters, digits or _");
+        }
+        if self.latency_ms.is_some_and(|ms| !(ms.is_finite() && (0.0..=60_000.0).contains(&ms))) {
+            return Some("source.latency_ms must be a number of milliseconds from 0 to 60000");
+        }
+        None
+    }
 }
 
 /// Outcome of a command.
@@ -226,7 +274,22 @@ fn decode_command(object: &serde_json::Map<String, Value>) -> Result<ClientMessa
         command_id: Some(id),
         ..DecodeError::new(ErrorCode::UnknownCommand, e.to_string())
     })?;
-    Ok(ClientMessage::Command { id, command })
+    let source = match object.get("source") {
+        None | Some(Value::Null) => None,
+        Some(value) => {
+            let bad = |message: String| DecodeError {
+                command_id: Some(id),
+                ..DecodeError::new(ErrorCode::BadMessage, message)
+            };
+            let source: CommandSource =
+                serde_json::from_value(value.clone()).map_err(|e| bad(format!("bad command source: {e}")))?;
+            if let Some(problem) = source.problem() {
+                return Err(bad(problem.to_owned()));
+            }
+            Some(source)
+        }
+    };
+    Ok(ClientMessage::Command { id, command, source })
 }
 
 #[cfg(test)]
@@ -245,8 +308,38 @@ mod tests {
         );
         assert_eq!(
             decode_client(r#"{"type":"command","id":7,"command":"STAND"}"#).unwrap(),
-            ClientMessage::Command { id: 7, command: Command::Stand }
+            ClientMessage::Command { id: 7, command: Command::Stand, source: None }
         );
+        assert_eq!(
+            decode_client(
+                r#"{"type":"command","id":8,"command":"MOVE_FWD","source":{"kind":"gesture","gesture":"OPEN_PALM","latency_ms":45.5}}"#
+            )
+            .unwrap(),
+            ClientMessage::Command {
+                id: 8,
+                command: Command::MoveFwd,
+                source: Some(CommandSource {
+                    kind: SourceKind::Gesture,
+                    gesture: Some("OPEN_PALM".into()),
+                    latency_ms: Some(45.5)
+                })
+            }
+        );
+    }
+
+    #[test]
+    fn a_bad_source_is_refused_with_the_commands_id() {
+        for bad in [
+            r#"{"kind":"telepathy"}"#,
+            r#"{"kind":"gesture","gesture":"<script>"}"#,
+            r#"{"kind":"gesture","latency_ms":-1}"#,
+            r#"{"kind":"button","extra":1}"#,
+            r#"5"#,
+        ] {
+            let err =
+                decode_client(&format!(r#"{{"type":"command","id":9,"command":"STOP","source":{bad}}}"#)).unwrap_err();
+            assert_eq!((err.code, err.command_id), (ErrorCode::BadMessage, Some(9)), "{bad}");
+        }
     }
 
     #[test]

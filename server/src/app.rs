@@ -100,6 +100,8 @@ pub struct ServerConfig {
     pub policies: Option<std::path::PathBuf>,
     /// A robot description (URDF and meshes) for the 3D viewer; `None`: the built-in model.
     pub robot_description: Option<std::path::PathBuf>,
+    /// The SQLite event log's file; `None`: no log.
+    pub event_log: Option<std::path::PathBuf>,
 }
 
 impl Default for ServerConfig {
@@ -113,6 +115,7 @@ impl Default for ServerConfig {
             go1: Go1Config::default(),
             policies: None,
             robot_description: None,
+            event_log: None,
         }
     }
 }
@@ -141,11 +144,27 @@ pub struct AppState {
     pub gestures: Vec<String>,
     /// The robot description the viewer draws, when one was given (else the built-in model).
     pub robot_description: Option<crate::robot_files::RobotDescription>,
+    /// The event log, when the server keeps one.
+    pub event_log: Option<std::sync::Arc<crate::event_log::EventLog>>,
     operator: Mutex<Option<OperatorSlot>>,
     next_client: AtomicU64,
 }
 
 impl AppState {
+    /// Log `entry` (no wait), when the server keeps a log.
+    pub fn log(&self, category: crate::event_log::Category, entry: crate::event_log::Entry) {
+        if let Some(log) = &self.event_log {
+            log.write(category, entry);
+        }
+    }
+
+    /// Count and log a refused request.
+    pub fn refusal(&self, kind: &str, client: Option<u64>, peer: Option<SocketAddr>, detail: impl Into<String>) {
+        if let Some(log) = &self.event_log {
+            log.refusal(kind, client, peer.map(|p| p.to_string()), detail.into());
+        }
+    }
+
     /// A fresh connection id.
     pub fn next_client_id(&self) -> u64 {
         self.next_client.fetch_add(1, Ordering::Relaxed) + 1
@@ -234,6 +253,9 @@ pub enum StartError {
     /// The robot description folder cannot be used.
     #[error(transparent)]
     RobotDescription(#[from] crate::robot_files::DescriptionError),
+    /// The event log cannot be opened.
+    #[error(transparent)]
+    EventLog(#[from] crate::event_log::LogError),
     /// The address could not be bound.
     #[error("cannot listen on {addr}: {source}")]
     Bind {
@@ -247,9 +269,14 @@ pub enum StartError {
 async fn healthz(
     axum::extract::State(app): axum::extract::State<std::sync::Arc<AppState>>,
 ) -> axum::Json<serde_json::Value> {
-    axum::Json(
-        serde_json::json!({ "status": "ok", "robot": app.robot_name, "protocol": pawlink_protocol::PROTOCOL_VERSION }),
-    )
+    let refused = app.event_log.as_ref().map(|log| log.refusal_counts()).unwrap_or_default();
+    axum::Json(serde_json::json!({
+        "status": "ok",
+        "robot": app.robot_name,
+        "protocol": pawlink_protocol::PROTOCOL_VERSION,
+        "event_log": app.event_log.is_some(),
+        "refused": refused,
+    }))
 }
 
 /// Content-Security-Policy of every response: only the page's own origin.
@@ -274,6 +301,10 @@ fn router(state: std::sync::Arc<AppState>) -> Router {
         .route("/face-mesh-frame.html", get(crate::assets::face_mesh_frame))
         .route("/ws", get(crate::session::upgrade))
         .route("/assets/{*path}", get(crate::assets::generated))
+        .route("/history", get(crate::assets::history))
+        .route("/history/events.json", get(crate::history::events_json))
+        .route("/history/events.csv", get(crate::history::events_csv))
+        .route("/history/sessions.json", get(crate::history::sessions))
         .route("/robot/description.urdf", get(crate::robot_files::description))
         .route("/robot/files/{*path}", get(crate::robot_files::file))
         .route("/{*path}", get(crate::assets::file))
@@ -314,6 +345,12 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
     // Checked before anything starts: a bad folder must not leave a robot running.
     let robot_description =
         config.robot_description.as_deref().map(crate::robot_files::RobotDescription::open).transpose()?;
+    let event_log = config
+        .event_log
+        .as_deref()
+        .map(|path| crate::event_log::EventLog::open(path, config.robot.name()))
+        .transpose()?
+        .map(std::sync::Arc::new);
     let joint_mode = config.robot == RobotKind::Go1 && config.go1.level == Go1Level::Low;
     let mut gestures = Vec::new();
     let (robot, backend): (_, Box<dyn std::any::Any + Send>) = match config.robot {
@@ -359,7 +396,7 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
     if joint_mode {
         arbiter = arbiter.without_walking(NO_WALKING_IN_JOINT_MODE);
     }
-    let control = control::spawn(arbiter, robot, robot_name);
+    let control = control::spawn(arbiter, robot, robot_name, event_log.clone());
     let viewer = (!config.bind.ip().is_loopback()).then(generate_token);
     let tokens = Tokens { operator: config.operator_token.clone().unwrap_or_else(generate_token), viewer };
     let state = std::sync::Arc::new(AppState {
@@ -370,6 +407,7 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         static_dir: crate::assets::find_static_dir(),
         gestures: gestures.iter().map(|g| g.to_string()).collect(),
         robot_description,
+        event_log,
         operator: Mutex::new(None),
         next_client: AtomicU64::new(0),
     });

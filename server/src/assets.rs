@@ -47,6 +47,11 @@ const ASSETS: &[Asset] = &[
         body: include_bytes!("../../web/viewer.js"),
     },
     Asset {
+        path: "history.js",
+        content_type: "text/javascript; charset=utf-8",
+        body: include_bytes!("../../web/history.js"),
+    },
+    Asset {
         path: "replay.html",
         content_type: "text/html; charset=utf-8",
         body: include_bytes!("../../web/replay.html"),
@@ -87,11 +92,28 @@ pub async fn index() -> Response {
     respond(&ASSETS[0])
 }
 
+/// `GET /history`: the event log's page (filters, CSV export).
+pub async fn history() -> Response {
+    (
+        [(header::CONTENT_TYPE, "text/html; charset=utf-8"), (header::CACHE_CONTROL, "no-cache")],
+        include_bytes!("../../web/history.html").as_slice(),
+    )
+        .into_response()
+}
+
 /// `GET /{*path}`: an embedded file, or 404. Only exact names match: no file system access.
-pub async fn file(Path(path): Path<String>) -> Response {
+pub async fn file(
+    axum::extract::State(app): axum::extract::State<std::sync::Arc<crate::AppState>>,
+    Path(path): Path<String>,
+) -> Response {
     match ASSETS.iter().find(|a| a.path == path) {
         Some(asset) => respond(asset),
-        None => (StatusCode::NOT_FOUND, "not found").into_response(),
+        None => {
+            if !safe_relative(&path) {
+                app.refusal("bad_path", None, None, format!("/{}", path.chars().take(200).collect::<String>()));
+            }
+            (StatusCode::NOT_FOUND, "not found").into_response()
+        }
     }
 }
 
@@ -138,6 +160,7 @@ pub async fn generated(
     let not_found = || (StatusCode::NOT_FOUND, "not found").into_response();
     let Some(root) = app.static_dir.as_ref() else { return not_found() };
     if !safe_relative(&path) {
+        app.refusal("bad_path", None, None, format!("/assets/{}", path.chars().take(200).collect::<String>()));
         return not_found();
     }
     let file = root.join(&path);

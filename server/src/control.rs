@@ -2,6 +2,7 @@
 //! requests; it answers each command, streams the state at 50 Hz and broadcasts events, so that
 //! every client sees one ordered story.
 
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use axum::extract::ws::Utf8Bytes;
@@ -12,6 +13,7 @@ use pawlink_robot::{RobotLink, RobotSnapshot};
 use tokio::sync::{broadcast, mpsc, oneshot};
 
 use crate::arbiter::{Arbiter, Decision, Rejection};
+use crate::event_log::{Category, Entry, EventLog};
 
 /// If the robot's time stands still this long, the robot counts as lost.
 const ROBOT_SILENCE: Duration = Duration::from_millis(500);
@@ -25,6 +27,8 @@ pub struct Verdict {
     pub reason: Option<String>,
     /// The rejection, for sessions that report some kinds as errors too.
     pub rejection: Option<Rejection>,
+    /// Robot time of the decision, s.
+    pub robot_t: f64,
 }
 
 enum Request {
@@ -76,10 +80,11 @@ struct Actor {
     snapshot: RobotSnapshot,
     last_progress: Instant,
     operator: Option<u64>,
+    log: Option<Arc<EventLog>>,
 }
 
-/// Start the control actor for `robot`.
-pub fn spawn(arbiter: Arbiter, robot: RobotLink, robot_name: &str) -> ControlHandle {
+/// Start the control actor for `robot`; its events also go to `log`.
+pub fn spawn(arbiter: Arbiter, robot: RobotLink, robot_name: &str, log: Option<Arc<EventLog>>) -> ControlHandle {
     let (requests, inbox) = mpsc::channel(64);
     let (updates, _) = broadcast::channel(256);
     let actor = Actor {
@@ -90,6 +95,7 @@ pub fn spawn(arbiter: Arbiter, robot: RobotLink, robot_name: &str) -> ControlHan
         updates: updates.clone(),
         last_progress: Instant::now(),
         operator: None,
+        log,
     };
     tokio::spawn(actor.run(inbox));
     ControlHandle { requests, updates }
@@ -116,11 +122,17 @@ impl Actor {
                 self.refresh();
                 let decision = self.arbiter.command(command, role, self.snapshot.t);
                 let verdict = match &decision.verdict {
-                    Some(Ok(note)) => Verdict { status: AckStatus::Accepted, reason: note.clone(), rejection: None },
+                    Some(Ok(note)) => Verdict {
+                        status: AckStatus::Accepted,
+                        reason: note.clone(),
+                        rejection: None,
+                        robot_t: self.snapshot.t,
+                    },
                     Some(Err(why)) => Verdict {
                         status: AckStatus::Rejected,
                         reason: Some(why.to_string()),
                         rejection: Some(why.clone()),
+                        robot_t: self.snapshot.t,
                     },
                     None => unreachable!("the arbiter gives every command a verdict"),
                 };
@@ -199,6 +211,21 @@ impl Actor {
     fn publish_event(&self, kind: EventKind, motion: Option<pawlink_protocol::Motion>, detail: Option<String>) {
         tracing::info!(event = ?kind, ?motion, detail = detail.as_deref().unwrap_or(""), "event");
         let event = Event { t: self.snapshot.t, event: kind, motion, mode: self.arbiter.mode(), detail };
+        if let Some(log) = &self.log {
+            let name = |v: serde_json::Value| v.as_str().map(str::to_owned).unwrap_or_default();
+            let kind = name(serde_json::to_value(event.event).unwrap_or_default());
+            let motion = event.motion.map(|m| name(serde_json::to_value(m).unwrap_or_default()));
+            let detail = [motion, event.detail.clone()].into_iter().flatten().collect::<Vec<_>>().join(": ");
+            log.write(
+                Category::Event,
+                Entry {
+                    robot_t: Some(event.t),
+                    kind,
+                    detail: (!detail.is_empty()).then_some(detail),
+                    ..Entry::default()
+                },
+            );
+        }
         self.broadcast(&ServerMessage::Event(event));
     }
 

@@ -12,6 +12,8 @@ pub mod assets;
 pub mod auth;
 pub mod control;
 pub mod eval;
+pub mod event_log;
+pub mod history;
 pub mod limits;
 pub mod robot_files;
 pub mod session;

@@ -66,6 +66,13 @@ enum CliCommand {
         /// project's own Go1 model.
         #[arg(long)]
         robot_description: Option<std::path::PathBuf>,
+        /// The event log (SQLite): sessions, clients, commands with their source, motions,
+        /// faults, refused requests. Default: ~/.local/state/pawlink/events.sqlite.
+        #[arg(long, conflicts_with = "no_event_log")]
+        event_log: Option<std::path::PathBuf>,
+        /// Keep no event log.
+        #[arg(long)]
+        no_event_log: bool,
     },
     /// Evaluate a deployed gesture policy in the simulation and print its metrics.
     Eval {
@@ -117,6 +124,15 @@ enum CliCommand {
     },
 }
 
+/// `~/.local/state/pawlink/events.sqlite` (`$XDG_STATE_HOME/pawlink/…` where set); none
+/// without a home.
+fn default_event_log() -> Option<std::path::PathBuf> {
+    let state = std::env::var_os("XDG_STATE_HOME")
+        .map(std::path::PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| std::path::PathBuf::from(h).join(".local/state")))?;
+    Some(state.join("pawlink/events.sqlite"))
+}
+
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(
@@ -125,7 +141,7 @@ fn main() -> ExitCode {
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
-    let (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds, robot_description) =
+    let (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds, robot_description, event_log) =
         match Cli::parse().command {
             CliCommand::Serve {
                 robot,
@@ -139,10 +155,23 @@ fn main() -> ExitCode {
                 policies,
                 gesture_seconds,
                 robot_description,
+                event_log,
+                no_event_log,
             } => {
                 let go1 =
                     pawlink_server::Go1Config { level: go1_level, high: go1_high, low: go1_low, local: go1_local };
-                (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds, robot_description)
+                let event_log = if no_event_log { None } else { event_log.or_else(default_event_log) };
+                (
+                    robot,
+                    bind,
+                    operator_token,
+                    walk_timeout,
+                    go1,
+                    policies,
+                    gesture_seconds,
+                    robot_description,
+                    event_log,
+                )
             }
             CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics, trace } => {
                 let options = EvalOptions { episodes, seconds, seed, json, randomise_physics, trace };
@@ -182,6 +211,7 @@ fn main() -> ExitCode {
         sim,
         policies,
         robot_description,
+        event_log,
     };
     let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
     runtime.block_on(async move {

@@ -117,6 +117,7 @@ pub async fn file(State(app): State<std::sync::Arc<AppState>>, UrlPath(path): Ur
     let not_found = || (StatusCode::NOT_FOUND, "not found").into_response();
     let Some(description) = app.robot_description.as_ref() else { return not_found() };
     if !crate::assets::safe_relative(&path) {
+        app.refusal("bad_path", None, None, format!("/robot/files/{}", path.chars().take(200).collect::<String>()));
         return not_found();
     }
     match description.root.join(&path).canonicalize() {

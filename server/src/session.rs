@@ -16,6 +16,7 @@ use tokio::sync::broadcast::error::RecvError;
 
 use crate::AppState;
 use crate::arbiter::{Rejection, SPEED_LEVELS};
+use crate::event_log::{Category, Entry};
 use crate::limits::{RateLimit, origin_allowed};
 
 /// How long a new connection may take to say `hello`.
@@ -38,12 +39,21 @@ pub async fn upgrade(
     headers: HeaderMap,
 ) -> Response {
     if !origin_allowed(&headers) {
-        tracing::warn!(%peer, origin = ?headers.get(axum::http::header::ORIGIN), "websocket from a foreign origin refused");
+        let origin = headers.get(axum::http::header::ORIGIN).and_then(|o| o.to_str().ok()).unwrap_or("?").to_owned();
+        tracing::warn!(%peer, origin, "websocket from a foreign origin refused");
+        app.refusal(
+            "foreign_origin",
+            None,
+            Some(peer),
+            format!("Origin {}", origin.chars().take(200).collect::<String>()),
+        );
         return (StatusCode::FORBIDDEN, "websocket connections are accepted from this server's own page only")
             .into_response();
     }
     ws.max_frame_size(MAX_FRAME_BYTES).max_message_size(MAX_FRAME_BYTES).on_upgrade(move |socket| async move {
-        Session { socket, app, peer, client: 0, role: Role::Viewer, rate: RateLimit::default() }.run().await;
+        Session { socket, app, peer, client: 0, role: Role::Viewer, rate: RateLimit::default(), last_flood_row: None }
+            .run()
+            .await;
     })
 }
 
@@ -54,6 +64,20 @@ struct Session {
     client: u64,
     role: Role,
     rate: RateLimit,
+    /// When this connection's last rate-limit refusal was written (a flood writes one a second).
+    last_flood_row: Option<Instant>,
+}
+
+/// The log's name of an error code (`unauthorized`, `bad_json`, …).
+fn code_name(code: ErrorCode) -> String {
+    serde_json::to_value(code).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default()
+}
+
+fn role_name(role: Role) -> &'static str {
+    match role {
+        Role::Operator => "operator",
+        Role::Viewer => "viewer",
+    }
 }
 
 fn to_text(message: &ServerMessage) -> Message {
@@ -77,6 +101,7 @@ impl Session {
     /// Refuse the handshake: an error message, then a close frame with the same reason.
     async fn refuse(&mut self, code: ErrorCode, reason: &str) {
         tracing::info!(client = self.client, peer = %self.peer, reason, "connection refused");
+        self.app.refusal(&code_name(code), Some(self.client), Some(self.peer), reason);
         self.send_error(code, reason).await;
         self.close(close_code::POLICY, reason).await;
     }
@@ -85,7 +110,17 @@ impl Session {
         self.client = self.app.next_client_id();
         let Some(role) = self.handshake().await else { return };
         self.role = role;
+        let (client, peer) = (self.client, self.peer.to_string());
+        let connection = move |kind: &str| Entry {
+            kind: kind.to_owned(),
+            client: Some(client),
+            role: Some(role_name(role).to_owned()),
+            peer: Some(peer.clone()),
+            ..Entry::default()
+        };
+        self.app.log(Category::Client, connection("connected"));
         self.serve().await;
+        self.app.log(Category::Client, connection("disconnected"));
         if self.role == Role::Operator {
             self.app.release_operator(self.client);
             self.app.control.operator_lost(self.client).await;
@@ -164,6 +199,7 @@ impl Session {
                             // sending its huge frame usually sees the connection reset first.
                             let too_big = e.to_string().contains("limit exceeded");
                             if too_big {
+                                self.app.refusal("frame_too_large", Some(self.client), Some(self.peer), "a frame over 64 KiB");
                                 self.close(close_code::SIZE, "frame larger than 64 KiB").await;
                             }
                             tracing::info!(client = self.client, error = %e, "connection error");
@@ -209,6 +245,12 @@ impl Session {
     async fn on_text(&mut self, text: &str, received_at: Instant) -> bool {
         if !self.rate.allow(received_at) {
             tracing::warn!(client = self.client, "message dropped: over the rate limit");
+            if self.last_flood_row.is_none_or(|at| received_at.duration_since(at) >= Duration::from_secs(1)) {
+                self.last_flood_row = Some(received_at);
+                self.app.refusal("rate_limited", Some(self.client), Some(self.peer), "over 20 messages a second");
+            } else if let Some(log) = &self.app.event_log {
+                log.count_refusal("rate_limited");
+            }
             if !self.send_error(ErrorCode::RateLimited, "too many messages: slow down").await {
                 return false;
             }
@@ -219,12 +261,13 @@ impl Session {
                 _ => true,
             };
         }
-        let (id, command) = match decode_client(text) {
-            Ok(ClientMessage::Command { id, command }) => (id, command),
+        let (id, command, source) = match decode_client(text) {
+            Ok(ClientMessage::Command { id, command, source }) => (id, command, source),
             Ok(ClientMessage::Hello { .. }) => {
                 return self.send_error(ErrorCode::AlreadyGreeted, "hello was already sent on this connection").await;
             }
             Err(e) => {
+                self.app.refusal(&code_name(e.code), Some(self.client), Some(self.peer), e.message.clone());
                 if !self.send(to_text(&e.to_message())).await {
                     return false;
                 }
@@ -241,6 +284,24 @@ impl Session {
             return false;
         }
         tracing::info!(client = self.client, %command, status = ?verdict.status, reason = verdict.reason.as_deref().unwrap_or(""), "command");
+        if let Some(log) = &self.app.event_log {
+            // Committed before the ack: what the client was told survives a crash.
+            let status = match verdict.status {
+                AckStatus::Accepted => "accepted",
+                AckStatus::Rejected => "rejected",
+            };
+            let entry = Entry {
+                robot_t: Some(verdict.robot_t),
+                kind: command.to_string(),
+                client: Some(self.client),
+                role: Some(role_name(self.role).to_owned()),
+                source,
+                status: Some(status.to_owned()),
+                detail: verdict.reason.clone(),
+                ..Entry::default()
+            };
+            log.commit(Category::Command, entry).await;
+        }
         self.send_ack(id, verdict.status, verdict.reason).await
     }
 

@@ -1,0 +1,58 @@
+// The event log's page: filters → /history/events.json, a table, the same filters as a CSV link.
+const el = (id) => document.getElementById(id);
+const status = el('history-status');
+
+function params() {
+  const p = new URLSearchParams();
+  const add = (key, value) => { if (value !== '' && value !== null && value !== undefined) p.set(key, value); };
+  add('session', el('f-session').value);
+  add('category', el('f-category').value);
+  add('kind', el('f-kind').value.trim());
+  add('client', el('f-client').value);
+  add('limit', el('f-limit').value);
+  return p;
+}
+
+function cell(text) {
+  const td = document.createElement('td');
+  td.textContent = text ?? '';
+  return td;
+}
+
+async function loadSessions() {
+  const response = await fetch('/history/sessions.json');
+  if (!response.ok) { status.textContent = await response.text(); return false; }
+  const { current, sessions } = await response.json();
+  const select = el('f-session');
+  for (const s of sessions) {
+    const option = document.createElement('option');
+    option.value = String(s.id);
+    option.textContent = `#${s.id} ${new Date(s.started_ms).toLocaleString()} (${s.robot}, ${s.rows} rows)${s.id === current ? ' — this run' : ''}`;
+    select.append(option);
+  }
+  select.value = String(current);
+  return true;
+}
+
+async function refresh() {
+  const p = params();
+  el('csv').href = `/history/events.csv?${p}`;
+  const response = await fetch(`/history/events.json?${p}`);
+  if (!response.ok) { status.textContent = `Cannot read the log: ${await response.text()}`; return; }
+  const { rows } = await response.json();
+  const body = el('history').tBodies[0];
+  body.replaceChildren(...rows.map((r) => {
+    const tr = document.createElement('tr');
+    tr.dataset.category = r.category;
+    const source = r.source === 'gesture' ? `gesture ${r.gesture ?? ''}${r.latency_ms != null ? ` (${r.latency_ms.toFixed(0)} ms)` : ''}` : r.source;
+    tr.append(cell(new Date(r.at_ms).toLocaleTimeString()), cell(r.robot_t != null ? r.robot_t.toFixed(2) : ''), cell(r.category),
+      cell(r.kind), cell(r.client != null ? `${r.client}${r.role ? ` ${r.role}` : ''}` : ''), cell(source), cell(r.status), cell(r.detail));
+    return tr;
+  }));
+  status.textContent = `${rows.length} rows, newest first.`;
+}
+
+el('filters').addEventListener('submit', (e) => { e.preventDefault(); refresh(); });
+for (const id of ['f-session', 'f-category', 'f-limit']) el(id).addEventListener('change', refresh);
+setInterval(() => { if (el('f-live').checked) refresh(); }, 2000);
+if (await loadSessions()) refresh();
