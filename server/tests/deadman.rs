@@ -24,16 +24,12 @@ async fn operator_that_falls_silent(
         let command = json!({"type": "command", "id": id + 1, "command": command});
         ws.send(Message::Text(command.to_string().into())).await.unwrap();
     }
-    let mut last_t = 0.0;
     loop {
         let frame = tokio::time::timeout(PATIENCE, ws.next()).await.expect("the stream goes on").unwrap().unwrap();
         if let Message::Text(text) = frame {
             let msg: Value = serde_json::from_str(text.as_str()).unwrap();
-            if msg["type"] == "state" {
-                last_t = msg["t"].as_f64().unwrap();
-                if until(&msg) {
-                    return (ws, last_t);
-                }
+            if msg["type"] == "state" && until(&msg) {
+                return (ws, msg["t"].as_f64().unwrap());
             }
         }
     }
@@ -72,5 +68,10 @@ async fn a_silent_operator_during_a_gesture_brings_the_paw_back_to_the_stand() {
     assert!(dropped["t"].as_f64().unwrap() - silent_at <= 0.65);
     let (state, back) = viewer.until(4.0, |s| s["mode"] == "standing" && s["gesture"].is_null()).await;
     assert!(back, "the gesture returned to the stand: {state}");
-    assert!(state["foot_force"].as_array().unwrap().iter().all(|f| f.as_f64().unwrap() > 10.0), "four feet down");
+    // Four feet down once the stand controller has taken over (a second later).
+    let (settled, _) = viewer.until(1.0, |_| false).await;
+    assert!(
+        settled["foot_force"].as_array().unwrap().iter().all(|f| f.as_f64().unwrap() > 10.0),
+        "four feet down: {settled}"
+    );
 }
