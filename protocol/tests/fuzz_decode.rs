@@ -6,8 +6,23 @@ use pawlink_protocol::{ClientMessage, Command, ErrorCode, decode_client};
 use proptest::prelude::*;
 
 const COMMANDS: [&str; 17] = [
-    "STAND", "SIT", "MOVE_FWD", "MOVE_BWD", "TURN_LEFT", "TURN_RIGHT", "STOP", "SPEED_UP", "SPEED_DOWN", "ESTOP", "RESET",
-    "G1", "G2", "G3", "G4", "G5", "DANCE",
+    "STAND",
+    "SIT",
+    "MOVE_FWD",
+    "MOVE_BWD",
+    "TURN_LEFT",
+    "TURN_RIGHT",
+    "STOP",
+    "SPEED_UP",
+    "SPEED_DOWN",
+    "ESTOP",
+    "RESET",
+    "G1",
+    "G2",
+    "G3",
+    "G4",
+    "G5",
+    "DANCE",
 ];
 
 /// JSON-ish values built from the protocol's own pieces, so that the decoder's deeper paths
