@@ -89,20 +89,6 @@ fn policy_pipeline(root: &Path) -> Result<Tally, String> {
     smoke.args(["-m", "pawlink_train.smoke", "--out"]).arg(&smoke_dir);
     let ok = smoke.status().map_err(|e| format!("cannot run the smoke training: {e}"))?.success();
     count_one("smoke training of every stage, ONNX export", ok, &mut tally);
-    // The soak, shortened: 1 operator and 50 viewers for 30 s (the full 10 minutes: BENCHMARKS.md).
-    let soak =
-        run(root, "cargo", &["build", "--release", "-p", "pawlink-bench", "--bin", "pawlink-soak"]).and_then(|()| {
-            run(
-                root,
-                "target/release/pawlink-soak",
-                &["--pawlink", "target/release/pawlink", "--minutes", "0.5", "--viewers", "50"],
-            )
-        });
-    total.passed += u64::from(soak.is_ok());
-    total.failed += u64::from(soak.is_err());
-    if let Err(e) = &soak {
-        eprintln!("soak: {e}");
-    }
     let binary = root.join("target/release/pawlink");
     let models = smoke_dir.join("models_stage2");
     let loaded = Command::new(&binary)
@@ -245,6 +231,20 @@ pub fn test(root: &Path) -> Result<(), String> {
     total.failed += u64::from(bare.is_err());
     if let Err(e) = &bare {
         eprintln!("release binary: {e}");
+    }
+    // The soak, shortened: 1 operator and 50 viewers for 30 s (the full 10 minutes: BENCHMARKS.md).
+    let soak =
+        run(root, "cargo", &["build", "--release", "-p", "pawlink-bench", "--bin", "pawlink-soak"]).and_then(|()| {
+            run(
+                root,
+                "target/release/pawlink-soak",
+                &["--pawlink", "target/release/pawlink", "--minutes", "0.5", "--viewers", "50"],
+            )
+        });
+    total.passed += u64::from(soak.is_ok());
+    total.failed += u64::from(soak.is_err());
+    if let Err(e) = &soak {
+        eprintln!("soak: {e}");
     }
     let binary = root.join("target/release/pawlink");
     // `files`: the test files to run (all when empty).
