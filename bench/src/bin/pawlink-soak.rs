@@ -42,7 +42,7 @@ fn options() -> Result<Options, String> {
             other => return Err(format!("unknown argument {other}")),
         }
     }
-    if !(options.minutes > 0.0) {
+    if options.minutes.is_nan() || options.minutes <= 0.0 {
         return Err("--minutes must be positive".into());
     }
     Ok(options)
