@@ -144,8 +144,12 @@ test('G2–G5 from the page: each lifts its paw (G2/G3 reach their target), show
     assert.ok(last.gesture?.gesture === gesture && paw(last), `${gesture}: the paw of leg ${leg} went up`);
     await page.waitForFunction((g) => document.getElementById('gesture').innerText.startsWith(`${g}: active`), gesture, { timeout: 10000 });
     if (gesture === 'G2' || gesture === 'G3') {
-      const held = await stream.collect(`${gesture} pointing`, 2.0);
-      const judged = held.filter((s) => s.gesture?.foot_target_body);
+      // The lift runs for 1 s first; the extension policy then reaches the target within a
+      // fraction of a second: judged from 0.75 s after it takes over (the paw's target appears).
+      const held = await stream.collect(`${gesture} pointing`, 3.0);
+      const reaching = held.find((s) => s.gesture?.foot_target_body);
+      assert.ok(reaching, `${gesture}: the extension policy took over`);
+      const judged = held.filter((s) => s.gesture?.foot_target_body && s.t >= reaching.t + 0.75);
       const near = judged.filter((s) => Math.hypot(...s.feet[leg].pos_body.map((v, i) => v - s.gesture.foot_target_body[i])) < 0.03);
       assert.ok(judged.length > 50 && near.length >= 0.9 * judged.length,
         `${gesture}: the paw within 3 cm of its target in ${near.length} of ${judged.length} states`);
