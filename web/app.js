@@ -40,6 +40,7 @@ let nextId = 1;
 const pending = new Map(); // command id -> { command, sentAt }
 let lastStateAt = 0;
 let retryMs = 500;
+let reconnectTimer = null;
 let gestures = [];        // social gestures the robot can perform (from `welcome`)
 
 function setConnection(state, text) {
@@ -75,6 +76,7 @@ function connect() {
     const hello = { type: 'hello', role: wantOperator ? 'operator' : 'viewer' };
     if (wantOperator) hello.token = operatorToken;
     else if (viewerToken) hello.token = viewerToken;
+    else if (window.pawlinkPairing?.token()) hello.token = window.pawlinkPairing.token();
     ws.send(JSON.stringify(hello));
   });
   ws.addEventListener('message', (e) => {
@@ -95,11 +97,19 @@ function connect() {
       showNotice(`${e.reason}. Watching meanwhile; control returns here when their page closes.`);
       wantOperator = false;
       setTimeout(() => { wantOperator = Boolean(operatorToken); }, 3000);
+    } else if (/pairing required/.test(e.reason)) {
+      showNotice('This server is on the network: pair this browser with the code shown on the operator\'s page.');
+      window.pawlinkPairing?.ask(() => {
+        showNotice('');
+        retryMs = 500;
+        clearTimeout(reconnectTimer);
+        connect();
+      });
     } else if (/token/.test(e.reason)) {
       showNotice(`The server refused this link (${e.reason}). Ask for a new operator link.`);
       wantOperator = false;
     }
-    setTimeout(connect, retryMs);
+    reconnectTimer = setTimeout(connect, retryMs);
     retryMs = Math.min(retryMs * 2, 5000);
   });
 }
@@ -122,6 +132,9 @@ function handle(msg) {
       break;
     case 'ack':
       showAck(msg);
+      break;
+    case 'pairing':
+      window.pawlinkPairing?.showCode(msg.code, msg.expires_in_s);
       break;
     case 'event':
       addEvent(msg);

@@ -169,6 +169,14 @@ pub enum ServerMessage {
     State(Box<StateMessage>),
     /// Something happened.
     Event(Event),
+    /// To the operator of a server in LAN mode: the code a supervisor's browser must enter to
+    /// pair; sent after `welcome` and whenever it changes.
+    Pairing {
+        /// Six digits.
+        code: String,
+        /// Seconds until it is replaced.
+        expires_in_s: f64,
+    },
     /// The client sent something the server cannot take; nothing changed.
     Error {
         /// What kind of error.

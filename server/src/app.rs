@@ -102,6 +102,15 @@ pub struct ServerConfig {
     pub robot_description: Option<std::path::PathBuf>,
     /// The SQLite event log's file; `None`: no log.
     pub event_log: Option<std::path::PathBuf>,
+    /// LAN mode: HTTPS with a kept self-signed certificate, and pairing for every viewer.
+    pub lan: Option<LanConfig>,
+}
+
+/// Settings of LAN mode.
+#[derive(Debug, Clone)]
+pub struct LanConfig {
+    /// Where the certificate and key are kept (made on the first run).
+    pub tls_dir: std::path::PathBuf,
 }
 
 impl Default for ServerConfig {
@@ -116,6 +125,7 @@ impl Default for ServerConfig {
             policies: None,
             robot_description: None,
             event_log: None,
+            lan: None,
         }
     }
 }
@@ -146,6 +156,8 @@ pub struct AppState {
     pub robot_description: Option<crate::robot_files::RobotDescription>,
     /// The event log, when the server keeps one.
     pub event_log: Option<std::sync::Arc<crate::event_log::EventLog>>,
+    /// LAN mode's pairing (every viewer must pair); `None` on loopback.
+    pub pairing: Option<crate::pairing::Pairing>,
     operator: Mutex<Option<OperatorSlot>>,
     next_client: AtomicU64,
 }
@@ -200,22 +212,37 @@ pub struct RunningServer {
     pub addr: SocketAddr,
     /// The tokens it accepts.
     pub tokens: Tokens,
+    /// In LAN mode, what identifies its certificate.
+    pub tls: Option<TlsInfo>,
     task: JoinHandle<()>,
     /// The robot backend's thread handle: dropping it stops the backend.
     _backend: Box<dyn std::any::Any + Send>,
 }
 
+/// The certificate of a server in LAN mode.
+#[derive(Debug, Clone)]
+pub struct TlsInfo {
+    /// SHA-256 of the certificate (hex pairs with `:`).
+    pub fingerprint: String,
+    /// Base64 SHA-256 of its public key (Chromium's `--ignore-certificate-errors-spki-list`).
+    pub spki_sha256: String,
+}
+
 impl RunningServer {
-    /// The link that opens the operator page with control.
-    pub fn operator_link(&self) -> String {
-        format!("http://{}/#token={}", self.addr, self.tokens.operator)
+    fn scheme(&self) -> &'static str {
+        if self.tls.is_some() { "https" } else { "http" }
     }
 
-    /// The link that opens the viewer page.
+    /// The link that opens the operator page with control.
+    pub fn operator_link(&self) -> String {
+        format!("{}://{}/#token={}", self.scheme(), self.addr, self.tokens.operator)
+    }
+
+    /// The link that opens the viewer page (in LAN mode a viewer then pairs).
     pub fn viewer_link(&self) -> String {
         match &self.tokens.viewer {
-            None => format!("http://{}/", self.addr),
-            Some(token) => format!("http://{}/#viewer={token}", self.addr),
+            None => format!("{}://{}/", self.scheme(), self.addr),
+            Some(token) => format!("{}://{}/#viewer={token}", self.scheme(), self.addr),
         }
     }
 
@@ -256,6 +283,12 @@ pub enum StartError {
     /// The event log cannot be opened.
     #[error(transparent)]
     EventLog(#[from] crate::event_log::LogError),
+    /// The LAN mode's certificate cannot be made or read.
+    #[error(transparent)]
+    Certificate(#[from] crate::tls::TlsError),
+    /// TLS cannot be set up with the certificate.
+    #[error("TLS: {0}")]
+    Tls(String),
     /// The address could not be bound.
     #[error("cannot listen on {addr}: {source}")]
     Bind {
@@ -301,6 +334,7 @@ fn router(state: std::sync::Arc<AppState>) -> Router {
         .route("/face-mesh-frame.html", get(crate::assets::face_mesh_frame))
         .route("/ws", get(crate::session::upgrade))
         .route("/assets/{*path}", get(crate::assets::generated))
+        .route("/pair", axum::routing::post(crate::pairing::pair_route))
         .route("/history", get(crate::assets::history))
         .route("/history/events.json", get(crate::history::events_json))
         .route("/history/events.csv", get(crate::history::events_csv))
@@ -397,7 +431,9 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         arbiter = arbiter.without_walking(NO_WALKING_IN_JOINT_MODE);
     }
     let control = control::spawn(arbiter, robot, robot_name, event_log.clone());
-    let viewer = (!config.bind.ip().is_loopback()).then(generate_token);
+    // Off loopback, viewers need a token: in LAN mode each pairs for its own, otherwise the one
+    // printed at start.
+    let viewer = (!config.bind.ip().is_loopback() && config.lan.is_none()).then(generate_token);
     let tokens = Tokens { operator: config.operator_token.clone().unwrap_or_else(generate_token), viewer };
     let state = std::sync::Arc::new(AppState {
         control,
@@ -408,6 +444,7 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         gestures: gestures.iter().map(|g| g.to_string()).collect(),
         robot_description,
         event_log,
+        pairing: config.lan.as_ref().map(|_| crate::pairing::Pairing::default()),
         operator: Mutex::new(None),
         next_client: AtomicU64::new(0),
     });
@@ -416,10 +453,27 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         .map_err(|source| StartError::Bind { addr: config.bind, source })?;
     let addr = listener.local_addr().map_err(|source| StartError::Bind { addr: config.bind, source })?;
     let app = router(state).into_make_service_with_connect_info::<SocketAddr>();
-    let task = tokio::spawn(async move {
-        if let Err(e) = axum::serve(listener, app).await {
-            tracing::error!("server stopped: {e}");
+    let (task, tls) = match &config.lan {
+        None => {
+            let task = tokio::spawn(async move {
+                if let Err(e) = axum::serve(listener, app).await {
+                    tracing::error!("server stopped: {e}");
+                }
+            });
+            (task, None)
         }
-    });
-    Ok(RunningServer { addr, tokens, task, _backend: backend })
+        Some(lan) => {
+            let names = vec!["localhost".to_owned(), addr.ip().to_string()];
+            let identity = crate::tls::Identity::load_or_create(&lan.tls_dir, &names)?;
+            let listener = crate::tls::TlsListener::new(listener, &identity).map_err(StartError::Tls)?;
+            use axum::serve::ListenerExt;
+            let task = tokio::spawn(async move {
+                if let Err(e) = axum::serve(listener.tap_io(|_| {}), app).await {
+                    tracing::error!("server stopped: {e}");
+                }
+            });
+            (task, Some(TlsInfo { fingerprint: identity.fingerprint, spki_sha256: identity.spki_sha256 }))
+        }
+    };
+    Ok(RunningServer { addr, tokens, tls, task, _backend: backend })
 }

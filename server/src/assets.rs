@@ -47,6 +47,11 @@ const ASSETS: &[Asset] = &[
         body: include_bytes!("../../web/viewer.js"),
     },
     Asset {
+        path: "pairing.js",
+        content_type: "text/javascript; charset=utf-8",
+        body: include_bytes!("../../web/pairing.js"),
+    },
+    Asset {
         path: "history.js",
         content_type: "text/javascript; charset=utf-8",
         body: include_bytes!("../../web/history.js"),

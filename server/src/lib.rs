@@ -15,7 +15,9 @@ pub mod eval;
 pub mod event_log;
 pub mod history;
 pub mod limits;
+pub mod pairing;
 pub mod robot_files;
 pub mod session;
+pub mod tls;
 
 pub use app::{AppState, Go1Config, Go1Level, RobotKind, RunningServer, ServerConfig, start};

@@ -73,6 +73,14 @@ enum CliCommand {
         /// Keep no event log.
         #[arg(long)]
         no_event_log: bool,
+        /// Supervision over the LAN: HTTPS with a self-signed certificate made once and kept
+        /// (its fingerprint is printed), and every viewer pairs with the code shown on the
+        /// operator's page. Use with `--bind ADDR:PORT` on the LAN's address.
+        #[arg(long)]
+        lan: bool,
+        /// With `--lan`: where the certificate is kept (default ~/.local/state/pawlink/tls).
+        #[arg(long, requires = "lan")]
+        tls_dir: Option<std::path::PathBuf>,
     },
     /// Evaluate a deployed gesture policy in the simulation and print its metrics.
     Eval {
@@ -133,6 +141,11 @@ fn default_event_log() -> Option<std::path::PathBuf> {
     Some(state.join("pawlink/events.sqlite"))
 }
 
+/// `~/.local/state/pawlink/tls` (under `$XDG_STATE_HOME` where set).
+fn default_tls_dir() -> Option<std::path::PathBuf> {
+    default_event_log().and_then(|log| log.parent().map(|dir| dir.join("tls")))
+}
+
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(
@@ -141,7 +154,7 @@ fn main() -> ExitCode {
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
-    let (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds, robot_description, event_log) =
+    let (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds, robot_description, event_log, lan) =
         match Cli::parse().command {
             CliCommand::Serve {
                 robot,
@@ -157,10 +170,22 @@ fn main() -> ExitCode {
                 robot_description,
                 event_log,
                 no_event_log,
+                lan,
+                tls_dir,
             } => {
                 let go1 =
                     pawlink_server::Go1Config { level: go1_level, high: go1_high, low: go1_low, local: go1_local };
                 let event_log = if no_event_log { None } else { event_log.or_else(default_event_log) };
+                let lan = match (lan, tls_dir.or_else(default_tls_dir)) {
+                    (false, _) => None,
+                    (true, Some(tls_dir)) => Some(pawlink_server::app::LanConfig { tls_dir }),
+                    (true, None) => {
+                        eprintln!(
+                            "pawlink: --lan needs --tls-dir (there is no home folder to keep the certificate in)"
+                        );
+                        return ExitCode::FAILURE;
+                    }
+                };
                 (
                     robot,
                     bind,
@@ -171,6 +196,7 @@ fn main() -> ExitCode {
                     gesture_seconds,
                     robot_description,
                     event_log,
+                    lan,
                 )
             }
             CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics, trace } => {
@@ -212,6 +238,7 @@ fn main() -> ExitCode {
         policies,
         robot_description,
         event_log,
+        lan,
     };
     let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
     runtime.block_on(async move {
@@ -227,6 +254,11 @@ fn main() -> ExitCode {
         let _ = writeln!(out, "pawlink listening on http://{}", server.addr);
         let _ = writeln!(out, "operator (control): {}", server.operator_link());
         let _ = writeln!(out, "viewers (watch):    {}", server.viewer_link());
+        if let Some(tls) = &server.tls {
+            let _ = writeln!(out, "certificate SHA-256: {}", tls.fingerprint);
+            let _ = writeln!(out, "public key SHA-256 (base64): {}", tls.spki_sha256);
+            let _ = writeln!(out, "viewers pair with the code shown on the operator's page");
+        }
         let _ = out.flush();
         tokio::select! {
             _ = server.wait() => ExitCode::FAILURE,

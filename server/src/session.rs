@@ -153,8 +153,19 @@ impl Session {
                 return None;
             }
         };
-        if let Err(refusal) = self.app.tokens.admit(role, token.as_deref()) {
-            self.refuse(ErrorCode::Unauthorized, &refusal.to_string()).await;
+        let admitted = match (&self.app.pairing, role) {
+            // LAN mode: a viewer needs a pairing of its own (or the operator's token).
+            (Some(pairing), Role::Viewer) => token
+                .as_deref()
+                .is_some_and(|t| pairing.is_paired(t) || self.app.tokens.admit(Role::Operator, Some(t)).is_ok()),
+            _ => self.app.tokens.admit(role, token.as_deref()).is_ok(),
+        };
+        if !admitted {
+            let reason = match (&self.app.pairing, role) {
+                (Some(_), Role::Viewer) => "pairing required: enter the code shown on the operator's page".to_owned(),
+                _ => crate::auth::Refusal::BadToken(role).to_string(),
+            };
+            self.refuse(ErrorCode::Unauthorized, &reason).await;
             return None;
         }
         if role == Role::Operator
@@ -188,6 +199,10 @@ impl Session {
         let mut ping = tokio::time::interval(PING_INTERVAL);
         let mut last_heard = Instant::now();
         let liveness = if self.role == Role::Operator { OPERATOR_LIVENESS } else { VIEWER_LIVENESS };
+        // LAN mode: the operator's page shows the pairing code, sent now and when it changes.
+        let shows_code = self.role == Role::Operator && self.app.pairing.is_some();
+        let mut code_check = tokio::time::interval(Duration::from_secs(1));
+        let mut code_shown = String::new();
         loop {
             tokio::select! {
                 incoming = self.socket.recv() => {
@@ -227,6 +242,18 @@ impl Session {
                     Err(RecvError::Lagged(_)) => {}
                     Err(RecvError::Closed) => return,
                 },
+                _ = code_check.tick(), if shows_code => {
+                    if let Some(pairing) = &self.app.pairing {
+                        let (code, left) = pairing.current(Instant::now());
+                        if code != code_shown {
+                            let message = ServerMessage::Pairing { code: code.clone(), expires_in_s: left.as_secs_f64() };
+                            if !self.send(to_text(&message)).await {
+                                return;
+                            }
+                            code_shown = code;
+                        }
+                    }
+                }
                 _ = ping.tick() => {
                     if last_heard.elapsed() > liveness {
                         tracing::info!(client = self.client, "no answer to pings: closing");
