@@ -124,6 +124,8 @@ function handle(msg) {
       ui.robot.textContent = `robot: ${msg.robot}`;
       gestures = Array.isArray(msg.gestures) ? msg.gestures : [];
       if (role === 'operator') showNotice('');
+      // The history page reads the log with the operator's token (needed in LAN mode).
+      if (role === 'operator') document.getElementById('history-link').href = `/history#token=${operatorToken}`;
       else if (!operatorToken) showNotice('Viewer page: you can watch and press E-STOP. Open the operator link to control the robot.');
       updateButtons();
       break;

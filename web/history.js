@@ -1,6 +1,10 @@
 // The event log's page: filters → /history/events.json, a table, the same filters as a CSV link.
 const el = (id) => document.getElementById(id);
 const status = el('history-status');
+// In LAN mode the log is for the operator (its link's token, passed in this page's fragment)
+// and paired browsers (their pairing token).
+const token = new URLSearchParams(location.hash.slice(1)).get('token') || localStorage.getItem('pawlink.pairing');
+const auth = token ? { headers: { Authorization: `Bearer ${token}` } } : {};
 
 function params() {
   const p = new URLSearchParams();
@@ -20,7 +24,7 @@ function cell(text) {
 }
 
 async function loadSessions() {
-  const response = await fetch('/history/sessions.json');
+  const response = await fetch('/history/sessions.json', auth);
   if (!response.ok) { status.textContent = await response.text(); return false; }
   const { current, sessions } = await response.json();
   const select = el('f-session');
@@ -36,8 +40,10 @@ async function loadSessions() {
 
 async function refresh() {
   const p = params();
-  el('csv').href = `/history/events.csv?${p}`;
-  const response = await fetch(`/history/events.json?${p}`);
+  const csv = new URLSearchParams(p);
+  if (token) csv.set('token', token);
+  el('csv').href = `/history/events.csv?${csv}`;
+  const response = await fetch(`/history/events.json?${p}`, auth);
   if (!response.ok) { status.textContent = `Cannot read the log: ${await response.text()}`; return; }
   const { rows } = await response.json();
   const body = el('history').tBodies[0];

@@ -12,6 +12,9 @@ use crate::event_log::{Filter, to_csv};
 /// Query parameters of `/history/events.*`.
 #[derive(Debug, Default, Deserialize)]
 pub struct Params {
+    /// In LAN mode: a pairing token or the operator token (for the CSV link, which cannot carry
+    /// a header; the page's own requests send `Authorization: Bearer …`).
+    token: Option<String>,
     session: Option<i64>,
     category: Option<String>,
     kind: Option<String>,
@@ -36,13 +39,37 @@ impl Params {
     }
 }
 
+/// Whether the request may read the log: always on loopback; in LAN mode only a paired browser
+/// or the operator (the log says who did what).
+fn allowed(app: &AppState, headers: &axum::http::HeaderMap, query_token: Option<&str>) -> bool {
+    let Some(pairing) = app.pairing.as_ref() else { return true };
+    let bearer =
+        headers.get(header::AUTHORIZATION).and_then(|v| v.to_str().ok()).and_then(|v| v.strip_prefix("Bearer "));
+    bearer
+        .or(query_token)
+        .is_some_and(|t| pairing.is_paired(t) || app.tokens.admit(pawlink_protocol::Role::Operator, Some(t)).is_ok())
+}
+
+fn refused(app: &AppState) -> Response {
+    app.refusal("history_unauthorized", None, None, "the history asked for without a pairing");
+    (StatusCode::UNAUTHORIZED, "pair this browser first (the history is for the operator and paired supervisors)")
+        .into_response()
+}
+
 fn no_log() -> Response {
     (StatusCode::NOT_FOUND, "this server keeps no event log (started with --no-event-log)").into_response()
 }
 
 /// `GET /history/events.json?session=&category=&kind=&client=&since_ms=&until_ms=&limit=`:
 /// rows, newest first.
-pub async fn events_json(State(app): State<std::sync::Arc<AppState>>, Query(params): Query<Params>) -> Response {
+pub async fn events_json(
+    State(app): State<std::sync::Arc<AppState>>,
+    headers: axum::http::HeaderMap,
+    Query(params): Query<Params>,
+) -> Response {
+    if !allowed(&app, &headers, params.token.as_deref()) {
+        return refused(&app);
+    }
     let Some(log) = app.event_log.as_ref() else { return no_log() };
     match log.query(params.filter()).await {
         Ok(rows) => axum::Json(serde_json::json!({ "session": log.session(), "rows": rows })).into_response(),
@@ -51,7 +78,14 @@ pub async fn events_json(State(app): State<std::sync::Arc<AppState>>, Query(para
 }
 
 /// `GET /history/events.csv?…`: the same rows as a CSV download, oldest first.
-pub async fn events_csv(State(app): State<std::sync::Arc<AppState>>, Query(params): Query<Params>) -> Response {
+pub async fn events_csv(
+    State(app): State<std::sync::Arc<AppState>>,
+    headers: axum::http::HeaderMap,
+    Query(params): Query<Params>,
+) -> Response {
+    if !allowed(&app, &headers, params.token.as_deref()) {
+        return refused(&app);
+    }
     let Some(log) = app.event_log.as_ref() else { return no_log() };
     match log.query(params.filter()).await {
         Ok(rows) => (
@@ -67,7 +101,14 @@ pub async fn events_csv(State(app): State<std::sync::Arc<AppState>>, Query(param
 }
 
 /// `GET /history/sessions.json`: every server run in the log, newest first.
-pub async fn sessions(State(app): State<std::sync::Arc<AppState>>) -> Response {
+pub async fn sessions(
+    State(app): State<std::sync::Arc<AppState>>,
+    headers: axum::http::HeaderMap,
+    Query(params): Query<Params>,
+) -> Response {
+    if !allowed(&app, &headers, params.token.as_deref()) {
+        return refused(&app);
+    }
     let Some(log) = app.event_log.as_ref() else { return no_log() };
     match log.sessions().await {
         Ok(sessions) => {

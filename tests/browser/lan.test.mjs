@@ -22,7 +22,7 @@ let browser;
 function startLanServer() {
   const tlsDir = mkdtempSync(join(tmpdir(), 'pawlink-tls-'));
   return new Promise((resolve, reject) => {
-    const child = spawn(BIN, ['serve', '--lan', '--bind', '127.0.0.2:0', '--tls-dir', tlsDir, '--no-event-log'],
+    const child = spawn(BIN, ['serve', '--lan', '--bind', '127.0.0.2:0', '--tls-dir', tlsDir, '--event-log', join(tlsDir, 'events.sqlite')],
       { stdio: ['ignore', 'pipe', 'inherit'], env: {} });
     child.on('error', reject);
     const timer = setTimeout(() => reject(new Error('the LAN server printed no links')), 30000);
@@ -118,6 +118,17 @@ test('a supervisor pairs with the code on the operator page, watches live, canno
   await other.locator('#pairing-input').fill(code);
   await other.getByRole('button', { name: 'Pair this browser' }).click();
   await other.waitForFunction(() => /wrong or has expired/.test(document.getElementById('pairing-message').textContent));
+
+  // The history is for the operator and paired browsers only.
+  const history = (page) => page.evaluate(async () => {
+    const token = localStorage.getItem('pawlink.pairing');
+    const response = await fetch('/history/events.json?category=command', token ? { headers: { Authorization: `Bearer ${token}` } } : {});
+    return { status: response.status, body: response.ok ? await response.json() : null };
+  });
+  assert.equal((await history(other)).status, 401, 'an unpaired browser cannot read the history');
+  const seen = await history(sup);
+  assert.equal(seen.status, 200);
+  assert.ok(seen.body.rows.some((r) => r.kind === 'ESTOP' && r.role === 'viewer' && r.status === 'accepted'), 'the supervisor\'s E-stop is logged');
 
   await op.getByRole('button', { name: /Reset/ }).click();
   assert.deepEqual([...opForeign, ...supForeign], []);
