@@ -66,6 +66,17 @@ pub fn bench(root: &Path) -> Result<(), String> {
         return Err("the browser viewer benchmark failed".into());
     }
     rows.push_str(&viewer_rows);
+    // The full soak: 1 operator and 50 viewers for 10 minutes (CI runs 30 s of it).
+    run(root, "cargo", &["build", "--release", "-p", "pawlink-bench", "--bin", "pawlink-soak"])?;
+    let (soak_rows, ok) = capture(
+        root,
+        "target/release/pawlink-soak",
+        &["--pawlink", "target/release/pawlink", "--minutes", "10", "--viewers", "50"],
+    )?;
+    if !ok {
+        return Err("the soak failed a bound".into());
+    }
+    rows.push_str(&soak_rows);
     let training = crate::train::python(root)?
         .args(["-m", "pawlink_train.throughput"])
         .output()
