@@ -41,6 +41,25 @@ const pending = new Map(); // command id -> { command, sentAt }
 let lastStateAt = 0;
 let retryMs = 500;
 let reconnectTimer = null;
+let lastAutoAsk = 0;
+
+/** Ask the operator's page for control (this page holds the operator link but watches). */
+function requestControl() {
+  if (socket && socket.readyState === WebSocket.OPEN) socket.send(JSON.stringify({ type: 'request_control', token: operatorToken }));
+}
+
+/** The operator's page: another page with the link asks for control. */
+function askToHandOver(from, peer) {
+  const box = document.getElementById('handover');
+  document.getElementById('handover-text').textContent = `Another page (client ${from}, ${peer}) asks for control. The robot stops while control changes hands.`;
+  box.hidden = false;
+  const answer = (accept) => {
+    box.hidden = true;
+    socket.send(JSON.stringify({ type: 'handover', to: from, accept }));
+  };
+  document.getElementById('handover-yes').onclick = () => answer(true);
+  document.getElementById('handover-no').onclick = () => answer(false);
+}
 let gestures = [];        // social gestures the robot can perform (from `welcome`)
 
 function setConnection(state, text) {
@@ -93,10 +112,11 @@ function connect() {
     const reason = e.reason ? `: ${e.reason}` : '';
     setConnection('disconnected', `Disconnected${reason}`);
     if (/control is held/.test(e.reason)) {
-      // Someone else operates: watch instead, and keep trying to take over once they are gone.
+      // Someone else operates: watch instead. Control comes here when their page closes, or
+      // when they hand it over (Ask for control).
       showNotice(`${e.reason}. Watching meanwhile; control returns here when their page closes.`);
       wantOperator = false;
-      setTimeout(() => { wantOperator = Boolean(operatorToken); }, 3000);
+      document.getElementById('ask-control').hidden = false;
     } else if (/pairing required/.test(e.reason)) {
       showNotice('This server is on the network: pair this browser with the code shown on the operator\'s page.');
       window.pawlinkPairing?.ask(() => {
@@ -131,6 +151,11 @@ function handle(msg) {
       break;
     case 'state':
       showState(msg);
+      // Holding the operator link while watching: take control as soon as nobody has it.
+      if (operatorToken && role === 'viewer' && msg.operator_connected === false && performance.now() - lastAutoAsk > 2000) {
+        lastAutoAsk = performance.now();
+        requestControl();
+      }
       break;
     case 'ack':
       showAck(msg);
@@ -138,12 +163,24 @@ function handle(msg) {
     case 'pairing':
       window.pawlinkPairing?.showCode(msg.code, msg.expires_in_s);
       break;
+    case 'handover_request':
+      askToHandOver(msg.from, msg.peer);
+      break;
+    case 'role_changed':
+      role = msg.role;
+      ui.role.textContent = role === 'operator' ? 'You have control' : 'Watching (viewer)';
+      document.getElementById('ask-control').hidden = role === 'operator' || !operatorToken;
+      document.getElementById('handover').hidden = true;
+      showNotice(msg.detail);
+      updateButtons();
+      break;
     case 'event':
       addEvent(msg);
       break;
     case 'error':
       ui.lastAck.className = 'ack rejected';
       ui.lastAck.textContent = `Error: ${msg.message}`;
+      if (msg.code === 'control_held') showNotice(`${msg.message}. Watching.`);
       break;
   }
 }
@@ -228,6 +265,11 @@ function send(command, source) {
   socket.send(JSON.stringify(message));
   return id;
 }
+
+document.getElementById('ask-control').addEventListener('click', () => {
+  requestControl();
+  showNotice('Asked the operator for control…');
+});
 
 // The gesture module (gestures.js) sends through the same connection.
 window.pawlink = { send, isOperator: () => role === 'operator' };

@@ -38,6 +38,19 @@ pub enum ClientMessage {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         source: Option<CommandSource>,
     },
+    /// From a viewer holding the operator link while someone else operates: ask the operator to
+    /// hand over control (answered by `role_changed`, or an error if they keep it).
+    RequestControl {
+        /// The operator token.
+        token: String,
+    },
+    /// From the operator: the answer to a `handover_request`.
+    Handover {
+        /// The client that asked.
+        to: u64,
+        /// Hand over (`true`) or keep control.
+        accept: bool,
+    },
 }
 
 /// What made a client send a command: a button, a key, or a recognised gesture.
@@ -169,6 +182,20 @@ pub enum ServerMessage {
     State(Box<StateMessage>),
     /// Something happened.
     Event(Event),
+    /// To the operator: another page with the operator link asks for control.
+    HandoverRequest {
+        /// The client asking.
+        from: u64,
+        /// Its address.
+        peer: String,
+    },
+    /// This connection's role changed (a handover): the page now operates, or only watches.
+    RoleChanged {
+        /// The new role.
+        role: Role,
+        /// Why, for people.
+        detail: String,
+    },
     /// To the operator of a server in LAN mode: the code a supervisor's browser must enter to
     /// pair; sent after `welcome` and whenever it changes.
     Pairing {
@@ -265,6 +292,8 @@ pub fn decode_client(text: &str) -> Result<ClientMessage, DecodeError> {
         "hello" => serde_json::from_value(value.clone())
             .map_err(|e| DecodeError::new(ErrorCode::BadMessage, format!("bad hello: {e}"))),
         "command" => decode_command(object),
+        "request_control" | "handover" => serde_json::from_value(value.clone())
+            .map_err(|e| DecodeError::new(ErrorCode::BadMessage, format!("bad {kind}: {e}"))),
         other => Err(DecodeError::new(ErrorCode::UnknownType, format!("unknown message type {other:?}"))),
     }
 }

@@ -158,6 +158,8 @@ pub struct AppState {
     pub event_log: Option<std::sync::Arc<crate::event_log::EventLog>>,
     /// LAN mode's pairing (every viewer must pair); `None` on loopback.
     pub pairing: Option<crate::pairing::Pairing>,
+    /// Requests to hand control over, and the sessions' channels for them.
+    pub handovers: crate::handover::Handovers,
     operator: Mutex<Option<OperatorSlot>>,
     next_client: AtomicU64,
 }
@@ -195,6 +197,21 @@ impl AppState {
         }
         *slot = Some(OperatorSlot { client, peer, since: SystemTime::now() });
         Ok(())
+    }
+
+    /// The client holding the operator slot.
+    pub fn operator_client(&self) -> Option<u64> {
+        self.operator.lock().unwrap_or_else(|e| e.into_inner()).as_ref().map(|s| s.client)
+    }
+
+    /// Move the operator slot from `from` to `to` (at `peer`); `false` if `from` does not hold it.
+    pub fn transfer_operator(&self, from: u64, to: u64, peer: SocketAddr) -> bool {
+        let mut slot = self.operator.lock().unwrap_or_else(|e| e.into_inner());
+        if slot.as_ref().is_none_or(|s| s.client != from) {
+            return false;
+        }
+        *slot = Some(OperatorSlot { client: to, peer, since: SystemTime::now() });
+        true
     }
 
     /// Free the operator slot if `client` holds it.
@@ -445,6 +462,7 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         robot_description,
         event_log,
         pairing: config.lan.as_ref().map(|_| crate::pairing::Pairing::default()),
+        handovers: crate::handover::Handovers::default(),
         operator: Mutex::new(None),
         next_client: AtomicU64::new(0),
     });

@@ -13,6 +13,7 @@ pub mod auth;
 pub mod control;
 pub mod eval;
 pub mod event_log;
+pub mod handover;
 pub mod history;
 pub mod limits;
 pub mod pairing;

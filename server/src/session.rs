@@ -17,6 +17,7 @@ use tokio::sync::broadcast::error::RecvError;
 use crate::AppState;
 use crate::arbiter::{Rejection, SPEED_LEVELS};
 use crate::event_log::{Category, Entry};
+use crate::handover::Directive;
 use crate::limits::{RateLimit, origin_allowed};
 
 /// How long a new connection may take to say `hello`.
@@ -119,7 +120,9 @@ impl Session {
             ..Entry::default()
         };
         self.app.log(Category::Client, connection("connected"));
-        self.serve().await;
+        let mut directives = self.app.handovers.register(self.client);
+        self.serve(&mut directives).await;
+        self.app.handovers.unregister(self.client);
         self.app.log(Category::Client, connection("disconnected"));
         if self.role == Role::Operator {
             self.app.release_operator(self.client);
@@ -144,7 +147,9 @@ impl Session {
         };
         let (role, token) = match decode_client(first.as_str()) {
             Ok(ClientMessage::Hello { role, token }) => (role, token),
-            Ok(ClientMessage::Command { .. }) => {
+            Ok(
+                ClientMessage::Command { .. } | ClientMessage::RequestControl { .. } | ClientMessage::Handover { .. },
+            ) => {
                 self.refuse(ErrorCode::HelloRequired, "the first message must be hello").await;
                 return None;
             }
@@ -194,13 +199,11 @@ impl Session {
         Some(role)
     }
 
-    async fn serve(&mut self) {
+    async fn serve(&mut self, directives: &mut tokio::sync::mpsc::UnboundedReceiver<Directive>) {
         let mut updates = self.app.control.subscribe();
         let mut ping = tokio::time::interval(PING_INTERVAL);
         let mut last_heard = Instant::now();
-        let liveness = if self.role == Role::Operator { OPERATOR_LIVENESS } else { VIEWER_LIVENESS };
         // LAN mode: the operator's page shows the pairing code, sent now and when it changes.
-        let shows_code = self.role == Role::Operator && self.app.pairing.is_some();
         let mut code_check = tokio::time::interval(Duration::from_secs(1));
         let mut code_shown = String::new();
         loop {
@@ -242,7 +245,12 @@ impl Session {
                     Err(RecvError::Lagged(_)) => {}
                     Err(RecvError::Closed) => return,
                 },
-                _ = code_check.tick(), if shows_code => {
+                Some(directive) = directives.recv() => {
+                    if !self.on_directive(directive).await {
+                        return;
+                    }
+                }
+                _ = code_check.tick(), if self.role == Role::Operator && self.app.pairing.is_some() => {
                     if let Some(pairing) = &self.app.pairing {
                         let (code, left) = pairing.current(Instant::now());
                         if code != code_shown {
@@ -255,6 +263,7 @@ impl Session {
                     }
                 }
                 _ = ping.tick() => {
+                    let liveness = if self.role == Role::Operator { OPERATOR_LIVENESS } else { VIEWER_LIVENESS };
                     if last_heard.elapsed() > liveness {
                         tracing::info!(client = self.client, "no answer to pings: closing");
                         self.close(close_code::AWAY, "no answer to pings").await;
@@ -290,6 +299,8 @@ impl Session {
         }
         let (id, command, source) = match decode_client(text) {
             Ok(ClientMessage::Command { id, command, source }) => (id, command, source),
+            Ok(ClientMessage::RequestControl { token }) => return self.request_control(&token).await,
+            Ok(ClientMessage::Handover { to, accept }) => return self.answer_handover(to, accept, received_at).await,
             Ok(ClientMessage::Hello { .. }) => {
                 return self.send_error(ErrorCode::AlreadyGreeted, "hello was already sent on this connection").await;
             }
@@ -330,6 +341,98 @@ impl Session {
             log.commit(Category::Command, entry).await;
         }
         self.send_ack(id, verdict.status, verdict.reason).await
+    }
+
+    /// Change this connection's role and tell its page; `false` if the page is gone.
+    async fn change_role(&mut self, role: Role, detail: &str) -> bool {
+        self.role = role;
+        let entry = Entry {
+            kind: format!("became_{}", role_name(role)),
+            client: Some(self.client),
+            role: Some(role_name(role).to_owned()),
+            peer: Some(self.peer.to_string()),
+            detail: Some(detail.to_owned()),
+            ..Entry::default()
+        };
+        self.app.log(Category::Client, entry);
+        self.send(to_text(&ServerMessage::RoleChanged { role, detail: detail.to_owned() })).await
+    }
+
+    /// A viewer with the operator link asks for control: granted at once if nobody holds it,
+    /// else forwarded to the operator's page for confirmation.
+    async fn request_control(&mut self, token: &str) -> bool {
+        if self.role == Role::Operator {
+            return self.send_error(ErrorCode::NotAllowed, "this page already has control").await;
+        }
+        if self.app.tokens.admit(Role::Operator, Some(token)).is_err() {
+            self.app.refusal(
+                "unauthorized",
+                Some(self.client),
+                Some(self.peer),
+                "control asked for with a wrong token",
+            );
+            return self.send_error(ErrorCode::Unauthorized, "missing or wrong operator token").await;
+        }
+        if self.app.claim_operator(self.client, self.peer).is_ok() {
+            self.app.control.operator_connected(self.client).await;
+            return self.change_role(Role::Operator, "nobody had control: this page has it now").await;
+        }
+        let Some(holder) = self.app.operator_client() else { return true };
+        self.app.handovers.ask(self.client);
+        if !self.app.handovers.tell(holder, Directive::Asked { from: self.client, peer: self.peer }) {
+            return self.send_error(ErrorCode::ControlHeld, "the operator's page cannot be asked right now").await;
+        }
+        tracing::info!(client = self.client, holder, "control requested");
+        true
+    }
+
+    /// The operator's answer to a request: hand over (the robot stops first) or keep control.
+    async fn answer_handover(&mut self, to: u64, accept: bool, received_at: Instant) -> bool {
+        if self.role != Role::Operator {
+            return self.send_error(ErrorCode::NotAllowed, "only the operator hands control over").await;
+        }
+        if !self.app.handovers.take(to) {
+            return self.send_error(ErrorCode::BadMessage, format!("client {to} has not asked for control")).await;
+        }
+        if !accept {
+            self.app.handovers.tell(to, Directive::Refused);
+            return true;
+        }
+        // A controlled change of hands: whatever moves stops first.
+        if self.app.control.command(pawlink_protocol::Command::Stop, Role::Operator, received_at).await.is_err() {
+            return false;
+        }
+        if !self.app.transfer_operator(self.client, to, self.peer) {
+            return true;
+        }
+        self.app.control.operator_connected(to).await;
+        if !self.app.handovers.tell(to, Directive::BecomeOperator) {
+            // The requester left meanwhile: take control back.
+            let _ = self.app.transfer_operator(to, self.client, self.peer);
+            self.app.control.operator_connected(self.client).await;
+            return self.send_error(ErrorCode::BadMessage, format!("client {to} left before taking over")).await;
+        }
+        tracing::info!(from = self.client, to, "control handed over");
+        self.change_role(Role::Viewer, &format!("control handed over to client {to}; this page now watches")).await
+    }
+
+    /// Act on what another session told this one.
+    async fn on_directive(&mut self, directive: Directive) -> bool {
+        match directive {
+            Directive::Asked { from, peer } if self.role == Role::Operator => {
+                self.send(to_text(&ServerMessage::HandoverRequest { from, peer: peer.to_string() })).await
+            }
+            Directive::Asked { from, .. } => {
+                // No longer the operator: the request goes nowhere.
+                self.app.handovers.take(from);
+                self.app.handovers.tell(from, Directive::Refused);
+                true
+            }
+            Directive::BecomeOperator => {
+                self.change_role(Role::Operator, "the operator handed control to this page").await
+            }
+            Directive::Refused => self.send_error(ErrorCode::ControlHeld, "the operator kept control").await,
+        }
     }
 
     async fn send_ack(&mut self, id: u64, status: AckStatus, reason: Option<String>) -> bool {

@@ -160,6 +160,27 @@ test('the viewer page watches and offers only the E-stop', async () => {
   await page.context().close();
 });
 
+test('a second page with the operator link asks for control and the operator hands it over', async () => {
+  const first = await openPage(operatorLink);
+  await first.waitForFunction(() => window.pawlink.isOperator(), null, { timeout: 20000 });
+  const second = await openPage(operatorLink);
+  await second.locator('#ask-control').waitFor({ state: 'visible', timeout: 20000 });
+  await second.waitForFunction(() => document.getElementById('connection').dataset.state === 'connected', null, { timeout: 20000 });
+  assert.match(await second.locator('#role').innerText(), /Watching/);
+  await second.locator('#ask-control').click();
+  await first.locator('#handover').waitFor({ state: 'visible', timeout: 10000 });
+  assert.match(await first.locator('#handover-text').innerText(), /asks for control/);
+  await first.getByRole('button', { name: 'Hand over control' }).click();
+  await second.waitForFunction(() => window.pawlink.isOperator(), null, { timeout: 10000 });
+  await first.waitForFunction(() => !window.pawlink.isOperator(), null, { timeout: 10000 });
+  assert.match(await second.locator('#role').innerText(), /You have control/);
+  assert.match(await first.locator('#role').innerText(), /Watching/);
+  assert.equal(await first.getByRole('button', { name: /Stand up/ }).isDisabled(), true, 'the old operator only watches');
+  assert.equal(await second.getByRole('button', { name: /Stand up/ }).isEnabled(), true);
+  await first.context().close();
+  await second.context().close();
+});
+
 test('no request left the page\'s own origin', () => {
   assert.deepEqual(foreign, []);
 });
