@@ -34,8 +34,18 @@ fn field_value() -> impl Strategy<Value = String> {
         any::<u64>().prop_map(|v| v.to_string()),
         any::<f64>().prop_map(|v| if v.is_finite() { v.to_string() } else { "1e999".to_owned() }),
         proptest::sample::select(COMMANDS.to_vec()).prop_map(|c| format!("\"{c}\"")),
-        proptest::sample::select(vec!["hello", "command", "viewer", "operator", "button", "gesture", "key"])
-            .prop_map(|c| format!("\"{c}\"")),
+        proptest::sample::select(vec![
+            "hello",
+            "command",
+            "viewer",
+            "operator",
+            "button",
+            "gesture",
+            "key",
+            "request_control",
+            "handover",
+        ])
+        .prop_map(|c| format!("\"{c}\"")),
         "[a-zA-Z0-9_<>\"\\\\ ]{0,40}".prop_map(|s| serde_json::to_string(&s).unwrap()),
         Just(r#"{"kind":"gesture","gesture":"NOD","latency_ms":12}"#.to_owned()),
         Just(r#"{"kind":"gesture","gesture":"x y"}"#.to_owned()),
@@ -44,7 +54,8 @@ fn field_value() -> impl Strategy<Value = String> {
 }
 
 fn object() -> impl Strategy<Value = String> {
-    let key = proptest::sample::select(vec!["type", "id", "command", "role", "token", "source", "extra", ""]);
+    let key =
+        proptest::sample::select(vec!["type", "id", "command", "role", "token", "source", "to", "accept", "extra", ""]);
     proptest::collection::vec((key, field_value()), 0..6).prop_map(|fields| {
         let body: Vec<String> = fields.iter().map(|(k, v)| format!("\"{k}\":{v}")).collect();
         format!("{{{}}}", body.join(","))
@@ -62,7 +73,7 @@ fn check(text: &str) {
                 assert!(source.gesture.as_ref().is_none_or(|g| g.len() <= pawlink_protocol::MAX_GESTURE_NAME));
             }
         }
-        Ok(ClientMessage::Hello { .. }) => {}
+        Ok(ClientMessage::Hello { .. } | ClientMessage::RequestControl { .. } | ClientMessage::Handover { .. }) => {}
         Err(e) => {
             assert!(!e.message.is_empty());
             // A command frame with a readable id gets an ack even when refused.
