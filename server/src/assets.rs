@@ -47,6 +47,11 @@ const ASSETS: &[Asset] = &[
         body: include_bytes!("../../web/viewer.js"),
     },
     Asset {
+        path: "plots.js",
+        content_type: "text/javascript; charset=utf-8",
+        body: include_bytes!("../../web/plots.js"),
+    },
+    Asset {
         path: "pairing.js",
         content_type: "text/javascript; charset=utf-8",
         body: include_bytes!("../../web/pairing.js"),
@@ -142,6 +147,7 @@ fn content_type(path: &str) -> &'static str {
         Some("wasm") => "application/wasm",
         Some("urdf" | "xml") => "application/xml; charset=utf-8",
         Some("json") => "application/json",
+        Some("css") => "text/css; charset=utf-8",
         _ => "application/octet-stream",
     }
 }

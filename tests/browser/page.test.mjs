@@ -156,7 +156,12 @@ test('the viewer page watches and offers only the E-stop', async () => {
   assert.match(await text(page, 'role'), /Watching/);
   assert.equal(await page.getByRole('button', { name: /Stand up/ }).isDisabled(), true);
   assert.equal(await page.getByRole('button', { name: /E-STOP/ }).isEnabled(), true);
-  if (SHOTS) await page.screenshot({ path: join(SHOTS, 'viewer.png') });
+  // The live plots follow the stream: three plots, a second of states and more.
+  await page.waitForFunction(() => window.pawlinkPlots?.plots === 3 && window.pawlinkPlots.points > 50, null, { timeout: 20000 });
+  const t = await page.evaluate(() => window.pawlinkPlots.lastT);
+  await page.waitForFunction((t0) => window.pawlinkPlots.lastT > t0 + 0.5, t, { timeout: 20000 });
+  assert.equal(await page.locator('.plots canvas').count(), 3, 'each plot is drawn on a canvas');
+  if (SHOTS) await page.screenshot({ path: join(SHOTS, 'viewer.png'), fullPage: true });
   await page.context().close();
 });
 

@@ -279,7 +279,10 @@ impl Scene {
         let mut out = DrawList::default();
         let poses = self.link_poses(sample);
         let q = self.joint_map.to_model(&sample.q, self.model.joints.len());
-        let warnings = if overlays.limits { balance::limit_warnings(&self.model, &q) } else { Vec::new() };
+        // Lying down or damped, the legs rest against their stops: that is no warning.
+        let resting = matches!(sample.mode.as_str(), "lying" | "damped");
+        let warnings =
+            if overlays.limits && !resting { balance::limit_warnings(&self.model, &q) } else { Vec::new() };
         for visual in &self.visuals {
             let warning =
                 warnings.iter().filter(|(j, _)| self.model.joints[*j].child == visual.link).map(|(_, l)| *l).max();

@@ -90,6 +90,17 @@ fn a_gestures_paw_is_marked_on_the_ground_below_it() {
 }
 
 #[test]
+fn legs_resting_on_their_stops_are_no_warning_while_lying() {
+    let scene = scene();
+    let mut s = standing([30.0; 4]);
+    s.q[2] = -2.9; // FR calf past its stop (−2.818)
+    let red = [0.9, 0.12, 0.1, 1.0];
+    assert!(scene.draw(&s, &Overlays::default(), false).solids.iter().any(|i| i.colour == red));
+    s.mode = "lying".into();
+    assert!(!scene.draw(&s, &Overlays::default(), false).solids.iter().any(|i| i.colour == red));
+}
+
+#[test]
 fn a_stale_robot_is_drawn_grey() {
     let scene = scene();
     let live = scene.draw(&standing([30.0; 4]), &Overlays::default(), false);

@@ -1,7 +1,7 @@
 //! The page's generated assets under `static/` (not committed), built offline from the
 //! registries: the gesture rules as wasm (`static/pkg/`), the 3D viewer as wasm (`static/viz/`), MediaPipe's tasks-vision runtime
 //! (`static/mediapipe/`, from the npm package pinned in `web/package.json`), the legacy Face Mesh
-//! solution (`static/face_mesh/`, likewise), and the models
+//! solution (`static/face_mesh/`, likewise), uPlot (`static/uplot/`, likewise), and the models
 //! (`static/models/`), assembled from the PyPI wheel `mediapipe==0.10.21`, which carries them.
 
 use std::path::Path;
@@ -18,6 +18,7 @@ pub fn ensure(root: &Path) -> Result<(), String> {
     viewer_wasm(root)?;
     tasks_vision(root)?;
     face_mesh(root)?;
+    uplot(root)?;
     models(root)
 }
 
@@ -112,6 +113,25 @@ fn tasks_vision(root: &Path) -> Result<(), String> {
         std::fs::copy(package.join(file), target.join(file)).map_err(|e| format!("cannot copy {file}: {e}"))?;
     }
     println!("MediaPipe tasks-vision copied to static/mediapipe");
+    Ok(())
+}
+
+/// uPlot (the supervisor page's live plots), from the npm package pinned in `web/package.json`.
+fn uplot(root: &Path) -> Result<(), String> {
+    let target = root.join("static/uplot");
+    if target.join("uPlot.esm.js").exists() && target.join("uPlot.min.css").exists() {
+        return Ok(());
+    }
+    let web = root.join("web");
+    let package = web.join("node_modules/uplot/dist");
+    if !package.exists() {
+        run(&web, "npm", &["ci", "--no-audit", "--no-fund", "--ignore-scripts"])?;
+    }
+    std::fs::create_dir_all(&target).map_err(|e| e.to_string())?;
+    for file in ["uPlot.esm.js", "uPlot.min.css"] {
+        std::fs::copy(package.join(file), target.join(file)).map_err(|e| format!("cannot copy {file}: {e}"))?;
+    }
+    println!("uPlot copied to static/uplot");
     Ok(())
 }
 
