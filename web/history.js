@@ -58,7 +58,33 @@ async function refresh() {
   status.textContent = `${rows.length} rows, newest first.`;
 }
 
+async function loadRecordings() {
+  const list = el('recordings');
+  const response = await fetch('/history/recordings.json', auth);
+  if (!response.ok) {
+    list.replaceChildren(Object.assign(document.createElement('li'), { textContent: await response.text() }));
+    return;
+  }
+  const { recordings } = await response.json();
+  const suffix = token ? `?token=${encodeURIComponent(token)}` : '';
+  list.replaceChildren(...recordings.map((r) => {
+    const li = document.createElement('li');
+    const when = new Date(r.modified_ms).toLocaleString();
+    const download = Object.assign(document.createElement('a'), {
+      href: `/history/recordings/${encodeURIComponent(r.name)}${suffix}`, textContent: `${r.name}`, download: r.name,
+    });
+    const replay = Object.assign(document.createElement('a'), {
+      href: `/replay.html#log=${encodeURIComponent(`/history/recordings/${r.name}/states.jsonl${suffix}`)}`,
+      textContent: 'replay in 3D', target: '_blank', rel: 'noopener',
+    });
+    li.append(download, ` — ${(r.bytes / 1e6).toFixed(2)} MB, last written ${when} — `, replay);
+    return li;
+  }));
+  if (!recordings.length) list.replaceChildren(Object.assign(document.createElement('li'), { textContent: 'No recordings yet.' }));
+}
+
 el('filters').addEventListener('submit', (e) => { e.preventDefault(); refresh(); });
 for (const id of ['f-session', 'f-category', 'f-limit']) el(id).addEventListener('change', refresh);
 setInterval(() => { if (el('f-live').checked) refresh(); }, 2000);
 if (await loadSessions()) refresh();
+loadRecordings();

@@ -240,6 +240,20 @@ async function start() {
       handle.error = String(err);
     }
   });
+  // `#log=URL` (from the history page): replay that recording straight away.
+  const logUrl = new URLSearchParams(location.hash.slice(1)).get('log');
+  if (logUrl && logUrl.startsWith('/history/recordings/')) {
+    try {
+      const response = await fetch(logUrl);
+      if (!response.ok) throw new Error(`${response.status} ${await response.text()}`);
+      const count = viewer.loadReplay(await response.text());
+      handle.replaying = true;
+      el('replay-bar').hidden = false;
+      showStatus(`Replaying the recording: ${count} states`, 'replay');
+    } catch (err) {
+      showStatus(`Cannot replay the recording: ${err.message || err}`, 'error');
+    }
+  }
   el('replay-live')?.addEventListener('click', () => {
     handle.replaying = false;
     el('replay-bar').hidden = true;

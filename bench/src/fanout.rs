@@ -52,7 +52,7 @@ async fn viewer(addr: String, frames: Arc<AtomicU64>) -> Result<(), String> {
 /// Measure the server's CPU use for each viewer count.
 pub async fn measure(pawlink: &Path) -> Result<Vec<Row>, String> {
     let mut child = Command::new(pawlink)
-        .args(["serve", "--bind", "127.0.0.1:0"])
+        .args(["serve", "--bind", "127.0.0.1:0", "--no-event-log", "--no-recordings"])
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn()

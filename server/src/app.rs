@@ -104,6 +104,8 @@ pub struct ServerConfig {
     pub event_log: Option<std::path::PathBuf>,
     /// LAN mode: HTTPS with a kept self-signed certificate, and pairing for every viewer.
     pub lan: Option<LanConfig>,
+    /// The folder each run's recording (MCAP) goes to; `None`: no recording.
+    pub recordings: Option<std::path::PathBuf>,
 }
 
 /// Settings of LAN mode.
@@ -126,6 +128,7 @@ impl Default for ServerConfig {
             robot_description: None,
             event_log: None,
             lan: None,
+            recordings: None,
         }
     }
 }
@@ -160,6 +163,8 @@ pub struct AppState {
     pub pairing: Option<crate::pairing::Pairing>,
     /// Requests to hand control over, and the sessions' channels for them.
     pub handovers: crate::handover::Handovers,
+    /// The recordings folder, when runs are recorded.
+    pub recordings: Option<std::path::PathBuf>,
     operator: Mutex<Option<OperatorSlot>>,
     next_client: AtomicU64,
 }
@@ -232,6 +237,7 @@ pub struct RunningServer {
     /// In LAN mode, what identifies its certificate.
     pub tls: Option<TlsInfo>,
     task: JoinHandle<()>,
+    recorder: Option<std::thread::JoinHandle<()>>,
     /// The robot backend's thread handle: dropping it stops the backend.
     _backend: Box<dyn std::any::Any + Send>,
 }
@@ -261,6 +267,12 @@ impl RunningServer {
             None => format!("{}://{}/", self.scheme(), self.addr),
             Some(token) => format!("{}://{}/#viewer={token}", self.scheme(), self.addr),
         }
+    }
+
+    /// The recorder's thread: join it after the runtime has stopped, so that the recording is
+    /// finished (summary and footer) before the process exits.
+    pub fn take_recorder(&mut self) -> Option<std::thread::JoinHandle<()>> {
+        self.recorder.take()
     }
 
     /// Serve until the listener fails.
@@ -303,6 +315,9 @@ pub enum StartError {
     /// The LAN mode's certificate cannot be made or read.
     #[error(transparent)]
     Certificate(#[from] crate::tls::TlsError),
+    /// The recording cannot be started.
+    #[error(transparent)]
+    Recording(#[from] crate::recorder::RecordingError),
     /// TLS cannot be set up with the certificate.
     #[error("TLS: {0}")]
     Tls(String),
@@ -356,6 +371,9 @@ fn router(state: std::sync::Arc<AppState>) -> Router {
         .route("/history/events.json", get(crate::history::events_json))
         .route("/history/events.csv", get(crate::history::events_csv))
         .route("/history/sessions.json", get(crate::history::sessions))
+        .route("/history/recordings.json", get(crate::history::recordings))
+        .route("/history/recordings/{name}", get(crate::history::recording))
+        .route("/history/recordings/{name}/states.jsonl", get(crate::history::recording_states))
         .route("/robot/description.urdf", get(crate::robot_files::description))
         .route("/robot/files/{*path}", get(crate::robot_files::file))
         .route("/{*path}", get(crate::assets::file))
@@ -448,6 +466,17 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         arbiter = arbiter.without_walking(NO_WALKING_IN_JOINT_MODE);
     }
     let control = control::spawn(arbiter, robot, robot_name, event_log.clone());
+    let recorder = match &config.recordings {
+        Some(dir) => {
+            // Named after the event log's session, so that the two belong together.
+            let id = event_log.as_ref().map_or_else(
+                || format!("{}", SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs())),
+                |log| log.session().to_string(),
+            );
+            Some(crate::recorder::start(dir.join(format!("session-{id}.mcap")), control.subscribe())?)
+        }
+        None => None,
+    };
     // Off loopback, viewers need a token: in LAN mode each pairs for its own, otherwise the one
     // printed at start.
     let viewer = (!config.bind.ip().is_loopback() && config.lan.is_none()).then(generate_token);
@@ -463,6 +492,7 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         event_log,
         pairing: config.lan.as_ref().map(|_| crate::pairing::Pairing::default()),
         handovers: crate::handover::Handovers::default(),
+        recordings: config.recordings.clone(),
         operator: Mutex::new(None),
         next_client: AtomicU64::new(0),
     });
@@ -493,5 +523,5 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
             (task, Some(TlsInfo { fingerprint: identity.fingerprint, spki_sha256: identity.spki_sha256 }))
         }
     };
-    Ok(RunningServer { addr, tokens, tls, task, _backend: backend })
+    Ok(RunningServer { addr, tokens, tls, task, recorder, _backend: backend })
 }

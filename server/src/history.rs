@@ -117,3 +117,76 @@ pub async fn sessions(
         Err(e) => (StatusCode::INTERNAL_SERVER_ERROR, e).into_response(),
     }
 }
+
+/// `GET /history/recordings.json`: the recordings (MCAP), newest first.
+pub async fn recordings(
+    State(app): State<std::sync::Arc<AppState>>,
+    headers: axum::http::HeaderMap,
+    Query(params): Query<Params>,
+) -> Response {
+    if !allowed(&app, &headers, params.token.as_deref()) {
+        return refused(&app);
+    }
+    let Some(dir) = app.recordings.clone() else {
+        return (StatusCode::NOT_FOUND, "this server records nothing (started with --no-recordings)").into_response();
+    };
+    let list = tokio::task::spawn_blocking(move || crate::recorder::list(&dir)).await.unwrap_or_default();
+    axum::Json(serde_json::json!({ "recordings": list })).into_response()
+}
+
+/// The recording called `name`, if the name is a recording's and the file exists.
+fn recording_path(app: &AppState, name: &str) -> Option<std::path::PathBuf> {
+    let dir = app.recordings.as_ref()?;
+    if !crate::recorder::valid_name(name) {
+        app.refusal("bad_path", None, None, format!("recording {}", name.chars().take(100).collect::<String>()));
+        return None;
+    }
+    Some(dir.join(name)).filter(|p| p.is_file())
+}
+
+/// `GET /history/recordings/{name}`: the MCAP file, as a download.
+pub async fn recording(
+    State(app): State<std::sync::Arc<AppState>>,
+    headers: axum::http::HeaderMap,
+    axum::extract::Path(name): axum::extract::Path<String>,
+    Query(params): Query<Params>,
+) -> Response {
+    if !allowed(&app, &headers, params.token.as_deref()) {
+        return refused(&app);
+    }
+    let Some(path) = recording_path(&app, &name) else {
+        return (StatusCode::NOT_FOUND, "no such recording").into_response();
+    };
+    match tokio::fs::read(&path).await {
+        Ok(bytes) => (
+            [
+                (header::CONTENT_TYPE, "application/octet-stream".to_owned()),
+                (header::CONTENT_DISPOSITION, format!("attachment; filename=\"{name}\"")),
+            ],
+            bytes,
+        )
+            .into_response(),
+        Err(e) => (StatusCode::INTERNAL_SERVER_ERROR, e.to_string()).into_response(),
+    }
+}
+
+/// `GET /history/recordings/{name}/states.jsonl`: its state messages as JSON lines, for the
+/// 3D viewer's replay.
+pub async fn recording_states(
+    State(app): State<std::sync::Arc<AppState>>,
+    headers: axum::http::HeaderMap,
+    axum::extract::Path(name): axum::extract::Path<String>,
+    Query(params): Query<Params>,
+) -> Response {
+    if !allowed(&app, &headers, params.token.as_deref()) {
+        return refused(&app);
+    }
+    let Some(path) = recording_path(&app, &name) else {
+        return (StatusCode::NOT_FOUND, "no such recording").into_response();
+    };
+    match tokio::task::spawn_blocking(move || crate::recorder::states_as_json_lines(&path)).await {
+        Ok(Ok(lines)) => ([(header::CONTENT_TYPE, "application/x-ndjson")], lines).into_response(),
+        Ok(Err(e)) => (StatusCode::UNPROCESSABLE_ENTITY, e.to_string()).into_response(),
+        Err(e) => (StatusCode::INTERNAL_SERVER_ERROR, e.to_string()).into_response(),
+    }
+}

@@ -17,6 +17,7 @@ pub mod handover;
 pub mod history;
 pub mod limits;
 pub mod pairing;
+pub mod recorder;
 pub mod robot_files;
 pub mod session;
 pub mod tls;

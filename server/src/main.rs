@@ -25,6 +25,8 @@ enum LevelArg {
     Low,
 }
 
+// Parsed once at start: the size of the `serve` variant costs nothing worth boxing it for.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Subcommand)]
 enum CliCommand {
     /// Serve the operator page and drive the robot.
@@ -73,6 +75,13 @@ enum CliCommand {
         /// Keep no event log.
         #[arg(long)]
         no_event_log: bool,
+        /// Where each run's recording (MCAP: the state stream and events) goes. Default:
+        /// ~/.local/state/pawlink/recordings.
+        #[arg(long, conflicts_with = "no_recordings")]
+        recordings: Option<std::path::PathBuf>,
+        /// Record nothing.
+        #[arg(long)]
+        no_recordings: bool,
         /// Supervision over the LAN: HTTPS with a self-signed certificate made once and kept
         /// (its fingerprint is printed), and every viewer pairs with the code shown on the
         /// operator's page. Use with `--bind ADDR:PORT` on the LAN's address.
@@ -154,70 +163,86 @@ fn main() -> ExitCode {
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
-    let (robot, bind, operator_token, walk_timeout, go1, policies, gesture_seconds, robot_description, event_log, lan) =
-        match Cli::parse().command {
-            CliCommand::Serve {
+    let (
+        robot,
+        bind,
+        operator_token,
+        walk_timeout,
+        go1,
+        policies,
+        gesture_seconds,
+        robot_description,
+        event_log,
+        lan,
+        recordings,
+    ) = match Cli::parse().command {
+        CliCommand::Serve {
+            robot,
+            bind,
+            operator_token,
+            walk_timeout,
+            go1_high,
+            go1_level,
+            go1_low,
+            go1_local,
+            policies,
+            gesture_seconds,
+            robot_description,
+            event_log,
+            no_event_log,
+            lan,
+            tls_dir,
+            recordings,
+            no_recordings,
+        } => {
+            let go1 = pawlink_server::Go1Config { level: go1_level, high: go1_high, low: go1_low, local: go1_local };
+            let event_log = if no_event_log { None } else { event_log.or_else(default_event_log) };
+            let recordings = if no_recordings {
+                None
+            } else {
+                recordings.or_else(|| default_event_log().and_then(|l| l.parent().map(|d| d.join("recordings"))))
+            };
+            let lan = match (lan, tls_dir.or_else(default_tls_dir)) {
+                (false, _) => None,
+                (true, Some(tls_dir)) => Some(pawlink_server::app::LanConfig { tls_dir }),
+                (true, None) => {
+                    eprintln!("pawlink: --lan needs --tls-dir (there is no home folder to keep the certificate in)");
+                    return ExitCode::FAILURE;
+                }
+            };
+            (
                 robot,
                 bind,
                 operator_token,
                 walk_timeout,
-                go1_high,
-                go1_level,
-                go1_low,
-                go1_local,
+                go1,
                 policies,
                 gesture_seconds,
                 robot_description,
                 event_log,
-                no_event_log,
                 lan,
-                tls_dir,
-            } => {
-                let go1 =
-                    pawlink_server::Go1Config { level: go1_level, high: go1_high, low: go1_low, local: go1_local };
-                let event_log = if no_event_log { None } else { event_log.or_else(default_event_log) };
-                let lan = match (lan, tls_dir.or_else(default_tls_dir)) {
-                    (false, _) => None,
-                    (true, Some(tls_dir)) => Some(pawlink_server::app::LanConfig { tls_dir }),
-                    (true, None) => {
-                        eprintln!(
-                            "pawlink: --lan needs --tls-dir (there is no home folder to keep the certificate in)"
-                        );
-                        return ExitCode::FAILURE;
-                    }
-                };
-                (
-                    robot,
-                    bind,
-                    operator_token,
-                    walk_timeout,
-                    go1,
-                    policies,
-                    gesture_seconds,
-                    robot_description,
-                    event_log,
-                    lan,
-                )
-            }
-            CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics, trace } => {
-                let options = EvalOptions { episodes, seconds, seed, json, randomise_physics, trace };
-                return eval(&gesture, options, policies);
-            }
-            CliCommand::VirtualGo1 { high, low, level, loss, delay_ms, corrupt } => {
-                let level = match level {
-                    LevelArg::High => pawlink_virtual_go1::Level::High,
-                    LevelArg::Low => pawlink_virtual_go1::Level::Low,
-                };
-                let faults = pawlink_virtual_go1::Faults {
-                    loss,
-                    delay: std::time::Duration::from_millis(delay_ms),
-                    corrupt,
-                    ..pawlink_virtual_go1::Faults::default()
-                };
-                let config = pawlink_virtual_go1::VirtualConfig { high, low, level, faults, ..Default::default() };
-                return virtual_go1(config, loss, corrupt);
-            }
-        };
+                recordings,
+            )
+        }
+        CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics, trace } => {
+            let options = EvalOptions { episodes, seconds, seed, json, randomise_physics, trace };
+            return eval(&gesture, options, policies);
+        }
+        CliCommand::VirtualGo1 { high, low, level, loss, delay_ms, corrupt } => {
+            let level = match level {
+                LevelArg::High => pawlink_virtual_go1::Level::High,
+                LevelArg::Low => pawlink_virtual_go1::Level::Low,
+            };
+            let faults = pawlink_virtual_go1::Faults {
+                loss,
+                delay: std::time::Duration::from_millis(delay_ms),
+                corrupt,
+                ..pawlink_virtual_go1::Faults::default()
+            };
+            let config = pawlink_virtual_go1::VirtualConfig { high, low, level, faults, ..Default::default() };
+            return virtual_go1(config, loss, corrupt);
+        }
+    };
     if !(walk_timeout > 0.0 && walk_timeout.is_finite()) {
         eprintln!("pawlink: --walk-timeout must be a positive number of seconds");
         return ExitCode::FAILURE;
@@ -239,19 +264,21 @@ fn main() -> ExitCode {
         robot_description,
         event_log,
         lan,
+        recordings,
     };
     let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
-    runtime.block_on(async move {
-        let server = match pawlink_server::start(config).await {
+    let (code, recorder) = runtime.block_on(async move {
+        let mut server = match pawlink_server::start(config).await {
             Ok(server) => server,
             Err(e) => {
                 eprintln!("pawlink: {e}");
-                return ExitCode::FAILURE;
+                return (ExitCode::FAILURE, None);
             }
         };
         // Whoever started us may stop reading stdout: never let that stop the server.
         let mut out = std::io::stdout();
-        let _ = writeln!(out, "pawlink listening on http://{}", server.addr);
+        let scheme = if server.tls.is_some() { "https" } else { "http" };
+        let _ = writeln!(out, "pawlink listening on {scheme}://{}", server.addr);
         let _ = writeln!(out, "operator (control): {}", server.operator_link());
         let _ = writeln!(out, "viewers (watch):    {}", server.viewer_link());
         if let Some(tls) = &server.tls {
@@ -260,14 +287,28 @@ fn main() -> ExitCode {
             let _ = writeln!(out, "viewers pair with the code shown on the operator's page");
         }
         let _ = out.flush();
-        tokio::select! {
-            _ = server.wait() => ExitCode::FAILURE,
-            _ = tokio::signal::ctrl_c() => {
-                eprintln!("pawlink: shutting down");
-                ExitCode::SUCCESS
+        let recorder = server.take_recorder();
+        let mut terminate = match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(signal) => signal,
+            Err(e) => {
+                eprintln!("pawlink: cannot watch for SIGTERM: {e}");
+                return (ExitCode::FAILURE, recorder);
             }
-        }
-    })
+        };
+        let code = tokio::select! {
+            _ = server.wait() => ExitCode::FAILURE,
+            _ = tokio::signal::ctrl_c() => ExitCode::SUCCESS,
+            _ = terminate.recv() => ExitCode::SUCCESS,
+        };
+        eprintln!("pawlink: shutting down");
+        (code, recorder)
+    });
+    // Stopping the runtime ends the state stream; the recorder then finishes its file.
+    drop(runtime);
+    if let Some(recorder) = recorder {
+        let _ = recorder.join();
+    }
+    code
 }
 
 /// `pawlink virtual-go1`: serve until killed.

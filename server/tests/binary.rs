@@ -18,7 +18,7 @@ impl Drop for Child {
 async fn the_binary_serves_and_prints_a_working_operator_link() {
     let mut child = Child(
         Command::new(env!("CARGO_BIN_EXE_pawlink"))
-            .args(["serve", "--bind", "127.0.0.1:0"])
+            .args(["serve", "--bind", "127.0.0.1:0", "--no-event-log", "--no-recordings"])
             .env_clear()
             .stdout(Stdio::piped())
             .stderr(Stdio::null())

@@ -142,6 +142,8 @@ fn start_binary(log: &std::path::Path) -> (std::process::Child, SocketAddr) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_pawlink"))
         .args(["serve", "--bind", "127.0.0.1:0", "--operator-token", "operator-secret", "--event-log"])
         .arg(log)
+        .arg("--recordings")
+        .arg(log.with_extension("recordings"))
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn()
@@ -187,6 +189,8 @@ async fn a_server_killed_with_sigkill_keeps_every_acknowledged_command() {
         .unwrap();
     assert_eq!(logged, commands, "every acknowledged command survived the kill");
     drop(db);
+    // The recording of the killed run exists (its last, incomplete chunk is lost).
+    assert!(log.with_extension("recordings").join("session-1.mcap").is_file());
     // A restarted server opens the same log as a new session and keeps the old rows.
     let (mut again, addr) = start_binary(&log);
     let answer = tokio::task::spawn_blocking(move || http_get(addr, "/history/sessions.json")).await.unwrap();
@@ -194,6 +198,20 @@ async fn a_server_killed_with_sigkill_keeps_every_acknowledged_command() {
     assert_eq!(sessions["current"], 2);
     assert_eq!(sessions["sessions"].as_array().unwrap().len(), 2);
     assert!(sessions["sessions"][1]["rows"].as_i64().unwrap() >= 4);
-    again.kill().unwrap();
-    again.wait().unwrap();
+    // Stopped with SIGTERM, a run's recording is finished and replays whole.
+    tokio::time::sleep(std::time::Duration::from_secs(4)).await;
+    let answer = tokio::task::spawn_blocking(move || http_get(addr, "/history/recordings.json")).await.unwrap();
+    let listed: Value = serde_json::from_str(body(&answer)).unwrap();
+    let names: Vec<&str> = listed["recordings"].as_array().unwrap().iter().filter_map(|r| r["name"].as_str()).collect();
+    assert!(names.contains(&"session-1.mcap") && names.contains(&"session-2.mcap"), "{names:?}");
+    let status = Command::new("kill").args(["-TERM", &again.id().to_string()]).status().unwrap();
+    assert!(status.success());
+    assert!(again.wait().unwrap().success(), "a clean exit on SIGTERM");
+    let states =
+        pawlink_server::recorder::states_as_json_lines(&log.with_extension("recordings").join("session-2.mcap"))
+            .unwrap();
+    let count = states.lines().count();
+    assert!(count >= 150, "{count} states of the ≈ 4 s run");
+    let first: Value = serde_json::from_str(states.lines().next().unwrap()).unwrap();
+    assert_eq!(first["type"], "state");
 }

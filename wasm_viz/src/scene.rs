@@ -281,8 +281,7 @@ impl Scene {
         let q = self.joint_map.to_model(&sample.q, self.model.joints.len());
         // Lying down or damped, the legs rest against their stops: that is no warning.
         let resting = matches!(sample.mode.as_str(), "lying" | "damped");
-        let warnings =
-            if overlays.limits && !resting { balance::limit_warnings(&self.model, &q) } else { Vec::new() };
+        let warnings = if overlays.limits && !resting { balance::limit_warnings(&self.model, &q) } else { Vec::new() };
         for visual in &self.visuals {
             let warning =
                 warnings.iter().filter(|(j, _)| self.model.joints[*j].child == visual.link).map(|(_, l)| *l).max();

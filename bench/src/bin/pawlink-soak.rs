@@ -1,5 +1,5 @@
 //! The soak test: one operator and many viewers against a real `pawlink serve` (simulated Go1,
-//! event log on) for minutes, with bounded memory and no dropped operator commands.
+//! event log and recording on) for minutes, with bounded memory and no dropped operator commands.
 //!
 //! `pawlink-soak --pawlink target/release/pawlink [--minutes 10] [--viewers 50]`
 //!
@@ -148,9 +148,12 @@ async fn operator(addr: &str, duration: Duration) -> Result<OperatorFigures, Str
 
 async fn soak(options: &Options) -> Result<bool, String> {
     let log = std::env::temp_dir().join(format!("pawlink-soak-{}.sqlite", std::process::id()));
+    let recordings = std::env::temp_dir().join(format!("pawlink-soak-recordings-{}", std::process::id()));
     let mut child = Command::new(&options.pawlink)
         .args(["serve", "--bind", "127.0.0.1:0", "--operator-token", TOKEN, "--event-log"])
         .arg(&log)
+        .arg("--recordings")
+        .arg(&recordings)
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn()
@@ -190,6 +193,7 @@ async fn soak(options: &Options) -> Result<bool, String> {
     for suffix in ["", "-wal", "-shm"] {
         let _ = std::fs::remove_file(format!("{}{suffix}", log.display()));
     }
+    let _ = std::fs::remove_dir_all(&recordings);
     let figures = figures?;
     let expected = 50.0 * elapsed * options.viewers as f64;
     let received = states.load(Ordering::Relaxed) as f64;
@@ -216,7 +220,7 @@ async fn soak(options: &Options) -> Result<bool, String> {
         max_gap.load(Ordering::Relaxed) as f64 / 1e3
     );
     println!(
-        "| soak: server memory (RSS) | {reference:.1} MB after {:.0} s → {end:.1} MB at the end (peak {peak:.1} MB) | event log on; bound: growth ≤ max(50 %, 30 MB) |",
+        "| soak: server memory (RSS) | {reference:.1} MB after {:.0} s → {end:.1} MB at the end (peak {peak:.1} MB) | event log and recording on; bound: growth ≤ max(50 %, 30 MB) |",
         reference_after.as_secs_f64()
     );
     Ok(commands_ok && states_ok && memory_ok)

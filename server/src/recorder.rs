@@ -1,0 +1,222 @@
+//! Recordings: each server run's state stream and events in an MCAP file (JSON messages with
+//! JSON schemas, which Foxglove, Lichtblick and Rerun open), one file per run, and the way back
+//! out as JSON lines for the 3D viewer's replay.
+//!
+//! Messages are written in chunks of [`CHUNK_BYTES`] (a few seconds of states); the file is
+//! finished (summary and footer) when the server stops. A killed server leaves a file without
+//! its summary, whose complete chunks still read (here, and with `mcap recover`).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use axum::extract::ws::Utf8Bytes;
+use tokio::sync::broadcast;
+use tokio::sync::broadcast::error::RecvError;
+
+/// Bytes per chunk: about three seconds of the 50 Hz state stream.
+pub const CHUNK_BYTES: u64 = 256 * 1024;
+/// The state topic.
+pub const STATE_TOPIC: &str = "/pawlink/state";
+/// The event topic.
+pub const EVENT_TOPIC: &str = "/pawlink/event";
+
+const STATE_SCHEMA: &str = r#"{"title":"pawlink state message (protocol v1, docs/protocol.md)","type":"object","properties":{"t":{"type":"number"},"mode":{"type":"string"},"base":{"type":"object"},"joints":{"type":"object"},"foot_force":{"type":"array"},"feet":{"type":"array"},"gesture":{}}}"#;
+const EVENT_SCHEMA: &str = r#"{"title":"pawlink event message (protocol v1, docs/protocol.md)","type":"object","properties":{"t":{"type":"number"},"event":{"type":"string"},"motion":{},"mode":{"type":"string"},"detail":{}}}"#;
+
+/// Why a recording cannot be made or read.
+#[derive(Debug, thiserror::Error)]
+#[error("recording {path}: {reason}")]
+pub struct RecordingError {
+    path: PathBuf,
+    reason: String,
+}
+
+fn now_ns() -> u64 {
+    SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
+}
+
+struct Channels {
+    state: u16,
+    event: u16,
+}
+
+fn open(path: &Path) -> Result<(mcap::Writer<std::fs::File>, Channels), String> {
+    let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
+    let mut writer = mcap::WriteOptions::new()
+        .compression(None)
+        .chunk_size(Some(CHUNK_BYTES))
+        .profile("")
+        // Unbuffered: the writer holds a chunk in memory and writes it whole, so a complete
+        // chunk is on disk as soon as it is written.
+        .create(file)
+        .map_err(|e| e.to_string())?;
+    let meta = BTreeMap::new();
+    let state_schema =
+        writer.add_schema("pawlink.State", "jsonschema", STATE_SCHEMA.as_bytes()).map_err(|e| e.to_string())?;
+    let event_schema =
+        writer.add_schema("pawlink.Event", "jsonschema", EVENT_SCHEMA.as_bytes()).map_err(|e| e.to_string())?;
+    let state = writer.add_channel(state_schema, STATE_TOPIC, "json", &meta).map_err(|e| e.to_string())?;
+    let event = writer.add_channel(event_schema, EVENT_TOPIC, "json", &meta).map_err(|e| e.to_string())?;
+    Ok((writer, Channels { state, event }))
+}
+
+/// Record everything `updates` carries (the control actor's state and event stream) into a new
+/// file at `path`, until the stream ends. The file is created before this returns; the thread
+/// returned finishes the file once the stream has ended (join it before the process exits).
+pub fn start(
+    path: PathBuf,
+    mut updates: broadcast::Receiver<Utf8Bytes>,
+) -> Result<std::thread::JoinHandle<()>, RecordingError> {
+    let fail = |reason: String| RecordingError { path: path.clone(), reason };
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| fail(e.to_string()))?;
+    }
+    let (mut writer, channels) = open(&path).map_err(fail)?;
+    let (tx, rx) = std::sync::mpsc::channel::<Utf8Bytes>();
+    // Reading the broadcast is async; writing the file is blocking: one task, one thread.
+    tokio::spawn(async move {
+        loop {
+            match updates.recv().await {
+                Ok(text) => {
+                    if tx.send(text).is_err() {
+                        return;
+                    }
+                }
+                Err(RecvError::Lagged(n)) => tracing::warn!("recording: {n} messages skipped (the disk is slow)"),
+                Err(RecvError::Closed) => return,
+            }
+        }
+    });
+    let name = path.display().to_string();
+    let thread = std::thread::Builder::new()
+        .name("recorder".into())
+        .spawn(move || {
+            let mut sequence = 0u32;
+            for text in rx {
+                let topic = if text.as_str().starts_with(r#"{"type":"state""#) {
+                    channels.state
+                } else if text.as_str().starts_with(r#"{"type":"event""#) {
+                    channels.event
+                } else {
+                    continue;
+                };
+                let robot_ns = serde_json::from_str::<serde_json::Value>(text.as_str())
+                    .ok()
+                    .and_then(|v| v["t"].as_f64())
+                    .map_or(0, |t| (t.max(0.0) * 1e9) as u64);
+                sequence = sequence.wrapping_add(1);
+                let header = mcap::records::MessageHeader {
+                    channel_id: topic,
+                    sequence,
+                    log_time: now_ns(),
+                    publish_time: robot_ns,
+                };
+                if let Err(e) = writer.write_to_known_channel(&header, text.as_bytes()) {
+                    tracing::error!("recording {name}: {e}");
+                    return;
+                }
+            }
+            if let Err(e) = writer.finish() {
+                tracing::error!("recording {name}: cannot finish: {e}");
+            }
+        })
+        .map_err(|e| fail(e.to_string()))?;
+    Ok(thread)
+}
+
+/// The state messages of a recording, as JSON lines (what the viewer replays). A file cut short
+/// (a killed server) yields the messages of its complete chunks.
+pub fn states_as_json_lines(path: &Path) -> Result<String, RecordingError> {
+    let fail = |reason: String| RecordingError { path: path.to_owned(), reason };
+    let bytes = std::fs::read(path).map_err(|e| fail(e.to_string()))?;
+    let stream = mcap::MessageStream::new(&bytes).map_err(|e| fail(e.to_string()))?;
+    let mut out = String::new();
+    for message in stream {
+        let Ok(message) = message else { break };
+        if message.channel.topic == STATE_TOPIC {
+            out.push_str(&String::from_utf8_lossy(&message.data));
+            out.push('\n');
+        }
+    }
+    if out.is_empty() {
+        return Err(fail("no state messages in it (yet)".into()));
+    }
+    Ok(out)
+}
+
+/// A recording on disk.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Recording {
+    /// File name (`session-12.mcap`).
+    pub name: String,
+    /// Size, bytes.
+    pub bytes: u64,
+    /// Last written, ms since 1970.
+    pub modified_ms: i64,
+}
+
+/// Whether `name` is a recording's file name (and nothing that could leave the folder).
+pub fn valid_name(name: &str) -> bool {
+    name.strip_suffix(".mcap")
+        .is_some_and(|stem| !stem.is_empty() && stem.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_'))
+}
+
+/// The recordings in `dir`, newest first.
+pub fn list(dir: &Path) -> Vec<Recording> {
+    let mut found: Vec<Recording> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .filter_map(Result::ok)
+        .filter_map(|entry| {
+            let name = entry.file_name().to_string_lossy().into_owned();
+            let meta = entry.metadata().ok()?;
+            let modified = meta.modified().ok()?.duration_since(UNIX_EPOCH).ok()?.as_millis() as i64;
+            valid_name(&name).then_some(Recording { name, bytes: meta.len(), modified_ms: modified })
+        })
+        .collect();
+    found.sort_by(|a, b| b.modified_ms.cmp(&a.modified_ms).then(b.name.cmp(&a.name)));
+    found
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[tokio::test]
+    async fn a_recording_holds_the_stream_and_reads_back_even_cut_short() {
+        let dir = std::env::temp_dir().join(format!("pawlink-rec-{}", std::process::id()));
+        let path = dir.join("session-1.mcap");
+        let (tx, rx) = broadcast::channel(4096);
+        let thread = start(path.clone(), rx).unwrap();
+        for i in 0..2000 {
+            // About the size of a real state message.
+            let state = format!(
+                r#"{{"type":"state","t":{},"mode":"standing","pad":"{}"}}"#,
+                f64::from(i) * 0.02,
+                "x".repeat(1200)
+            );
+            while tx.send(Utf8Bytes::from(state.clone())).is_err() {
+                tokio::task::yield_now().await;
+            }
+            if i % 50 == 0 {
+                let _ = tx.send(Utf8Bytes::from(r#"{"type":"event","t":1.0,"event":"motion_started"}"#));
+            }
+            tokio::task::yield_now().await;
+        }
+        // While it is still open, the complete chunks read.
+        tokio::time::sleep(std::time::Duration::from_millis(200)).await;
+        let partial = states_as_json_lines(&path).unwrap();
+        assert!(partial.lines().count() >= 1000, "{} states in the complete chunks", partial.lines().count());
+        drop(tx);
+        tokio::task::spawn_blocking(move || thread.join().unwrap()).await.unwrap();
+        let full = states_as_json_lines(&path).unwrap();
+        assert_eq!(full.lines().count(), 2000, "every state once the file is finished");
+        assert!(full.lines().next().unwrap().contains(r#""t":0"#));
+        assert_eq!(list(&dir).len(), 1);
+        assert!(
+            valid_name("session-1.mcap") && !valid_name("../x.mcap") && !valid_name("a.txt") && !valid_name(".mcap")
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

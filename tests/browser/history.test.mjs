@@ -1,0 +1,62 @@
+// The history page against a server keeping an event log and a recording: the operator's button
+// presses appear with their source, the CSV link exports them, and the run's recording (MCAP)
+// is listed and replays in the 3D viewer.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { mkdtempSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { launchChromium, originOnlyContext, startServer, stopServer } from './harness.mjs';
+
+const BIN = process.env.PAWLINK_BIN;
+let server;
+let link;
+let browser;
+
+before(async () => {
+  assert.ok(BIN, 'PAWLINK_BIN names the pawlink binary (cargo xtask test sets it)');
+  const dir = mkdtempSync(join(tmpdir(), 'pawlink-history-'));
+  // Its own simulated robot: the history of this run only.
+  ({ server, link } = await startServer(BIN, ['--event-log', join(dir, 'events.sqlite'), '--recordings', join(dir, 'recordings')]));
+  browser = await launchChromium();
+});
+
+after(async () => {
+  await browser?.close();
+  await stopServer(server);
+});
+
+test('button presses are logged with their source, exported as CSV, and the run replays from its recording', async () => {
+  const { context, foreign } = await originOnlyContext(browser, link);
+  const page = await context.newPage();
+  await page.goto(link);
+  await page.waitForFunction(() => window.pawlink?.isOperator(), null, { timeout: 30000 });
+  await page.getByRole('button', { name: /Stand up/ }).click();
+  await page.waitForFunction(() => document.getElementById('mode').dataset.mode === 'standing', null, { timeout: 30000 });
+  // A few seconds of states, so that the recording has complete chunks.
+  await page.waitForTimeout(5000);
+
+  const historyLink = await page.locator('#history-link').getAttribute('href');
+  assert.match(historyLink, /^\/history#token=[0-9a-f]{32}$/, 'the operator opens the history with its token');
+  const history = await context.newPage();
+  await history.goto(new URL(historyLink, link).href);
+  // The row whose kind column says STAND (the command, not the stand_up motion events).
+  const standRow = () => {
+    const tr = [...document.querySelectorAll('#history tbody tr')].find((r) => r.cells[3]?.textContent === 'STAND');
+    return tr ? [...tr.cells].map((c) => c.textContent) : null;
+  };
+  await history.waitForFunction(standRow, null, { timeout: 20000 });
+  const stand = await history.evaluate(standRow);
+  assert.deepEqual([stand[2], stand[3], stand[5], stand[6]], ['command', 'STAND', 'button', 'accepted'], stand.join(' | '));
+  const csvHref = await history.locator('#csv').getAttribute('href');
+  const csv = await history.evaluate(async (href) => (await fetch(href)).text(), csvHref);
+  assert.match(csv.split('\n')[0], /^id,session,time_utc,robot_t,category,kind/);
+  assert.ok(csv.includes(',command,STAND,'), csv.slice(0, 400));
+
+  await history.locator('#recordings a', { hasText: 'session-1.mcap' }).waitFor({ timeout: 20000 });
+  const [replay] = await Promise.all([context.waitForEvent('page'), history.getByRole('link', { name: 'replay in 3D' }).first().click()]);
+  await replay.waitForFunction(() => window.pawlinkViewer?.replaying && window.pawlinkViewer.ready && window.pawlinkViewer.frames > 3, null, { timeout: 60000 });
+  assert.match(await replay.locator('#viewer-status').innerText(), /Replaying the recording: \d+ states/);
+  assert.deepEqual(foreign, []);
+  await context.close();
+});
