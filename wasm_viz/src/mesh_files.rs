@@ -301,10 +301,10 @@ fn primitive_triangles(
         sources.get(position_source).ok_or_else(|| format!("missing source {position_source}"))?;
     let point = |corner: usize| -> Result<Vec3, String> {
         let i = *indices.get(corner * stride + offset).ok_or("index list too short")?;
-        let at = i * data_stride;
-        data.get(at..at + 3)
-            .map(|v| Vec3::new(v[0], v[1], v[2]))
-            .ok_or_else(|| format!("vertex index {i} out of range"))
+        let out_of_range = || format!("vertex index {i} out of range");
+        let at = i.checked_mul(*data_stride).ok_or_else(out_of_range)?;
+        let end = at.checked_add(3).ok_or_else(out_of_range)?;
+        data.get(at..end).map(|v| Vec3::new(v[0], v[1], v[2])).ok_or_else(out_of_range)
     };
     let corners = indices.len() / stride;
     let mut out = Vec::new();

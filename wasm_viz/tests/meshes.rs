@@ -74,6 +74,9 @@ fn collada_applies_node_transforms_and_unit() {
         .is_err()
     );
     assert!(matches!(load("model.ply", b"ply"), Err(MeshError::Unsupported(_))));
+    // An index that would overflow the position arithmetic is an error, not a panic.
+    let huge = dae.replace("<p>0 0 1 0 2 0</p>", "<p>0 0 1 0 18446744073709551615 0</p>");
+    assert!(load("huge.dae", huge.as_bytes()).unwrap_err().to_string().contains("out of range"));
 }
 
 #[test]
