@@ -186,6 +186,30 @@ test('a second page with the operator link asks for control and the operator han
   await second.context().close();
 });
 
+test('closing the operator\'s tab mid-walk stops the robot within half a second (robot time)', async () => {
+  const operator = await openPage(operatorLink);
+  await operator.waitForFunction(() => window.pawlink.isOperator(), null, { timeout: 20000 });
+  const watcher = await openPage(`${origin}/`);
+  const states = [];
+  watcher.on('websocket', (ws) => ws.on('framereceived', ({ payload }) => {
+    const msg = JSON.parse(payload);
+    if (msg.type === 'state') states.push(msg);
+  }));
+  await watcher.reload();
+  await operator.getByRole('button', { name: /Stand up/ }).click();
+  await operator.waitForFunction(() => document.getElementById('mode').dataset.mode === 'standing', null, { timeout: 30000 });
+  await operator.getByRole('button', { name: /Forward/ }).click();
+  await operator.waitForFunction(() => document.getElementById('mode').dataset.mode === 'walking', null, { timeout: 10000 });
+  const closedAt = states.at(-1).t;
+  await operator.context().close(); // the tab and its connection go away
+  await watcher.waitForFunction(() => document.getElementById('mode').dataset.mode !== 'walking', null, { timeout: 10000 });
+  const stopped = states.find((s) => s.t >= closedAt && s.motion !== 'walk_forward');
+  assert.ok(stopped, 'the walk stopped');
+  assert.ok(stopped.t - closedAt <= 0.5, `stopped ${(stopped.t - closedAt).toFixed(3)} s of robot time after the tab closed`);
+  assert.equal(stopped.operator_connected, false);
+  await watcher.context().close();
+});
+
 test('no request left the page\'s own origin', () => {
   assert.deepEqual(foreign, []);
 });
