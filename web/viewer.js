@@ -265,8 +265,14 @@ async function start() {
   const seek = el('replay-seek');
   const clock = el('replay-time');
   let lastFrameAt = null;
+  // At most 30 frames a second: smooth enough for a walking dog, half the work of 60.
+  const FRAME_MS = 1000 / 30 - 2;
   const frame = () => {
     const now = performance.now();
+    if (lastFrameAt !== null && now - lastFrameAt < FRAME_MS) {
+      requestAnimationFrame(frame);
+      return;
+    }
     if (!offscreen) {
       const [w, h] = canvasSize();
       if (canvas.width !== w || canvas.height !== h) { canvas.width = w; canvas.height = h; viewer.resize(w, h); }

@@ -53,3 +53,19 @@ export async function originOnlyContext(browser, link, viewport = { width: 1280,
   });
   return { context, foreign };
 }
+
+/** Bring the robot to a stand from the page of an operator, whatever earlier tests left: a
+ * latched E-stop or fault is reset first (on this loaded machine a virtual Go1 in its own
+ * process can miss its state deadline, and the link then latches a fault, as it should). */
+export async function standUp(page) {
+  const mode = () => page.evaluate(() => document.getElementById('mode').dataset.mode);
+  for (let attempt = 0; attempt < 3; attempt++) {
+    const now = await mode();
+    if (now === 'standing') return;
+    if (now === 'estop' || now === 'fault') await page.evaluate(() => window.pawlink.send('RESET'));
+    await page.evaluate(() => window.pawlink.send('STAND'));
+    await page.waitForFunction(() => ['standing', 'fault'].includes(document.getElementById('mode').dataset.mode), null, { timeout: 30000 })
+      .catch(() => {});
+  }
+  if ((await mode()) !== 'standing') throw new Error(`the robot did not stand (mode ${await mode()})`);
+}

@@ -3,7 +3,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { launchChromium, startServer, stopServer } from './harness.mjs';
+import { launchChromium, standUp, startServer, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 // Extra `pawlink serve` arguments, e.g. `--robot go1 --go1-high 127.0.0.1:PORT` for the virtual Go1.
@@ -196,8 +196,7 @@ test('closing the operator\'s tab mid-walk stops the robot within half a second 
     if (msg.type === 'state') states.push(msg);
   }));
   await watcher.reload();
-  await operator.getByRole('button', { name: /Stand up/ }).click();
-  await operator.waitForFunction(() => document.getElementById('mode').dataset.mode === 'standing', null, { timeout: 30000 });
+  await standUp(operator);
   await operator.getByRole('button', { name: /Forward/ }).click();
   await operator.waitForFunction(() => document.getElementById('mode').dataset.mode === 'walking', null, { timeout: 10000 });
   const closedAt = states.at(-1).t;

@@ -9,7 +9,7 @@ import { existsSync, mkdtempSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { chromium } from 'playwright-core';
-import { launchChromium, originOnlyContext, startServer, stopServer } from './harness.mjs';
+import { launchChromium, originOnlyContext, standUp, startServer, stopServer } from './harness.mjs';
 import { decodePng } from './png.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
@@ -110,8 +110,7 @@ test('the standing robot is drawn where its pose puts it, in its colours; SIT lo
   const { page, context, foreign, errors } = await openViewer(link);
   assert.equal(await page.evaluate(() => window.pawlinkViewer.backend), 'webgl2', 'headless Chromium has no WebGPU canvas');
   await page.waitForFunction(() => window.pawlink.isOperator(), null, { timeout: 20000 });
-  await send(page, 'STAND');
-  await waitForMode(page, 'standing');
+  await standUp(page);
   await waitDrawn(page, 1.0);
 
   const base = await page.evaluate(() => window.pawlinkViewer.drawnBase());

@@ -51,6 +51,19 @@ impl Sample {
         }
     }
 
+    /// Whether `other` would draw the same picture: every joint within 2e-4 rad, the base
+    /// within 0.05 mm and 2e-4 rad, each foot force within 0.5 N (0.2 mm of arrow), the same
+    /// gesture, target and mode. The viewer skips redrawing such a frame.
+    pub fn looks_like(&self, other: &Sample) -> bool {
+        self.q.iter().zip(&other.q).all(|(a, b)| (a - b).abs() < 2e-4)
+            && self.base_pos.distance(other.base_pos) < 5e-5
+            && self.base_rot.angle_between(other.base_rot) < 2e-4
+            && self.foot_force.iter().zip(&other.foot_force).all(|(a, b)| (a - b).abs() < 0.5)
+            && self.gesture == other.gesture
+            && self.foot_target == other.foot_target
+            && self.mode == other.mode
+    }
+
     /// The pose a fraction `s` (0–1) of the way from `self` to `next`; discrete fields
     /// (gesture, mode) come from the nearer one.
     pub fn lerp(&self, next: &Sample, s: f32) -> Sample {

@@ -29,6 +29,9 @@ pub struct Viewer {
     messages: Vec<String>,
     frames: u32,
     last_drawn: Option<Sample>,
+    /// What the canvas shows now: the sample, and whether it was stale; `None` after anything
+    /// else that changes the picture (camera, overlays, size, meshes).
+    shown: Option<(Sample, bool)>,
 }
 
 fn js_error(message: impl Into<String>) -> JsValue {
@@ -81,6 +84,7 @@ impl Viewer {
             messages,
             frames: 0,
             last_drawn: None,
+            shown: None,
         })
     }
 
@@ -105,6 +109,7 @@ impl Viewer {
     /// returns the reason.
     #[wasm_bindgen(js_name = setMesh)]
     pub fn set_mesh(&mut self, filename: &str, bytes: &[u8]) -> Result<(), JsValue> {
+        self.shown = None;
         let mesh = crate::mesh_files::load(filename, bytes).map_err(|e| js_error(e.to_string()))?;
         self.scene.set_mesh(filename, mesh);
         Ok(())
@@ -193,11 +198,12 @@ impl Viewer {
 
     /// Follow the canvas's size in pixels.
     pub fn resize(&mut self, width: u32, height: u32) {
+        self.shown = None;
         self.renderer.resize(width, height);
     }
 
-    /// Draw the frame for wall time `now_ms`. Returns the robot time drawn, or `None` while
-    /// there is no state to draw.
+    /// Show the frame for wall time `now_ms` (drawn, or the canvas kept when the robot looks as
+    /// it did). Returns the robot time shown, or `None` while there is no state to show.
     pub fn frame(&mut self, now_ms: f64) -> Result<Option<f64>, JsValue> {
         let stale = self.is_stale(now_ms);
         let sample = match &mut self.source {
@@ -208,18 +214,28 @@ impl Viewer {
             }
         };
         let Some(sample) = sample else { return Ok(None) };
+        let camera = self.camera;
         self.camera.track(sample.base_pos);
-        self.renderer.sync_meshes(&self.scene.meshes.meshes);
-        let list = self.scene.draw(&sample, &self.overlays, stale);
-        let (w, h) = self.renderer.size();
-        self.renderer.render(&list, self.camera.view_projection(w as f32 / h as f32)).map_err(js_error)?;
+        if self.camera != camera {
+            self.shown = None;
+        }
+        // A robot at rest looks the same frame after frame: the canvas keeps the picture.
+        let unchanged =
+            self.shown.as_ref().is_some_and(|(shown, was_stale)| *was_stale == stale && shown.looks_like(&sample));
+        if !unchanged {
+            self.renderer.sync_meshes(&self.scene.meshes.meshes);
+            let list = self.scene.draw(&sample, &self.overlays, stale);
+            let (w, h) = self.renderer.size();
+            self.renderer.render(&list, self.camera.view_projection(w as f32 / h as f32)).map_err(js_error)?;
+            self.shown = Some((sample.clone(), stale));
+        }
         self.frames += 1;
         let t = sample.t;
         self.last_drawn = Some(sample);
         Ok(Some(t))
     }
 
-    /// Frames drawn so far.
+    /// Frames shown so far (drawn, or kept because the robot looked the same).
     #[wasm_bindgen(getter)]
     pub fn frames(&self) -> u32 {
         self.frames
@@ -227,23 +243,27 @@ impl Viewer {
 
     /// Turn the camera by a drag of (dx, dy) pixels.
     pub fn orbit(&mut self, dx: f32, dy: f32) {
+        self.shown = None;
         self.camera.orbit(dx, dy);
     }
 
     /// Slide the view by a drag of (dx, dy) pixels (ends follow mode).
     pub fn pan(&mut self, dx: f32, dy: f32) {
+        self.shown = None;
         let (_, h) = self.renderer.size();
         self.camera.pan(dx, dy, h as f32);
     }
 
     /// Zoom in (factor < 1) or out (> 1).
     pub fn zoom(&mut self, factor: f32) {
+        self.shown = None;
         self.camera.zoom(factor);
     }
 
     /// Back to the default view (which follows the robot).
     #[wasm_bindgen(js_name = resetView)]
     pub fn reset_view(&mut self) {
+        self.shown = None;
         let target = self.last_drawn.as_ref().map_or(Vec3::ZERO, |s| s.base_pos);
         self.camera = OrbitCamera::default();
         self.camera.track(target);
@@ -264,6 +284,7 @@ impl Viewer {
     /// Switch an overlay: `forces`, `support`, `cop`, `target`, `limits`, `grid`.
     #[wasm_bindgen(js_name = setOverlay)]
     pub fn set_overlay(&mut self, name: &str, on: bool) -> Result<(), JsValue> {
+        self.shown = None;
         self.overlays.set(name, on).map_err(js_error)
     }
 

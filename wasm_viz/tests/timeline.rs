@@ -139,3 +139,18 @@ fn a_recorded_log_reads_with_or_without_envelopes_and_skips_other_messages() {
     assert!(parse_state_log("not json").unwrap_err().contains("line 1"));
     assert_eq!(parse_state_log("\n\n").unwrap_err(), "the log holds no state messages");
 }
+
+#[test]
+fn a_robot_at_rest_looks_the_same_and_any_visible_change_does_not() {
+    let a = sample(1.0, 0.5, 0.0, 0.0);
+    let mut b = sample(1.02, 0.5 + 1e-5, 1e-6, 0.0);
+    assert!(a.looks_like(&b), "sensor noise draws the same picture");
+    b.q[4] += 1e-3;
+    assert!(!a.looks_like(&b), "a joint moved");
+    let mut c = sample(1.02, 0.5, 0.0, 0.0);
+    c.foot_force[0] += 1.0;
+    assert!(!a.looks_like(&c), "a force arrow grew");
+    let mut d = sample(1.02, 0.5, 0.0, 0.0);
+    d.mode = "estop".into();
+    assert!(!a.looks_like(&d), "the mode colours the picture");
+}
