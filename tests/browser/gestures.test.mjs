@@ -4,7 +4,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { launchChromium, originOnlyContext, startServer, stopServer } from './harness.mjs';
+import { launchChromium, originOnlyContext, standUp, startServer, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 const CAMERA = process.env.PAWLINK_PALM_CAMERA;
@@ -35,8 +35,8 @@ test('an open palm on the camera walks the simulated dog forward', async () => {
   }));
   await page.goto(link);
   await page.waitForFunction(() => document.getElementById('connection').dataset.state === 'connected', null, { timeout: 30000 });
-  await page.getByRole('button', { name: /Stand up/ }).click();
-  await page.waitForFunction(() => document.getElementById('mode').dataset.mode === 'standing', null, { timeout: 30000 });
+  await page.waitForFunction(() => window.pawlink.isOperator(), null, { timeout: 30000 });
+  await standUp(page);
   const start = latest.base.pos[0];
 
   await page.getByRole('button', { name: 'Camera on' }).click();

@@ -2,6 +2,9 @@
 // binary, and Debian's Chromium launched with the flags that work offline as root here.
 import { spawn } from 'node:child_process';
 import { createInterface } from 'node:readline';
+import { mkdtempSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
 import { chromium } from 'playwright-core';
 
 /** Start `pawlink serve` on a free loopback port; resolves with the process and operator link. */
@@ -20,6 +23,16 @@ export function startServer(bin, extraArgs = []) {
   });
 }
 
+/** Debian's Chromium, started at a lower CPU priority (nice 10): on a 2-core machine its
+ * software rendering and wasm compilation must not starve the robot processes under test (a
+ * virtual Go1 that misses its 100 ms state deadline rightly latches a fault). */
+export const CHROMIUM = (() => {
+  const dir = mkdtempSync(join(tmpdir(), 'pawlink-chromium-'));
+  const wrapper = join(dir, 'chromium');
+  writeFileSync(wrapper, '#!/bin/sh\nexec nice -n 10 /usr/bin/chromium "$@"\n', { mode: 0o755 });
+  return wrapper;
+})();
+
 /** Headless Chromium with no background traffic; `camera` (a y4m file) becomes its webcam.
  * Playwright gives every launch a fresh, empty profile. */
 export function launchChromium(camera) {
@@ -28,7 +41,7 @@ export function launchChromium(camera) {
   if (camera) {
     args.push('--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${camera}`);
   }
-  return chromium.launch({ executablePath: '/usr/bin/chromium', args });
+  return chromium.launch({ executablePath: CHROMIUM, args });
 }
 
 /** Stop a server started by `startServer` and wait until it has exited, so that the next test

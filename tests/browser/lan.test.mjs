@@ -10,7 +10,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { createInterface } from 'node:readline';
 import { chromium } from 'playwright-core';
-import { originOnlyContext, stopServer } from './harness.mjs';
+import { CHROMIUM, originOnlyContext, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 // Against a Go1 backend the robot is shared with the other test files; this one drives its own.
@@ -46,7 +46,7 @@ before(async () => {
   assert.ok(BIN, 'PAWLINK_BIN names the pawlink binary (cargo xtask test sets it)');
   ({ child: server, links } = await startLanServer());
   browser = await chromium.launch({
-    executablePath: '/usr/bin/chromium',
+    executablePath: CHROMIUM,
     args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
       '--disable-component-update', '--disable-sync', `--ignore-certificate-errors-spki-list=${links.spki}`],
   });

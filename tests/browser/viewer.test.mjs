@@ -9,7 +9,7 @@ import { existsSync, mkdtempSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { chromium } from 'playwright-core';
-import { launchChromium, originOnlyContext, standUp, startServer, stopServer } from './harness.mjs';
+import { CHROMIUM, launchChromium, originOnlyContext, standUp, startServer, stopServer } from './harness.mjs';
 import { decodePng } from './png.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
@@ -212,7 +212,7 @@ test('a replayed joint vector (front-left thigh raised) puts the paw where forwa
 
 test('WebGPU draws the robot offscreen', async () => {
   const gpuBrowser = await chromium.launch({
-    executablePath: '/usr/bin/chromium',
+    executablePath: CHROMIUM,
     args: ['--no-sandbox', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update',
       '--disable-sync', '--enable-unsafe-webgpu', '--enable-features=Vulkan'],
   });
