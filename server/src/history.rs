@@ -7,7 +7,7 @@ use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
 
 use crate::AppState;
-use crate::event_log::{Filter, to_csv};
+use crate::event_log::{EventLog, Filter, to_csv};
 
 /// Query parameters of `/history/events.*`.
 #[derive(Debug, Default, Deserialize)]
@@ -39,25 +39,34 @@ impl Params {
     }
 }
 
-/// Whether the request may read the log: always on loopback; in LAN mode only a paired browser
-/// or the operator (the log says who did what).
-fn allowed(app: &AppState, headers: &axum::http::HeaderMap, query_token: Option<&str>) -> bool {
-    let Some(pairing) = app.pairing.as_ref() else { return true };
+/// Let the request read the history, or answer 401: always on loopback; in LAN mode only a
+/// paired browser or the operator (the log says who did what). The token comes as
+/// `Authorization: Bearer …` or, for links that cannot carry a header, `?token=`.
+fn authorise(app: &AppState, headers: &axum::http::HeaderMap, params: &Params) -> Result<(), Response> {
+    let Some(pairing) = app.pairing.as_ref() else { return Ok(()) };
     let bearer =
         headers.get(header::AUTHORIZATION).and_then(|v| v.to_str().ok()).and_then(|v| v.strip_prefix("Bearer "));
-    bearer
-        .or(query_token)
-        .is_some_and(|t| pairing.is_paired(t) || app.tokens.admit(pawlink_protocol::Role::Operator, Some(t)).is_ok())
-}
-
-fn refused(app: &AppState) -> Response {
+    let allowed = bearer
+        .or(params.token.as_deref())
+        .is_some_and(|t| pairing.is_paired(t) || app.tokens.admit(pawlink_protocol::Role::Operator, Some(t)).is_ok());
+    if allowed {
+        return Ok(());
+    }
     app.refusal("history_unauthorized", None, None, "the history asked for without a pairing");
-    (StatusCode::UNAUTHORIZED, "pair this browser first (the history is for the operator and paired supervisors)")
-        .into_response()
+    Err((StatusCode::UNAUTHORIZED, "pair this browser first (the history is for the operator and paired supervisors)")
+        .into_response())
 }
 
-fn no_log() -> Response {
-    (StatusCode::NOT_FOUND, "this server keeps no event log (started with --no-event-log)").into_response()
+/// The event log, or 404 when the server keeps none.
+fn event_log(app: &AppState) -> Result<&EventLog, Response> {
+    app.event_log.as_deref().ok_or_else(|| {
+        (StatusCode::NOT_FOUND, "this server keeps no event log (started with --no-event-log)").into_response()
+    })
+}
+
+/// A failure reading the log or a recording: 500 with the reason.
+fn internal(e: impl std::fmt::Display) -> Response {
+    (StatusCode::INTERNAL_SERVER_ERROR, e.to_string()).into_response()
 }
 
 /// `GET /history/events.json?session=&category=&kind=&client=&since_ms=&until_ms=&limit=`:
@@ -66,15 +75,11 @@ pub async fn events_json(
     State(app): State<std::sync::Arc<AppState>>,
     headers: axum::http::HeaderMap,
     Query(params): Query<Params>,
-) -> Response {
-    if !allowed(&app, &headers, params.token.as_deref()) {
-        return refused(&app);
-    }
-    let Some(log) = app.event_log.as_ref() else { return no_log() };
-    match log.query(params.filter()).await {
-        Ok(rows) => axum::Json(serde_json::json!({ "session": log.session(), "rows": rows })).into_response(),
-        Err(e) => (StatusCode::INTERNAL_SERVER_ERROR, e).into_response(),
-    }
+) -> Result<Response, Response> {
+    authorise(&app, &headers, &params)?;
+    let log = event_log(&app)?;
+    let rows = log.query(params.filter()).await.map_err(internal)?;
+    Ok(axum::Json(serde_json::json!({ "session": log.session(), "rows": rows })).into_response())
 }
 
 /// `GET /history/events.csv?…`: the same rows as a CSV download, oldest first.
@@ -82,22 +87,12 @@ pub async fn events_csv(
     State(app): State<std::sync::Arc<AppState>>,
     headers: axum::http::HeaderMap,
     Query(params): Query<Params>,
-) -> Response {
-    if !allowed(&app, &headers, params.token.as_deref()) {
-        return refused(&app);
-    }
-    let Some(log) = app.event_log.as_ref() else { return no_log() };
-    match log.query(params.filter()).await {
-        Ok(rows) => (
-            [
-                (header::CONTENT_TYPE, "text/csv; charset=utf-8"),
-                (header::CONTENT_DISPOSITION, "attachment; filename=\"pawlink-events.csv\""),
-            ],
-            to_csv(&rows),
-        )
-            .into_response(),
-        Err(e) => (StatusCode::INTERNAL_SERVER_ERROR, e).into_response(),
-    }
+) -> Result<Response, Response> {
+    authorise(&app, &headers, &params)?;
+    let rows = event_log(&app)?.query(params.filter()).await.map_err(internal)?;
+    let disposition = "attachment; filename=\"pawlink-events.csv\"";
+    Ok(([(header::CONTENT_TYPE, "text/csv; charset=utf-8"), (header::CONTENT_DISPOSITION, disposition)], to_csv(&rows))
+        .into_response())
 }
 
 /// `GET /history/sessions.json`: every server run in the log, newest first.
@@ -105,17 +100,11 @@ pub async fn sessions(
     State(app): State<std::sync::Arc<AppState>>,
     headers: axum::http::HeaderMap,
     Query(params): Query<Params>,
-) -> Response {
-    if !allowed(&app, &headers, params.token.as_deref()) {
-        return refused(&app);
-    }
-    let Some(log) = app.event_log.as_ref() else { return no_log() };
-    match log.sessions().await {
-        Ok(sessions) => {
-            axum::Json(serde_json::json!({ "current": log.session(), "sessions": sessions })).into_response()
-        }
-        Err(e) => (StatusCode::INTERNAL_SERVER_ERROR, e).into_response(),
-    }
+) -> Result<Response, Response> {
+    authorise(&app, &headers, &params)?;
+    let log = event_log(&app)?;
+    let sessions = log.sessions().await.map_err(internal)?;
+    Ok(axum::Json(serde_json::json!({ "current": log.session(), "sessions": sessions })).into_response())
 }
 
 /// `GET /history/recordings.json`: the recordings (MCAP), newest first.
@@ -123,25 +112,26 @@ pub async fn recordings(
     State(app): State<std::sync::Arc<AppState>>,
     headers: axum::http::HeaderMap,
     Query(params): Query<Params>,
-) -> Response {
-    if !allowed(&app, &headers, params.token.as_deref()) {
-        return refused(&app);
-    }
+) -> Result<Response, Response> {
+    authorise(&app, &headers, &params)?;
     let Some(dir) = app.recordings.clone() else {
-        return (StatusCode::NOT_FOUND, "this server records nothing (started with --no-recordings)").into_response();
+        return Err(
+            (StatusCode::NOT_FOUND, "this server records nothing (started with --no-recordings)").into_response()
+        );
     };
     let list = tokio::task::spawn_blocking(move || crate::recorder::list(&dir)).await.unwrap_or_default();
-    axum::Json(serde_json::json!({ "recordings": list })).into_response()
+    Ok(axum::Json(serde_json::json!({ "recordings": list })).into_response())
 }
 
-/// The recording called `name`, if the name is a recording's and the file exists.
-fn recording_path(app: &AppState, name: &str) -> Option<std::path::PathBuf> {
-    let dir = app.recordings.as_ref()?;
+/// The recording called `name`, if the name is a recording's and the file exists; else 404.
+fn recording_path(app: &AppState, name: &str) -> Result<std::path::PathBuf, Response> {
+    let not_found = || (StatusCode::NOT_FOUND, "no such recording").into_response();
+    let dir = app.recordings.as_ref().ok_or_else(not_found)?;
     if !crate::recorder::valid_name(name) {
         app.refusal("bad_path", None, None, format!("recording {}", name.chars().take(100).collect::<String>()));
-        return None;
+        return Err(not_found());
     }
-    Some(dir.join(name)).filter(|p| p.is_file())
+    Some(dir.join(name)).filter(|p| p.is_file()).ok_or_else(not_found)
 }
 
 /// `GET /history/recordings/{name}`: the MCAP file, as a download.
@@ -150,24 +140,16 @@ pub async fn recording(
     headers: axum::http::HeaderMap,
     axum::extract::Path(name): axum::extract::Path<String>,
     Query(params): Query<Params>,
-) -> Response {
-    if !allowed(&app, &headers, params.token.as_deref()) {
-        return refused(&app);
-    }
-    let Some(path) = recording_path(&app, &name) else {
-        return (StatusCode::NOT_FOUND, "no such recording").into_response();
-    };
-    match tokio::fs::read(&path).await {
-        Ok(bytes) => (
-            [
-                (header::CONTENT_TYPE, "application/octet-stream".to_owned()),
-                (header::CONTENT_DISPOSITION, format!("attachment; filename=\"{name}\"")),
-            ],
-            bytes,
-        )
-            .into_response(),
-        Err(e) => (StatusCode::INTERNAL_SERVER_ERROR, e.to_string()).into_response(),
-    }
+) -> Result<Response, Response> {
+    authorise(&app, &headers, &params)?;
+    let path = recording_path(&app, &name)?;
+    let bytes = tokio::fs::read(&path).await.map_err(internal)?;
+    let disposition = format!("attachment; filename=\"{name}\"");
+    Ok((
+        [(header::CONTENT_TYPE, "application/octet-stream".to_owned()), (header::CONTENT_DISPOSITION, disposition)],
+        bytes,
+    )
+        .into_response())
 }
 
 /// `GET /history/recordings/{name}/states.jsonl`: its state messages as JSON lines, for the
@@ -177,16 +159,11 @@ pub async fn recording_states(
     headers: axum::http::HeaderMap,
     axum::extract::Path(name): axum::extract::Path<String>,
     Query(params): Query<Params>,
-) -> Response {
-    if !allowed(&app, &headers, params.token.as_deref()) {
-        return refused(&app);
-    }
-    let Some(path) = recording_path(&app, &name) else {
-        return (StatusCode::NOT_FOUND, "no such recording").into_response();
-    };
-    match tokio::task::spawn_blocking(move || crate::recorder::states_as_json_lines(&path)).await {
-        Ok(Ok(lines)) => ([(header::CONTENT_TYPE, "application/x-ndjson")], lines).into_response(),
-        Ok(Err(e)) => (StatusCode::UNPROCESSABLE_ENTITY, e.to_string()).into_response(),
-        Err(e) => (StatusCode::INTERNAL_SERVER_ERROR, e.to_string()).into_response(),
-    }
+) -> Result<Response, Response> {
+    authorise(&app, &headers, &params)?;
+    let path = recording_path(&app, &name)?;
+    let read =
+        tokio::task::spawn_blocking(move || crate::recorder::states_as_json_lines(&path)).await.map_err(internal)?;
+    let lines = read.map_err(|e| (StatusCode::UNPROCESSABLE_ENTITY, e.to_string()).into_response())?;
+    Ok(([(header::CONTENT_TYPE, "application/x-ndjson")], lines).into_response())
 }
