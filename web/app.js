@@ -205,6 +205,7 @@ function showState(s) {
   ui.time.textContent = fmt(s.t, 1);
   ui.robotLatency.textContent = s.command_latency_ms == null ? '—' : fmt(s.command_latency_ms, 1);
   showHealth(s.health || {});
+  showRobotLink(s);
   document.body.dataset.mode = s.mode;
   for (const button of ui.buttons) {
     const c = button.dataset.command;
@@ -214,6 +215,15 @@ function showState(s) {
       || (s.gesture != null && c === s.gesture.gesture);
     button.classList.toggle('active', active);
   }
+}
+
+/** The robot's link: a robot that is still starting is "connecting" (motion waits), not a fault. */
+function showRobotLink(s) {
+  const connecting = s.robot_link === 'connecting';
+  ui.robot.textContent = connecting ? `robot: ${s.robot}, connecting…` : `robot: ${s.robot}`;
+  ui.robot.dataset.state = connecting ? 'connecting' : 'connected';
+  ui.robot.title = connecting ? (s.robot_link_note || 'waiting for the robot') : '';
+  if (connecting) ui.link.textContent = `connecting: ${s.robot_link_note || 'waiting for the robot'}`;
 }
 
 function showHealth(h) {

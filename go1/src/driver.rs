@@ -14,7 +14,9 @@
 //! | walk | mode 2, trot gait, forward velocity and yaw speed |
 //! | damp | mode 7 (damping) |
 //!
-//! On its own it stops the robot when the link is lost (no valid state for 100 ms: mode 1),
+//! While the link is connecting ([`crate::link`]: no states yet, or for less than a second) it
+//! sends what a lost link gets and reports no fault; the snapshot says `connecting`. On its
+//! own it stops the robot when the link is lost (up, then no valid state for 100 ms: mode 1),
 //! when the front range sensor sees an obstacle closer than 0.3 m while walking forward
 //! (mode 1), and when a state holds values no healthy robot reports (mode 7); each is reported as
 //! the snapshot's fault until the next command.
@@ -24,19 +26,17 @@ use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use pawlink_protocol::{BaseState, Health, JointState};
+use pawlink_protocol::{BaseState, Health, JointState, LinkState};
 use pawlink_robot::{Activity, BackendEnd, RobotCommand, RobotLink, RobotSnapshot, Worker};
 
 use crate::CrcForm;
 use crate::high::{HIGH_STATE_LENGTH, HighCmd, HighState, gait, mode};
+use crate::link::LinkWatch;
+pub use crate::link::STATE_TIMEOUT;
 use crate::pace::Pacer;
 
 /// Control period, s.
 pub const PERIOD: Duration = Duration::from_millis(2);
-/// Without a valid state for this long the link counts as lost.
-pub const STATE_TIMEOUT: Duration = Duration::from_millis(100);
-/// How long the driver waits for the robot's first state before it reports it missing.
-pub const FIRST_STATE_TIMEOUT: Duration = Duration::from_secs(2);
 /// Body height above which a stand-up counts as done, m.
 const STOOD_UP: f32 = 0.26;
 /// Body height below which a stand-down counts as done, m.
@@ -111,7 +111,7 @@ struct Driver {
     commands_applied: u64,
     latency: Option<Duration>,
     state: Option<HighState>,
-    last_state_at: Option<Instant>,
+    link: LinkWatch,
     counters: LinkStats,
     safety_stop: Option<SafetyStop>,
     /// For each of the last cycles, whether a valid state came in.
@@ -130,7 +130,7 @@ impl Driver {
             commands_applied: 0,
             latency: None,
             state: None,
-            last_state_at: None,
+            link: LinkWatch::new(Instant::now()),
             counters: LinkStats::default(),
             safety_stop: None,
             answered: std::collections::VecDeque::with_capacity(LOSS_WINDOW),
@@ -198,7 +198,7 @@ impl Driver {
                         match check_state(&state) {
                             Ok(()) => {
                                 self.state = Some(state);
-                                self.last_state_at = Some(Instant::now());
+                                self.link.state_arrived(Instant::now());
                                 self.check_obstacle(&state);
                             }
                             Err(why) => self.safety_stop = Some(SafetyStop::BadState(why)),
@@ -221,16 +221,13 @@ impl Driver {
         }
     }
 
-    /// No state yet (the robot may still be answering its first commands).
+    /// No steady states yet (the robot may still be starting).
     fn connecting(&self) -> bool {
-        self.last_state_at.is_none() && self.started.elapsed() <= FIRST_STATE_TIMEOUT
+        self.link.state() == LinkState::Connecting
     }
 
     fn link_lost(&self) -> bool {
-        match self.last_state_at {
-            None => self.started.elapsed() > FIRST_STATE_TIMEOUT,
-            Some(at) => at.elapsed() > STATE_TIMEOUT,
-        }
+        self.link.lost(Instant::now())
     }
 
     fn body_height(&self) -> f32 {
@@ -303,21 +300,17 @@ impl Driver {
             SafetyStop::Obstacle(range) => format!("obstacle {range:.2} m ahead: forward walking stopped"),
             SafetyStop::BadState(why) => format!("out-of-range state from the Go1 ({why}): motors damped"),
         });
+        let now = Instant::now();
+        let c = self.counters;
         let link = self.link_lost().then(|| {
-            let c = self.counters;
-            match self.last_state_at {
-                None => format!(
-                    "no state from the Go1 at {} yet (sent {}, refused {})",
-                    self.config.robot, c.sent, c.refused
-                ),
-                Some(at) => format!(
-                    "no valid state from the Go1 for {} ms (received {}, refused {})",
-                    at.elapsed().as_millis(),
-                    c.received,
-                    c.refused
-                ),
-            }
+            format!(
+                "no valid state from the Go1 for {} ms (received {}, refused {})",
+                self.link.silence(now).unwrap_or_default().as_millis(),
+                c.received,
+                c.refused
+            )
         });
+        let counters = format!("sent {}, received {}, refused {}", c.sent, c.received, c.refused);
         let mut snapshot = RobotSnapshot {
             t: self.now(),
             command: self.command,
@@ -325,6 +318,8 @@ impl Driver {
             fault: stop.or(link),
             commands_applied: self.commands_applied,
             last_command_latency: self.latency,
+            link: self.link.state(),
+            link_note: self.link.note(now, &self.config.robot.to_string(), &counters),
             ..RobotSnapshot::default()
         };
         if let Some(state) = &self.state {

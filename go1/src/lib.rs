@@ -11,10 +11,11 @@ pub mod crc;
 pub mod driver;
 pub mod error;
 pub mod high;
+pub mod link;
 pub mod low;
 pub mod low_backend;
 pub mod low_driver;
-mod pace;
+pub mod pace;
 pub mod safety;
 mod wire;
 

@@ -25,7 +25,7 @@ use pawlink_robot::{
 };
 
 use crate::low::LowState;
-use crate::low_driver::{DampReason, LowDriverConfig, LowLink};
+use crate::low_driver::{DampReason, LowDriverConfig, LowLink, LowSnapshot};
 use crate::pace::Pacer;
 
 /// Control period of the behaviours (the driver sends at the same rate).
@@ -33,8 +33,6 @@ pub const PERIOD: Duration = Duration::from_millis(2);
 /// After a new command lifts the driver's damping, how long its old damping reason is ignored
 /// (the driver takes the release on its next cycle).
 const RELEASE_GRACE: Duration = Duration::from_millis(20);
-/// How long the backend waits for the robot's first state before it reports it missing.
-pub const FIRST_STATE_TIMEOUT: Duration = Duration::from_secs(2);
 /// The Go1's mass with its battery, kg (gravity support of the stand).
 pub const GO1_MASS: f64 = 12.0;
 
@@ -82,14 +80,10 @@ struct LowBackend {
     fault: Option<String>,
     /// Robot time of the latest state, s.
     t: f64,
-    started: Instant,
     /// Until when the driver's damping reason is stale (a new command released it).
     released_at: Option<Instant>,
     /// Whether the driver has the motors damped (as of this cycle).
     driver_damped: bool,
-    /// Whether any state has arrived yet (before that, silence is reported after
-    /// [`FIRST_STATE_TIMEOUT`], not as a lost link).
-    seen_state: bool,
 }
 
 impl LowBackend {
@@ -113,10 +107,8 @@ impl LowBackend {
             latency: None,
             fault: None,
             t: 0.0,
-            started: Instant::now(),
             released_at: None,
             driver_damped: false,
-            seen_state: false,
         }
     }
 
@@ -126,7 +118,6 @@ impl LowBackend {
             let low = self.driver.snapshot();
             if let Some(state) = &low.state {
                 self.t = f64::from(state.tick) / 1000.0;
-                self.seen_state = true;
             }
             self.driver_damped = low.damped.is_some();
             let t = self.t;
@@ -137,10 +128,14 @@ impl LowBackend {
                     Ok(stamped) => {
                         self.commands_applied += 1;
                         self.latency = Some(stamped.received_at.elapsed());
-                        if let Some((state, m)) = &now {
-                            self.apply(stamped.command, m, state);
-                        } else {
-                            self.fault = Some(format!("no state from the Go1's low level at {} yet", self.robot));
+                        match &now {
+                            Some((state, m)) => self.apply(stamped.command, m, state),
+                            // Before the first state the motors are damped anyway (the arbiter
+                            // sends no motion to a connecting link).
+                            None if stamped.command == RobotCommand::Damp => self.command = Some(RobotCommand::Damp),
+                            None => {
+                                self.fault = Some(format!("no state from the Go1's low level at {} yet", self.robot))
+                            }
                         }
                     }
                     Err(std::sync::mpsc::TryRecvError::Empty) => break,
@@ -148,15 +143,15 @@ impl LowBackend {
                 }
             }
             let stale = self.released_at.is_some_and(|at| at.elapsed() < RELEASE_GRACE);
-            // The driver damps from the start until a state arrives: that is no lost link yet.
-            if let Some(reason) = low.damped.as_ref().filter(|_| !stale && self.seen_state) {
+            // The driver damps by itself while connecting, without a reason: that is no fault.
+            if let Some(reason) = low.damped.as_ref().filter(|_| !stale) {
                 self.fault_damp(reason_text(reason), now.as_ref().map(|(_, m)| m));
             }
             if let Some((state, m)) = &now {
                 let targets = self.targets(m, state);
                 self.driver.set(targets);
             }
-            self.end.publish(&self.snapshot(now.as_ref(), low.damped.is_some()));
+            self.end.publish(&self.snapshot(now.as_ref(), &low));
             pacer.wait();
         }
     }
@@ -258,23 +253,23 @@ impl LowBackend {
         self.fault = Some(why);
     }
 
-    fn snapshot(&self, now: Option<&(&LowState, Measured)>, damped_by_driver: bool) -> RobotSnapshot {
+    fn snapshot(&self, now: Option<&(&LowState, Measured)>, low: &LowSnapshot) -> RobotSnapshot {
         let t = self.t;
         let stale = self.released_at.is_some_and(|at| at.elapsed() < RELEASE_GRACE);
-        let activity = if damped_by_driver && !stale {
+        let activity = if low.damped.is_some() && !stale {
             Activity::Damped
         } else if self.gesture.is_some() {
             Activity::Gesturing
         } else {
             self.controller.activity(t)
         };
-        let no_state = (now.is_none() && self.started.elapsed() > FIRST_STATE_TIMEOUT)
-            .then(|| format!("no state from the Go1's low level at {} yet", self.robot));
         let mut snapshot = RobotSnapshot {
             t,
             command: self.command,
             activity,
-            fault: self.fault.clone().or(no_state),
+            fault: self.fault.clone(),
+            link: low.link,
+            link_note: low.link_note.clone(),
             commands_applied: self.commands_applied,
             last_command_latency: self.latency,
             gesture: self.gesture.as_ref().map(|g| g.controller.status()),

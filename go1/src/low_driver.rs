@@ -4,7 +4,10 @@
 //! - targets clamped to the project's joint limits (the URDF's range within the vendor's);
 //! - target changes rate-limited per cycle, so a jump in the targets becomes a ramp;
 //! - the vendor's power guard (Σ|τ·q̇| over the budget for more than five cycles → damping);
-//! - no LowState for 100 ms, or one with values no healthy robot reports → damping.
+//! - no LowState for 100 ms once the link is up, or one with values no healthy robot reports
+//!   → damping;
+//! - damping, too, while the link is still connecting ([`crate::link`]: no states yet, or for
+//!   less than a second), which is no fault: the robot is starting.
 //!
 //! Once the driver has damped the robot it stays damped until new targets arrive after
 //! [`LowLink::release`]. The learned gestures' runtime feeds it targets at its own rate.
@@ -17,6 +20,10 @@ use std::time::{Duration, Instant};
 
 use pawlink_robot::{JointKind, NUM_JOINTS, Worker};
 
+use pawlink_protocol::LinkState;
+
+use crate::link::LinkWatch;
+pub use crate::link::STATE_TIMEOUT;
 use crate::low::{LOW_STATE_LENGTH, LowCmd, LowState, MODE_DAMPING, MODE_SERVO, MotorCmd};
 use crate::pace::Pacer;
 use crate::safety::{Power, PowerGuard};
@@ -24,8 +31,6 @@ use crate::{CrcForm, LOW_LEVEL};
 
 /// Control period.
 pub const PERIOD: Duration = Duration::from_millis(2);
-/// Without a valid state for this long the robot is damped.
-pub const STATE_TIMEOUT: Duration = Duration::from_millis(100);
 
 /// The motor targets the driver sends: the same type the behaviour controller produces.
 pub use pawlink_robot::behaviour::MotorTargets;
@@ -46,7 +51,7 @@ pub struct LowDriverConfig {
 /// Why the driver damped the robot.
 #[derive(Debug, Clone, PartialEq)]
 pub enum DampReason {
-    /// No valid state for 100 ms.
+    /// The link was up, then no valid state for 100 ms.
     LinkLost,
     /// The power guard tripped.
     Power,
@@ -55,7 +60,7 @@ pub enum DampReason {
 }
 
 /// What the driver knows.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct LowSnapshot {
     /// The latest valid state.
     pub state: Option<LowState>,
@@ -65,6 +70,10 @@ pub struct LowSnapshot {
     pub last_command: Option<LowCmd>,
     /// Datagrams refused (CRC, length, head).
     pub refused: u64,
+    /// Connecting (the motors are damped, no fault) or up.
+    pub link: LinkState,
+    /// While connecting: what the link waits for, for people.
+    pub link_note: Option<String>,
 }
 
 /// The caller's end; dropping it stops the driver (after one damping command).
@@ -97,7 +106,7 @@ pub fn spawn(config: LowDriverConfig) -> io::Result<LowLink> {
     socket.connect(config.robot)?;
     socket.set_nonblocking(true)?;
     let (tx, rx) = mpsc::channel();
-    let latest = Arc::new(Mutex::new(LowSnapshot::default()));
+    let latest = Arc::new(Mutex::new(LowSnapshot::connecting()));
     let thread_latest = latest.clone();
     let worker = Worker::spawn("go1-low", move |stop| LowDriver::new(config, socket, rx, thread_latest).run(stop))?;
     Ok(LowLink { targets: tx, latest, _worker: worker })
@@ -112,8 +121,10 @@ struct LowDriver {
     sent_q: Option<[f64; NUM_JOINTS]>,
     guard: PowerGuard,
     snapshot: LowSnapshot,
-    last_state_at: Option<Instant>,
-    started: Instant,
+    link: LinkWatch,
+    /// Valid states received and commands sent, for the link's note.
+    received: u64,
+    sent: u64,
 }
 
 /// Check a LowState for values no healthy robot reports.
@@ -136,9 +147,10 @@ impl LowDriver {
             wanted: None,
             sent_q: None,
             guard: PowerGuard::new(),
-            snapshot: LowSnapshot::default(),
-            last_state_at: None,
-            started: Instant::now(),
+            snapshot: LowSnapshot::connecting(),
+            link: LinkWatch::new(Instant::now()),
+            received: 0,
+            sent: 0,
         }
     }
 
@@ -157,18 +169,20 @@ impl LowDriver {
                     Err(mpsc::TryRecvError::Disconnected) => return,
                 }
             }
-            let link_lost = match self.last_state_at {
-                Some(at) => at.elapsed() > STATE_TIMEOUT,
-                None => self.started.elapsed() > STATE_TIMEOUT * 20,
-            };
-            if link_lost && self.snapshot.damped.is_none() {
+            let now = Instant::now();
+            if self.link.lost(now) && self.snapshot.damped.is_none() {
                 self.snapshot.damped = Some(DampReason::LinkLost);
             }
             let cmd = self.command();
             // Publish first, so that whoever sees this command on the wire sees why, too.
             self.snapshot.last_command = Some(cmd);
+            self.snapshot.link = self.link.state();
+            let counters = format!("sent {}, received {}, refused {}", self.sent, self.received, self.snapshot.refused);
+            self.snapshot.link_note = self.link.note(now, &self.config.robot.to_string(), &counters);
             self.latest.lock().unwrap_or_else(|e| e.into_inner()).clone_from(&self.snapshot);
-            let _ = self.socket.send(&cmd.encode(CrcForm::Plain));
+            if self.socket.send(&cmd.encode(CrcForm::Plain)).is_ok() {
+                self.sent += 1;
+            }
             pacer.wait();
         }
         // Leave the robot damped.
@@ -182,7 +196,8 @@ impl LowDriver {
                 Ok((state, _)) => match check_low_state(&state) {
                     Ok(()) => {
                         self.snapshot.state = Some(state);
-                        self.last_state_at = Some(Instant::now());
+                        self.received += 1;
+                        self.link.state_arrived(Instant::now());
                     }
                     Err(why) => self.snapshot.damped = Some(DampReason::BadState(why)),
                 },
@@ -191,9 +206,10 @@ impl LowDriver {
         }
     }
 
-    /// The command for this cycle: damping, or the wanted targets limited and ramped.
+    /// The command for this cycle: damping (nothing wanted, damped, or still connecting), or
+    /// the wanted targets limited and ramped.
     fn command(&mut self) -> LowCmd {
-        let (Some(wanted), None) = (self.wanted, &self.snapshot.damped) else {
+        let (Some(wanted), None, LinkState::Up) = (self.wanted, &self.snapshot.damped, self.link.state()) else {
             self.sent_q = None;
             return damping();
         };
@@ -223,6 +239,20 @@ impl LowDriver {
             self.snapshot.damped = Some(DampReason::Power);
         }
         cmd
+    }
+}
+
+impl LowSnapshot {
+    /// Before anything arrived: connecting, damped by rule.
+    fn connecting() -> Self {
+        LowSnapshot {
+            state: None,
+            damped: None,
+            last_command: None,
+            refused: 0,
+            link: LinkState::Connecting,
+            link_note: None,
+        }
     }
 }
 

@@ -4,19 +4,19 @@
 use std::time::{Duration, Instant};
 
 /// The clock of a loop with a fixed period.
-pub(crate) struct Pacer {
+pub struct Pacer {
     period: Duration,
     next: Instant,
 }
 
 impl Pacer {
     /// A clock whose first tick is now.
-    pub(crate) fn new(period: Duration) -> Self {
+    pub fn new(period: Duration) -> Self {
         Pacer { period, next: Instant::now() }
     }
 
     /// Sleep until the next tick.
-    pub(crate) fn wait(&mut self) {
+    pub fn wait(&mut self) {
         self.next += self.period;
         let now = Instant::now();
         if self.next > now {

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 use pawlink_go1::low::{LOW_CMD_LENGTH, MODE_DAMPING, MODE_SERVO};
 use pawlink_go1::low_driver::{DampReason, LowDriverConfig, LowLink, MotorTargets, spawn};
 use pawlink_go1::{CrcForm, LowCmd, LowState};
-use pawlink_robot::{JointKind, NUM_JOINTS};
+use pawlink_robot::{JointKind, LinkState, NUM_JOINTS};
 
 struct StandIn {
     socket: UdpSocket,
@@ -43,6 +43,22 @@ fn healthy(q: f32) -> LowState {
     state
 }
 
+/// Answer healthy states until the driver's link is up (a second of steady states): until then
+/// it sends only damping, whatever it is asked for.
+fn warm_up(robot: &mut StandIn, link: &LowLink) {
+    let start = Instant::now();
+    loop {
+        let cmd = robot.exchange(Some(&healthy(0.0)));
+        // The driver publishes its snapshot before it sends: a command seen on the wire while
+        // the snapshot still says connecting was sent while connecting.
+        if link.snapshot().link == LinkState::Up {
+            return;
+        }
+        assert!(cmd.motors.iter().all(|m| m.mode == MODE_DAMPING), "damping while connecting");
+        assert!(start.elapsed() < Duration::from_secs(10), "the link comes up");
+    }
+}
+
 fn driver(robot: &StandIn, power_factor: u32) -> LowLink {
     spawn(LowDriverConfig {
         robot: robot.socket.local_addr().unwrap(),
@@ -58,9 +74,7 @@ fn targets_are_clamped_to_the_joint_limits_and_ramped() {
     let mut robot = StandIn::new();
     let link = driver(&robot, 10);
     let state = healthy(0.0);
-    for _ in 0..5 {
-        robot.exchange(Some(&state));
-    }
+    warm_up(&mut robot, &link);
     link.set(MotorTargets::hold([5.0; NUM_JOINTS], 20.0, 0.5));
     let mut last = [0.0f32; NUM_JOINTS];
     let mut servo_seen = false;
@@ -95,7 +109,7 @@ fn the_power_guard_damps_after_five_overloaded_cycles_and_can_be_released() {
         m.tau_est = 5.0;
         m.dq = 2.0;
     }
-    robot.exchange(Some(&healthy(0.0)));
+    warm_up(&mut robot, &link);
     link.set(MotorTargets::hold([0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8], 20.0, 0.5));
     let mut cycles = 0;
     loop {
@@ -123,7 +137,7 @@ fn the_power_guard_damps_after_five_overloaded_cycles_and_can_be_released() {
 fn silence_or_a_broken_state_damps_the_robot() {
     let mut robot = StandIn::new();
     let link = driver(&robot, 10);
-    robot.exchange(Some(&healthy(0.0)));
+    warm_up(&mut robot, &link);
     link.set(MotorTargets::hold([0.0; NUM_JOINTS], 20.0, 0.5));
     assert!((0..50).any(|_| robot.exchange(Some(&healthy(0.0))).motors[0].mode == MODE_SERVO));
     // The robot stops answering.
@@ -149,4 +163,26 @@ fn silence_or_a_broken_state_damps_the_robot() {
     let damped = (0..50).any(|_| robot.exchange(Some(&broken)).motors[0].mode == MODE_DAMPING);
     assert!(damped);
     assert!(matches!(link.snapshot().damped, Some(DampReason::BadState(_))));
+}
+
+#[test]
+fn a_robot_that_starts_late_or_stutters_while_connecting_is_damped_and_no_fault() {
+    let mut robot = StandIn::new();
+    let link = driver(&robot, 10);
+    link.set(MotorTargets::hold([0.0; NUM_JOINTS], 20.0, 0.5));
+    // Silent for 0.5 s, then 0.5 s of states, 0.3 s of silence, then steady.
+    let start = Instant::now();
+    let phases = [(0.5, false), (1.0, true), (1.3, false)];
+    while let Some(&(_, answer)) = phases.iter().find(|(until, _)| start.elapsed().as_secs_f64() < *until) {
+        let cmd = robot.exchange(answer.then_some(&healthy(0.0)));
+        assert!(cmd.motors.iter().all(|m| m.mode == MODE_DAMPING), "damped while connecting");
+    }
+    let s = link.snapshot();
+    assert_eq!((s.link, s.damped), (LinkState::Connecting, None), "silence while connecting is no fault");
+    assert!(s.link_note.unwrap_or_default().contains("went quiet"), "the note says what happened");
+    let steady = Instant::now();
+    warm_up(&mut robot, &link);
+    assert!(steady.elapsed() >= Duration::from_millis(950), "a fresh second of steady states: {:?}", steady.elapsed());
+    let servo = (0..50).any(|_| robot.exchange(Some(&healthy(0.0))).motors[0].mode == MODE_SERVO);
+    assert!(servo, "up, the targets are followed without a release");
 }

@@ -12,8 +12,8 @@ pub use messages::{
     ServerMessage, SourceKind, Welcome, decode_client,
 };
 pub use state::{
-    BaseState, CRITICAL_BATTERY_PERCENT, FootState, GestureState, Health, JointState, LOW_BATTERY_PERCENT, Mode,
-    Motion, StateMessage,
+    BaseState, CRITICAL_BATTERY_PERCENT, FootState, GestureState, Health, JointState, LOW_BATTERY_PERCENT, LinkState,
+    Mode, Motion, StateMessage,
 };
 
 /// Protocol version announced in `welcome`.
@@ -43,6 +43,8 @@ mod tests {
             robot: "sim".into(),
             command_latency_ms: Some(1.5),
             health: Health::default(),
+            robot_link: LinkState::Connecting,
+            robot_link_note: None,
         };
         let json = serde_json::to_value(ServerMessage::State(Box::new(state))).unwrap();
         assert_eq!(json["type"], "state");
@@ -56,5 +58,7 @@ mod tests {
         }
         assert_eq!(json["joints"]["q"].as_array().unwrap().len(), 12);
         assert_eq!(json["foot_force"].as_array().unwrap().len(), 4);
+        assert_eq!(json["robot_link"], "connecting");
+        assert!(json.get("robot_link_note").is_none(), "no note, no key");
     }
 }

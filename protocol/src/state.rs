@@ -57,6 +57,18 @@ pub enum Mode {
     Fault,
 }
 
+/// How the link between the server and the robot stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LinkState {
+    /// No states from the robot yet, or states for less than a second: the motors stay damped,
+    /// motion commands are refused, and a silence is no fault (the robot is still starting).
+    #[default]
+    Connecting,
+    /// The robot has answered steadily: from now on a silence is a lost link (a latched fault).
+    Up,
+}
+
 /// A motion the arbiter runs; at most one at a time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -150,4 +162,10 @@ pub struct StateMessage {
     pub command_latency_ms: Option<f64>,
     /// Battery, temperatures, link.
     pub health: Health,
+    /// Whether the robot's link is still connecting or up (a lost link is a fault: `mode`).
+    #[serde(default)]
+    pub robot_link: LinkState,
+    /// While connecting: what the link is waiting for, for people.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot_link_note: Option<String>,
 }

@@ -6,7 +6,7 @@ use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use pawlink_protocol::{BaseState, Health, JointState};
+use pawlink_protocol::{BaseState, Health, JointState, LinkState};
 
 use crate::gesture::{Gesture, GestureStatus};
 
@@ -85,6 +85,11 @@ pub struct RobotSnapshot {
     pub health: Health,
     /// The running social gesture, if any.
     pub gesture: Option<GestureStatus>,
+    /// Whether the link to the robot is up or still connecting (the default, until the backend
+    /// has said otherwise; the simulation is always up).
+    pub link: LinkState,
+    /// While connecting: what the link is waiting for, for people.
+    pub link_note: Option<String>,
 }
 
 /// The server's end of a running backend.

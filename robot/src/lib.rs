@@ -21,6 +21,7 @@ pub use gesture::{
     Gesture, GestureController, GestureLibrary, GesturePhase, GestureStatus, GestureTiming, JointCommand, JointSensors,
 };
 pub use joints::{JointKind, Leg, NUM_JOINTS, NUM_LEGS};
+pub use pawlink_protocol::LinkState;
 pub use worker::Worker;
 
 /// Path of the generated MJCF, relative to the repository root.

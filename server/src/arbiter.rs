@@ -5,7 +5,7 @@
 //! the control actor feeds it and carries out its decisions.
 
 use pawlink_protocol::{CRITICAL_BATTERY_PERCENT, Command, EventKind, LOW_BATTERY_PERCENT, Mode, Motion, Role};
-use pawlink_robot::{Activity, Gesture, RobotCommand, RobotSnapshot};
+use pawlink_robot::{Activity, Gesture, LinkState, RobotCommand, RobotSnapshot};
 
 /// Tunable limits of the arbiter.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,6 +44,8 @@ pub enum Rejection {
     Unsupported(String),
     /// The battery is too low to stand or walk.
     Battery(String),
+    /// The link to the robot is still connecting.
+    Connecting(String),
 }
 
 impl std::fmt::Display for Rejection {
@@ -54,7 +56,8 @@ impl std::fmt::Display for Rejection {
             | Rejection::Busy(why)
             | Rejection::SpeedLimit(why)
             | Rejection::Unsupported(why)
-            | Rejection::Battery(why) => f.write_str(why),
+            | Rejection::Battery(why)
+            | Rejection::Connecting(why) => f.write_str(why),
             Rejection::NotStanding => f.write_str("the robot must be standing: send STAND first"),
         }
     }
@@ -137,6 +140,8 @@ pub struct Arbiter {
     gestures: Vec<Gesture>,
     /// Why the robot cannot walk, when it cannot (a Go1 in joint mode).
     no_walking: Option<String>,
+    /// While the robot's link is connecting: what it waits for.
+    connecting: Option<String>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -175,6 +180,7 @@ impl Arbiter {
             battery: BatteryLevel::Normal,
             gestures: Vec::new(),
             no_walking: None,
+            connecting: None,
         }
     }
 
@@ -288,6 +294,11 @@ impl Arbiter {
                 | Command::G4
                 | Command::G5
         );
+        if let Some(why) = self.connecting.as_ref().filter(|_| moves || command == Command::Sit) {
+            return Decision::reject(Rejection::Connecting(format!(
+                "the robot is still connecting ({why}): wait until the page shows it connected"
+            )));
+        }
         if moves && self.battery == BatteryLevel::Critical {
             return Decision::reject(Rejection::Battery(format!(
                 "the battery is below {CRITICAL_BATTERY_PERCENT} %: charge the robot before it stands or walks"
@@ -462,6 +473,8 @@ impl Arbiter {
     /// Take in a robot report: finished transitions, walk timeouts, faults.
     pub fn observe(&mut self, snapshot: &RobotSnapshot) -> Decision {
         let mut d = Decision::default();
+        self.connecting = (snapshot.link == LinkState::Connecting)
+            .then(|| snapshot.link_note.clone().unwrap_or_else(|| "no steady states yet".to_owned()));
         if snapshot.fault != self.fault_seen {
             self.fault_seen.clone_from(&snapshot.fault);
             if let Some(why) = &snapshot.fault {

@@ -12,7 +12,7 @@ struct Backend {
 
 impl Backend {
     fn new() -> Self {
-        Backend { snapshot: RobotSnapshot::default(), since: 0.0 }
+        Backend { snapshot: RobotSnapshot { link: LinkState::Up, ..RobotSnapshot::default() }, since: 0.0 }
     }
 
     fn apply(&mut self, command: Option<RobotCommand>) {
@@ -483,4 +483,30 @@ fn a_robot_that_cannot_walk_refuses_every_walk_with_its_reason_and_changes_nothi
         assert_eq!(a.mode(), Mode::Standing);
     }
     assert!(accepted(&send(&mut a, &mut b, Command::G1, OP)), "gestures still run");
+}
+
+#[test]
+fn a_connecting_robot_takes_no_motion_but_an_estop_and_is_no_fault() {
+    let mut a = Arbiter::new(ArbiterConfig::default());
+    let mut b = Backend::new();
+    b.snapshot.link = LinkState::Connecting;
+    b.snapshot.link_note = Some("waiting for the first state from the Go1 at 127.0.0.1:1".into());
+    wait(&mut a, &mut b, 0.1);
+    for command in [Command::Stand, Command::Sit, Command::MoveFwd, Command::TurnLeft, Command::G1] {
+        let d = send(&mut a, &mut b, command, OP);
+        match &d.verdict {
+            Some(Err(Rejection::Connecting(why))) => assert!(why.contains("first state"), "{why}"),
+            other => panic!("{command:?} while connecting: {other:?}"),
+        }
+        assert_eq!(d.robot, None, "nothing reaches the robot");
+    }
+    assert!(accepted(&send(&mut a, &mut b, Command::SpeedUp, OP)), "the speed is no motion");
+    assert_eq!(a.mode(), Mode::Damped, "connecting is no fault");
+    let d = send(&mut a, &mut b, Command::Estop, OP);
+    assert!(accepted(&d) && d.robot == Some(RobotCommand::Damp), "E-stop always wins");
+    assert!(accepted(&send(&mut a, &mut b, Command::Reset, OP)));
+    b.snapshot.link = LinkState::Up;
+    b.snapshot.link_note = None;
+    wait(&mut a, &mut b, 0.1);
+    assert!(accepted(&send(&mut a, &mut b, Command::Stand, OP)), "once up, the robot obeys");
 }

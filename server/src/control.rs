@@ -7,7 +7,8 @@ use std::time::{Duration, Instant};
 
 use axum::extract::ws::Utf8Bytes;
 use pawlink_protocol::{
-    AckStatus, Command, Event, EventKind, FootState, GestureState, Role, STATE_RATE_HZ, ServerMessage, StateMessage,
+    AckStatus, Command, Event, EventKind, FootState, GestureState, LinkState, Role, STATE_RATE_HZ, ServerMessage,
+    StateMessage,
 };
 use pawlink_robot::{RobotLink, RobotSnapshot};
 use tokio::sync::{broadcast, mpsc, oneshot};
@@ -103,7 +104,11 @@ pub fn spawn(arbiter: Arbiter, robot: RobotLink, robot_name: &str, log: Option<A
 
 impl Actor {
     async fn run(mut self, mut inbox: mpsc::Receiver<Request>) {
-        let mut tick = tokio::time::interval(Duration::from_secs_f64(1.0 / STATE_RATE_HZ));
+        // The arbiter learns the robot's state (a link still connecting, say) before the first
+        // command can reach it.
+        self.tick();
+        let period = Duration::from_secs_f64(1.0 / STATE_RATE_HZ);
+        let mut tick = tokio::time::interval_at(tokio::time::Instant::now() + period, period);
         tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
         loop {
             tokio::select! {
@@ -156,7 +161,9 @@ impl Actor {
     /// Read the robot's latest snapshot and note whether its clock moves.
     fn refresh(&mut self) {
         let snapshot = self.robot.snapshot();
-        if snapshot.t != self.snapshot.t {
+        // A connecting robot's clock may stand still: that is no silence (the backend says
+        // what it waits for).
+        if snapshot.t != self.snapshot.t || snapshot.link == LinkState::Connecting {
             self.last_progress = Instant::now();
         }
         self.snapshot = snapshot;
@@ -193,6 +200,8 @@ impl Actor {
             robot: self.robot_name.clone(),
             command_latency_ms: self.snapshot.last_command_latency.map(|d| d.as_secs_f64() * 1e3),
             health: self.snapshot.health,
+            robot_link: self.snapshot.link,
+            robot_link_note: self.snapshot.link_note.clone(),
         }));
         self.broadcast(&state);
     }

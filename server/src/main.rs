@@ -138,6 +138,14 @@ enum CliCommand {
         /// Fraction of states sent with a corrupted CRC (0–1).
         #[arg(long, default_value_t = 0.0)]
         corrupt: f64,
+        /// Answer the first state only this many seconds after the first command, as a robot
+        /// that is still starting.
+        #[arg(long, default_value_t = 0.0)]
+        first_state_after: f64,
+        /// Run the control loop at normal priority (by default it asks for real-time
+        /// scheduling, as a real Go1's loop has a computer of its own).
+        #[arg(long)]
+        no_realtime: bool,
     },
 }
 
@@ -228,7 +236,11 @@ fn main() -> ExitCode {
             let options = EvalOptions { episodes, seconds, seed, json, randomise_physics, trace };
             return eval(&gesture, options, policies);
         }
-        CliCommand::VirtualGo1 { high, low, level, loss, delay_ms, corrupt } => {
+        CliCommand::VirtualGo1 { high, low, level, loss, delay_ms, corrupt, first_state_after, no_realtime } => {
+            if !(0.0..=60.0).contains(&first_state_after) {
+                eprintln!("pawlink: --first-state-after must be between 0 and 60 seconds");
+                return ExitCode::FAILURE;
+            }
             let level = match level {
                 LevelArg::High => pawlink_virtual_go1::Level::High,
                 LevelArg::Low => pawlink_virtual_go1::Level::Low,
@@ -239,7 +251,15 @@ fn main() -> ExitCode {
                 corrupt,
                 ..pawlink_virtual_go1::Faults::default()
             };
-            let config = pawlink_virtual_go1::VirtualConfig { high, low, level, faults, ..Default::default() };
+            let config = pawlink_virtual_go1::VirtualConfig {
+                high,
+                low,
+                level,
+                faults,
+                realtime: !no_realtime,
+                first_state_after: std::time::Duration::from_secs_f64(first_state_after),
+                ..Default::default()
+            };
             return virtual_go1(config, loss, corrupt);
         }
     };
@@ -326,6 +346,7 @@ fn virtual_go1(config: pawlink_virtual_go1::VirtualConfig, loss: f64, corrupt: f
                 robot.high_addr(),
                 robot.low_addr()
             );
+            let _ = writeln!(out, "control loop: 500 Hz, {}", robot.scheduling());
             let _ = out.flush();
             robot.wait();
             ExitCode::SUCCESS

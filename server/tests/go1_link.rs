@@ -11,7 +11,11 @@ use pawlink_server::{Go1Config, RobotKind, ServerConfig};
 use pawlink_virtual_go1::{Faults, VirtualConfig, VirtualGo1};
 
 async fn setup(faults: Faults) -> (VirtualGo1, pawlink_server::RunningServer) {
-    let robot = VirtualGo1::spawn(VirtualConfig { faults, ..VirtualConfig::default() }).unwrap();
+    setup_robot(VirtualConfig { faults, ..VirtualConfig::default() }).await
+}
+
+async fn setup_robot(config: VirtualConfig) -> (VirtualGo1, pawlink_server::RunningServer) {
+    let robot = VirtualGo1::spawn(config).unwrap();
     let config = ServerConfig {
         robot: RobotKind::Go1,
         go1: Go1Config { high: robot.high_addr(), local: "127.0.0.1:0".parse().unwrap(), ..Go1Config::default() },
@@ -29,7 +33,7 @@ fn x(state: &serde_json::Value) -> f64 {
 async fn stand_walk_stop_and_sit_through_the_udp_protocol() {
     let (_robot, server) = setup(Faults::default()).await;
     let mut op = Client::operator(&server).await;
-    let first = op.state().await;
+    let first = op.link_up().await;
     assert_eq!(first["robot"], "go1");
     op.accepted("STAND").await;
     let (state, stood) = op.until(4.0, |s| s["mode"] == "standing" && (0.27..=0.31).contains(&height(s))).await;
@@ -59,6 +63,7 @@ async fn twenty_percent_loss_and_fifty_milliseconds_of_delay_are_ridden_out() {
     {
         let (_robot, server) = setup(faults).await;
         let mut op = Client::operator(&server).await;
+        op.link_up().await;
         op.accepted("STAND").await;
         let (state, stood) = op.until(5.0, |s| s["mode"] == "standing" && height(s) > 0.27).await;
         assert!(stood, "{faults:?}: {}", state["mode"]);
@@ -70,6 +75,7 @@ async fn twenty_percent_loss_and_fifty_milliseconds_of_delay_are_ridden_out() {
 async fn a_silent_robot_is_a_fault_and_the_link_recovers_after_reset() {
     let (robot, server) = setup(Faults::default()).await;
     let mut op = Client::operator(&server).await;
+    op.link_up().await;
     op.accepted("STAND").await;
     assert!(op.until(5.0, |s| s["mode"] == "standing").await.1);
     op.accepted("MOVE_FWD").await;
@@ -95,21 +101,46 @@ async fn a_silent_robot_is_a_fault_and_the_link_recovers_after_reset() {
 }
 
 #[tokio::test]
-async fn corrupted_states_are_refused_and_counted() {
+async fn a_link_of_only_corrupted_states_never_comes_up_and_counts_them() {
     let (_robot, server) = setup(Faults { corrupt: 1.0, ..Faults::default() }).await;
     let mut op = Client::operator(&server).await;
-    let (_, faulted) = op.until(2.0, |s| s["mode"] == "fault").await;
-    assert!(faulted, "a link with only corrupted states is no link");
-    let fault = op.events.iter().find(|e| e["event"] == "fault").expect("a fault event");
-    let detail = fault["detail"].as_str().unwrap();
-    let refused: u64 = detail.split("refused ").nth(1).and_then(|r| r.trim_end_matches(')').parse().ok()).unwrap_or(0);
-    assert!(refused > 0, "refused datagrams are counted: {detail}");
+    let (state, _) = op.until(2.0, |_| false).await;
+    assert_eq!(state["robot_link"], "connecting", "a link with only corrupted states is no link: {state}");
+    assert_eq!(state["mode"], "damped", "and no fault: it never was up");
+    let note = state["robot_link_note"].as_str().expect("the page is told what the link waits for");
+    let refused: u64 = note.split("refused ").nth(1).and_then(|r| r.trim_end_matches(')').parse().ok()).unwrap_or(0);
+    assert!(refused > 0, "refused datagrams are counted: {note}");
+    let (ack, _) = op.command("STAND").await;
+    assert_eq!(ack["status"], "rejected", "no motion on a link that is not up: {ack}");
+    assert!(ack["reason"].as_str().unwrap_or_default().contains("connecting"), "{ack}");
+}
+
+#[tokio::test]
+async fn a_robot_that_answers_late_is_connecting_then_up_never_a_fault() {
+    // Long enough that the operator connects well before the link is up (0.5 s in the
+    // two-process test of `go1_start_up.rs`).
+    let late = Duration::from_millis(1500);
+    let (_robot, server) = setup_robot(VirtualConfig { first_state_after: late, ..VirtualConfig::default() }).await;
+    let mut op = Client::operator(&server).await;
+    let first = op.state().await;
+    assert_eq!(first["robot_link"], "connecting", "{first}");
+    let note = first["robot_link_note"].as_str().unwrap_or_default();
+    assert!(note.contains("waiting for the first state"), "the page says what it waits for: {note}");
+    let (ack, _) = op.command("STAND").await;
+    assert_eq!(ack["status"], "rejected", "motion waits for the link: {ack}");
+    let up = op.link_up().await;
+    assert_eq!(up["mode"], "damped", "up, with the motors still damped: {up}");
+    assert!(op.events.iter().all(|e| e["event"] != "fault"), "start-up is no fault: {:?}", op.events);
+    op.accepted("STAND").await;
+    let (state, stood) = op.until(5.0, |s| s["mode"] == "standing").await;
+    assert!(stood, "stands once up: {}", state["mode"]);
 }
 
 #[tokio::test]
 async fn an_obstacle_ahead_stops_forward_walking() {
     let (robot, server) = setup(Faults::default()).await;
     let mut op = Client::operator(&server).await;
+    op.link_up().await;
     op.accepted("STAND").await;
     assert!(op.until(5.0, |s| s["mode"] == "standing").await.1);
     op.accepted("MOVE_FWD").await;
@@ -127,6 +158,7 @@ async fn an_obstacle_ahead_stops_forward_walking() {
 async fn an_out_of_range_state_damps_the_robot() {
     let (robot, server) = setup(Faults::default()).await;
     let mut op = Client::operator(&server).await;
+    op.link_up().await;
     op.accepted("STAND").await;
     assert!(op.until(5.0, |s| s["mode"] == "standing" && height(s) > 0.27).await.1);
     robot.set_faults(Faults { garbage: true, ..Faults::default() });

@@ -6,37 +6,12 @@
 
 mod common;
 
-use std::io::{BufRead, BufReader};
-use std::process::{Child, Command, Stdio};
-
+use common::process::{Killed, spawn};
 use futures_util::{SinkExt, StreamExt};
 use serde_json::{Value, json};
 use tokio_tungstenite::tungstenite::Message;
 
 const TOKEN: &str = "restart-operator";
-
-struct Killed(Child);
-
-impl Drop for Killed {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-/// Start the binary with `args`; the child and its first stdout line.
-fn spawn(args: &[&str]) -> (Killed, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_pawlink"))
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("pawlink starts");
-    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
-    let first = lines.next().expect("a line").unwrap();
-    std::thread::spawn(move || lines.for_each(drop));
-    (Killed(child), first)
-}
 
 fn serve(low: &str, log: &std::path::Path) -> (Killed, String) {
     let log = log.to_string_lossy().into_owned();
@@ -110,6 +85,8 @@ async fn a_server_killed_mid_gesture_restarts_into_a_safe_state_and_keeps_its_lo
 
     let (server, addr) = serve(&low, &log);
     let mut op = connect(&addr, "operator").await;
+    let up = states_until(&mut op, 10.0, |s| s["robot_link"] == "up").await;
+    assert_eq!(up.last().unwrap()["robot_link"], "up", "the link comes up: {}", up.last().unwrap());
     command(&mut op, 1, "STAND").await;
     let stood = states_until(&mut op, 8.0, |s| s["mode"] == "standing").await;
     assert_eq!(

@@ -240,6 +240,9 @@ impl SimulatedGo1 {
                 // Temperatures are not modelled.
                 ..Health::default()
             },
+            // The simulation runs in the server's process: its link is always up.
+            link: pawlink_robot::LinkState::Up,
+            link_note: None,
         }
     }
 }
@@ -263,6 +266,9 @@ pub fn spawn_with_gestures(
         robot = robot.with_gestures(library, config.gesture_timing);
     }
     let (link, end) = pawlink_robot::link();
+    // The first state is there before the caller sees the link (a simulation has no start-up
+    // to wait for).
+    end.publish(&robot.snapshot());
     let worker = Worker::spawn("sim-go1", move |stop| run(robot, end, config.realtime_factor, stop))
         .expect("spawning the simulation thread");
     Ok((link, worker))
@@ -272,7 +278,6 @@ fn run(mut robot: SimulatedGo1, end: BackendEnd, realtime_factor: f64, stop: &At
     let mut clock_start = Instant::now();
     let mut sim_start = robot.time();
     let mut latency = None;
-    end.publish(&robot.snapshot());
     while !stop.load(Ordering::Relaxed) {
         let target = sim_start + clock_start.elapsed().as_secs_f64() * realtime_factor;
         if target - robot.time() > MAX_LAG {

@@ -5,7 +5,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { launchChromium, originOnlyContext, startServer, stopServer } from './harness.mjs';
+import { launchChromium, originOnlyContext, standUp, startServer, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 const PALM = process.env.PAWLINK_PALM_CAMERA;
@@ -41,11 +41,6 @@ async function withPage(camera, body) {
 }
 
 const mode = (page) => page.locator('#mode').getAttribute('data-mode');
-
-async function standUp(page) {
-  await page.getByRole('button', { name: /Stand up/ }).click();
-  await page.waitForFunction(() => document.getElementById('mode').dataset.mode === 'standing', null, { timeout: 30000 });
-}
 
 test('practice mode recognises the palm and sends nothing; settings are kept between visits', { skip: SKIP }, () => withPage(PALM, async (page) => {
   await standUp(page);

@@ -1,10 +1,10 @@
 // Gesture control end to end: Chromium's fake camera plays a real photo of an open palm, the
 // page runs MediaPipe offline and pawlink's rules (wasm), sends MOVE_FWD, and the simulated dog
 // walks forward. Nothing leaves the page's origin.
-import { test, before, after } from 'node:test';
+import { test, before, after, afterEach } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { launchChromium, originOnlyContext, standUp, startServer, stopServer } from './harness.mjs';
+import { closeContexts, launchChromium, originOnlyContext, standUp, startServer, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 const CAMERA = process.env.PAWLINK_PALM_CAMERA;
@@ -19,6 +19,9 @@ before(async () => {
   ({ server, link } = await startServer(BIN, SERVE_ARGS));
   browser = await launchChromium(CAMERA);
 });
+
+// Each test closes its pages whatever its outcome, so that its control cannot outlive it.
+afterEach(() => closeContexts(browser));
 
 after(async () => {
   await browser?.close();

@@ -67,10 +67,22 @@ export async function originOnlyContext(browser, link, viewport = { width: 1280,
   return { context, foreign };
 }
 
-/** Bring the robot to a stand from the page of an operator, whatever earlier tests left: a
- * latched E-stop or fault is reset first (on this loaded machine a virtual Go1 in its own
- * process can miss its state deadline, and the link then latches a fault, as it should). */
+/** Close every page of `browser` (after each test, whatever its outcome): an operator page that
+ * a failed test left open would keep control and fail the next test too. */
+export async function closeContexts(browser) {
+  for (const context of browser?.contexts() ?? []) await context.close().catch(() => {});
+}
+
+/** Wait until the page shows the robot's link up (a real or virtual Go1 is "connecting" for its
+ * first second of states, and motion waits until then). */
+export async function robotConnected(page) {
+  await page.waitForFunction(() => document.getElementById('robot').dataset.state === 'connected', null, { timeout: 30000 });
+}
+
+/** Bring the robot to a stand from the page of an operator, whatever earlier tests left: once
+ * the robot's link is up, a latched E-stop or fault is reset first, then STAND. */
 export async function standUp(page) {
+  await robotConnected(page);
   const mode = () => page.evaluate(() => document.getElementById('mode').dataset.mode);
   for (let attempt = 0; attempt < 3; attempt++) {
     const now = await mode();

@@ -6,7 +6,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { launchChromium, originOnlyContext, startServer, stopServer } from './harness.mjs';
+import { launchChromium, originOnlyContext, robotConnected, standUp, startServer, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 const MEDIA = process.env.PAWLINK_HEAD_MEDIA;
@@ -62,13 +62,9 @@ async function cameraOn(page) {
   await page.getByRole('button', { name: 'Camera on' }).click();
 }
 
-async function standUp(page) {
-  await page.getByRole('button', { name: /Stand up/ }).click();
-  await waitForMode(page, 'standing');
-}
-
 test('a nod on the camera stands the simulated dog up', { skip: SKIP }, () => withCamera('nod', async ({ page, robot, foreign }) => {
   assert.notEqual(robot.latest?.mode, 'standing', 'the dog starts down');
+  await robotConnected(page);
   await cameraOn(page);
   await page.waitForFunction(() => document.getElementById('gesture-sent').dataset.command === 'STAND', null, { timeout: 90000 });
   assert.match(await page.locator('#gesture-sent').innerText(), /nod → STAND/);

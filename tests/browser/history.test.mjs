@@ -1,12 +1,12 @@
 // The history page against a server keeping an event log and a recording: the operator's button
 // presses appear with their source, the CSV link exports them, and the run's recording (MCAP)
 // is listed and replays in the 3D viewer.
-import { test, before, after } from 'node:test';
+import { test, before, after, afterEach } from 'node:test';
 import assert from 'node:assert/strict';
 import { mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { launchChromium, originOnlyContext, startServer, stopServer } from './harness.mjs';
+import { closeContexts, launchChromium, originOnlyContext, robotConnected, startServer, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 let server;
@@ -21,6 +21,9 @@ before(async () => {
   browser = await launchChromium();
 });
 
+// Each test closes its pages whatever its outcome, so that its control cannot outlive it.
+afterEach(() => closeContexts(browser));
+
 after(async () => {
   await browser?.close();
   await stopServer(server);
@@ -31,6 +34,7 @@ test('button presses are logged with their source, exported as CSV, and the run 
   const page = await context.newPage();
   await page.goto(link);
   await page.waitForFunction(() => window.pawlink?.isOperator(), null, { timeout: 30000 });
+  await robotConnected(page);
   await page.getByRole('button', { name: /Stand up/ }).click();
   await page.waitForFunction(() => document.getElementById('mode').dataset.mode === 'standing', null, { timeout: 30000 });
   // A few seconds of states, so that the recording has complete chunks.

@@ -2,7 +2,7 @@
 // browser profile, trusting the server's self-signed certificate by its public key's
 // fingerprint only, must pair with the code the operator's page shows; then it sees the robot
 // live, cannot move it, and can E-stop it.
-import { test, before, after } from 'node:test';
+import { test, before, after, afterEach } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
 import { mkdtempSync } from 'node:fs';
@@ -10,7 +10,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { createInterface } from 'node:readline';
 import { chromium } from 'playwright-core';
-import { CHROMIUM, originOnlyContext, stopServer } from './harness.mjs';
+import { CHROMIUM, closeContexts, originOnlyContext, robotConnected, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 // Against a Go1 backend the robot is shared with the other test files; this one drives its own.
@@ -52,6 +52,9 @@ before(async () => {
   });
 });
 
+// Each test closes its pages whatever its outcome, so that its control cannot outlive it.
+afterEach(() => closeContexts(browser));
+
 after(async () => {
   await browser?.close();
   await stopServer(server);
@@ -72,6 +75,7 @@ test('a supervisor pairs with the code on the operator page, watches live, canno
   await op.waitForFunction(() => /Pairing code \d{3} \d{3}/.test(document.getElementById('pairing-code').textContent), null, { timeout: 10000 });
   const code = (await op.locator('#pairing-code').innerText()).replace(/\D/g, '');
   assert.equal(code.length, 6);
+  await robotConnected(op);
   await op.getByRole('button', { name: /Stand up/ }).click();
   await op.waitForFunction(() => document.getElementById('mode').dataset.mode === 'standing', null, { timeout: 30000 });
 

@@ -1,9 +1,9 @@
 // The operator page in headless Chromium against the real server and simulation: buttons and
 // keys drive the robot, the page shows what the state stream says, and nothing leaves loopback.
-import { test, before, after } from 'node:test';
+import { test, before, after, afterEach } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { launchChromium, standUp, startServer, stopServer } from './harness.mjs';
+import { closeContexts, launchChromium, robotConnected, standUp, startServer, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 // Extra `pawlink serve` arguments, e.g. `--robot go1 --go1-high 127.0.0.1:PORT` for the virtual Go1.
@@ -21,6 +21,9 @@ before(async () => {
   origin = new URL(operatorLink).origin;
   browser = await launchChromium();
 });
+
+// Each test closes its pages whatever its outcome, so that its control cannot outlive it.
+afterEach(() => closeContexts(browser));
 
 after(async () => {
   await browser?.close();
@@ -96,6 +99,7 @@ test('the operator page drives the simulated dog: stand, forward, stop, turn, si
   await page.waitForFunction(() => document.getElementById('connection').dataset.state === 'connected', null, { timeout: 30000 });
   assert.equal(await text(page, 'role'), 'You have control');
   await waitForMode(page, 'damped');
+  await robotConnected(page);
   const click = (name) => page.getByRole('button', { name }).click();
 
   await click(/Stand up/);

@@ -4,10 +4,10 @@
 // Against a Go1 in joint mode (`--go1-level low`, the virtual Go1 serving LowCmd) the same
 // tests run through the real robot's low-level path; against a Go1 in sport mode (high level,
 // no joint control) the buttons stay disabled.
-import { test, before, after } from 'node:test';
+import { test, before, after, afterEach } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { launchChromium, startServer, stopServer } from './harness.mjs';
+import { closeContexts, launchChromium, standUp, startServer, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 const SERVE_ARGS = (process.env.PAWLINK_SERVE_ARGS || '').split(' ').filter(Boolean);
@@ -25,6 +25,9 @@ before(async () => {
   ({ server, link } = await startServer(BIN, SERVE_ARGS));
   browser = await launchChromium();
 });
+
+// Each test closes its page whatever its outcome, so that its control cannot outlive it.
+afterEach(() => closeContexts(browser));
 
 after(async () => {
   await browser?.close();
@@ -67,15 +70,9 @@ async function operatorPage() {
 const lifted = (s) => s.foot_force[FL] < 5 && s.feet[FL].height > 0.03;
 const fourFeetDown = (s) => s.foot_force.every((f) => f > 10) && s.feet.every((f) => f.height < 0.01);
 
-async function standUp(page, stream) {
-  await page.getByRole('button', { name: /Stand up/ }).click();
-  const states = await stream.collect('stand', 4, (s) => s.mode === 'standing');
-  assert.equal(states.at(-1).mode, 'standing', 'the dog stood up');
-}
-
 test('G1 from the page: the paw lifts within 1.5 s, stays up, and the dog returns to four legs', { skip: SPORT_MODE && 'sport mode has no learned gestures' }, async () => {
   const { page, stream, context } = await operatorPage();
-  await standUp(page, stream);
+  await standUp(page);
   const button = page.getByRole('button', { name: /Paw lift/ });
   assert.equal(await button.isEnabled(), true, 'G1 is offered');
   let seen = false;
@@ -105,7 +102,7 @@ test('G1 from the page: the paw lifts within 1.5 s, stays up, and the dog return
 
 test('STOP during G1 lowers the paw at once and leaves the dog standing', { skip: SPORT_MODE && 'sport mode has no learned gestures' }, async () => {
   const { page, stream, context } = await operatorPage();
-  await standUp(page, stream);
+  await standUp(page);
   await page.getByRole('button', { name: /Paw lift/ }).click();
   const up = await stream.collect('paw up', 3, lifted);
   assert.ok(lifted(up.at(-1)), 'the paw went up');
@@ -132,7 +129,7 @@ const COMPOSED = [
 
 test('G2–G5 from the page: each lifts its paw (G2/G3 reach their target), shows its phase, and STOP brings it back to four legs', { skip: SPORT_MODE && 'sport mode has no learned gestures' }, async () => {
   const { page, stream, context } = await operatorPage();
-  await standUp(page, stream);
+  await standUp(page);
   for (const { gesture, button, leg } of COMPOSED) {
     const control = page.getByRole('button', { name: button });
     assert.equal(await control.isEnabled(), true, `${gesture} is offered`);

@@ -3,13 +3,13 @@
 // SwiftShader), lower after SIT, a replayed joint vector puts the paw where hand-computed
 // kinematics says, WebGPU draws offscreen, a mesh description with a missing mesh and a broken
 // URDF both fall back to primitives with a message, and a silent robot is shown stale.
-import { test, before, after } from 'node:test';
+import { test, before, after, afterEach } from 'node:test';
 import assert from 'node:assert/strict';
 import { existsSync, mkdtempSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { chromium } from 'playwright-core';
-import { CHROMIUM, launchChromium, originOnlyContext, standUp, startServer, stopServer } from './harness.mjs';
+import { CHROMIUM, closeContexts, launchChromium, originOnlyContext, standUp, startServer, stopServer } from './harness.mjs';
 import { decodePng } from './png.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
@@ -24,6 +24,9 @@ before(async () => {
   ({ server, link } = await startServer(BIN, SERVE_ARGS));
   browser = await launchChromium();
 });
+
+// Each test closes its pages whatever its outcome, so that its control cannot outlive it.
+afterEach(() => closeContexts(browser));
 
 after(async () => {
   await browser?.close();

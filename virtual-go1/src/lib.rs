@@ -4,19 +4,28 @@
 //! damping). Low-level frames (levelFlag 0xFF) are ignored, as the real robot in high-level
 //! mode ignores them. Faults can be injected to test the driver: packet loss, delay, corrupted
 //! CRCs and silence.
+//!
+//! The loop keeps a 2 ms deadline (not a sleep after its work) and sends one state every
+//! cycle. Should it fall behind (a loaded machine), it steps the simulation at most
+//! [`CATCH_UP_STEPS`] times a cycle and lets the robot's clock slip rather than go quiet while
+//! it catches up; a state that leaves over [`LATE_WARNING`] after the one before is reported on
+//! standard error. It can run under real-time scheduling ([`realtime`]), as a real Go1's loop
+//! has a computer of its own.
 
 mod faults;
 mod modes;
 mod motors;
+pub mod realtime;
 mod state;
 
 use std::io;
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant};
 
 use pawlink_go1::low_driver::damping;
+use pawlink_go1::pace::Pacer;
 use pawlink_go1::{CrcForm, HIGH_CMD_LENGTH, HighCmd, LOW_CMD_LENGTH, LowCmd};
 use pawlink_robot::Worker;
 use pawlink_sim::{PhysicsParams, SimulatedGo1};
@@ -24,9 +33,15 @@ use pawlink_sim::{PhysicsParams, SimulatedGo1};
 pub use faults::Faults;
 use faults::Outbox;
 use modes::ModeEmulator;
+pub use realtime::Scheduling;
 
 /// The robot's control period.
 const PERIOD: Duration = Duration::from_millis(2);
+/// Most simulation steps in one cycle when the loop has fallen behind (10 ms of robot time);
+/// beyond that the robot's clock slips.
+pub const CATCH_UP_STEPS: usize = 5;
+/// A gap between two states this long is reported (half the driver's link deadline).
+pub const LATE_WARNING: Duration = Duration::from_millis(50);
 
 /// Which controller the robot listens to. Like the real Go1 it is in one level at a time; the
 /// switch stands for the remote control's key sequence.
@@ -51,6 +66,11 @@ pub struct VirtualConfig {
     pub faults: Faults,
     /// The level it starts in.
     pub level: Level,
+    /// Ask for real-time scheduling of the control loop ([`realtime`]).
+    pub realtime: bool,
+    /// Answer the first state only this long after the first command arrives, as a robot
+    /// that is still starting (zero: at once).
+    pub first_state_after: Duration,
 }
 
 impl Default for VirtualConfig {
@@ -61,6 +81,8 @@ impl Default for VirtualConfig {
             physics: PhysicsParams::default(),
             faults: Faults::default(),
             level: Level::High,
+            realtime: false,
+            first_state_after: Duration::ZERO,
         }
     }
 }
@@ -77,6 +99,7 @@ pub struct VirtualGo1 {
     high: SocketAddr,
     low: SocketAddr,
     controls: Arc<Mutex<Controls>>,
+    scheduling: Scheduling,
     worker: Worker,
 }
 
@@ -94,8 +117,19 @@ impl VirtualGo1 {
         let robot = SimulatedGo1::new(config.physics).map_err(io::Error::other)?;
         let controls = Arc::new(Mutex::new(Controls { faults: config.faults, level: config.level }));
         let thread_controls = controls.clone();
-        let worker = Worker::spawn("virtual-go1", move |stop| run(sockets, robot, &thread_controls, stop))?;
-        Ok(VirtualGo1 { high, low, controls, worker })
+        let (scheduled, scheduling) = mpsc::channel();
+        let worker = Worker::spawn("virtual-go1", move |stop| {
+            let how = if config.realtime { realtime::promote_current_thread() } else { Scheduling::Normal };
+            let _ = scheduled.send(how);
+            run(sockets, robot, &thread_controls, config.first_state_after, stop)
+        })?;
+        let scheduling = scheduling.recv().map_err(|_| io::Error::other("the virtual Go1's loop did not start"))?;
+        Ok(VirtualGo1 { high, low, controls, scheduling, worker })
+    }
+
+    /// How its control loop is scheduled.
+    pub fn scheduling(&self) -> &Scheduling {
+        &self.scheduling
     }
 
     /// The sport-mode (high-level) address.
@@ -138,15 +172,48 @@ fn drain<T>(socket: &UdpSocket, length: usize, decode: impl Fn(&[u8]) -> Option<
     latest
 }
 
-fn run(sockets: [UdpSocket; 2], mut robot: SimulatedGo1, controls: &Mutex<Controls>, stop: &AtomicBool) {
+/// Warns on standard error when a cycle reaches its state late, so that a link the driver
+/// found lost can be told from a robot that was not scheduled.
+struct Punctuality {
+    last: Option<Instant>,
+}
+
+impl Punctuality {
+    fn cycle_done(&mut self, now: Instant, slipped: f64) {
+        if let Some(gap) = self.last.map(|at| now.saturating_duration_since(at))
+            && gap > LATE_WARNING
+        {
+            eprintln!(
+                "virtual Go1: a state was due {} ms after the one before, not {} ms (the loop was held up); \
+                 robot clock {slipped:.3} s behind the wall clock",
+                gap.as_millis(),
+                PERIOD.as_millis(),
+            );
+        }
+        self.last = Some(now);
+    }
+}
+
+fn run(
+    sockets: [UdpSocket; 2],
+    mut robot: SimulatedGo1,
+    controls: &Mutex<Controls>,
+    first_state_after: Duration,
+    stop: &AtomicBool,
+) {
     let [high_socket, low_socket] = sockets;
     let mut emulator = ModeEmulator::default();
     let mut outbox = Outbox::default();
     let (mut high_peer, mut low_peer) = (None, None);
     let mut low_cmd: Option<LowCmd> = None;
     let mut rng = faults::Rng::new(0x5EED);
+    let mut pacer = Pacer::new(PERIOD);
+    let mut punctuality = Punctuality { last: None };
+    // Robot time runs with the wall clock, less what it slipped while the loop was behind.
     let start = Instant::now();
     let sim_start = robot.time();
+    let mut slipped = 0.0;
+    let mut first_command_at: Option<Instant> = None;
     let mut level = Level::High;
     while !stop.load(Ordering::Relaxed) {
         let now = *controls.lock().unwrap_or_else(|e| e.into_inner());
@@ -180,9 +247,16 @@ fn run(sockets: [UdpSocket; 2], mut robot: SimulatedGo1, controls: &Mutex<Contro
                 }
             }
         }
-        let target = sim_start + start.elapsed().as_secs_f64();
+        if high_peer.is_some() || low_peer.is_some() {
+            first_command_at.get_or_insert_with(Instant::now);
+        }
+        let target = sim_start + start.elapsed().as_secs_f64() - slipped;
         let mut steps = 0;
-        while robot.time() < target && steps < 50 {
+        while robot.time() < target {
+            if steps == CATCH_UP_STEPS {
+                slipped += target - robot.time();
+                break;
+            }
             match (level, &low_cmd) {
                 (Level::High, _) => robot.step(),
                 (Level::Low, cmd) => {
@@ -205,10 +279,12 @@ fn run(sockets: [UdpSocket; 2], mut robot: SimulatedGo1, controls: &Mutex<Contro
                 (state.encode(CrcForm::Plain), low_peer, &low_socket)
             }
         };
-        if let Some(peer) = peer {
+        let answering = first_command_at.is_some_and(|at| at.elapsed() >= first_state_after);
+        if let Some(peer) = peer.filter(|_| answering) {
             outbox.post(packet, &now.faults, &mut rng);
             outbox.deliver(socket, peer);
+            punctuality.cycle_done(Instant::now(), slipped);
         }
-        std::thread::sleep(PERIOD);
+        pacer.wait();
     }
 }

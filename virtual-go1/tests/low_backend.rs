@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use pawlink_go1::low_backend::{LowBackendConfig, spawn};
 use pawlink_go1::low_driver::LowDriverConfig;
 use pawlink_policies::{PolicyLibrary, RobotSpec};
-use pawlink_robot::{Activity, Gesture, GestureTiming, Leg, RobotCommand, RobotLink, RobotSnapshot};
+use pawlink_robot::{Activity, Gesture, GestureTiming, Leg, LinkState, RobotCommand, RobotLink, RobotSnapshot};
 use pawlink_sim::{PhysicsParams, SimulatedGo1};
 use pawlink_virtual_go1::{Faults, Level, VirtualConfig, VirtualGo1};
 
@@ -104,8 +104,8 @@ fn g1_through_the_low_level_path_lifts_the_paw_like_the_direct_simulation() {
         timing: TIMING,
     })
     .unwrap();
-    let s = wait_until(&link, 5.0, |s| s.fault.is_none() && s.t > 0.0);
-    assert!(s.fault.is_none(), "LowStates arrive: {:?}", s.fault);
+    let s = wait_until(&link, 5.0, |s| s.link == LinkState::Up);
+    assert!(s.fault.is_none() && s.link == LinkState::Up, "LowStates arrive: {:?} {:?}", s.link, s.fault);
 
     link.send(RobotCommand::StandUp, Instant::now()).unwrap();
     let t0 = link.snapshot().t;
@@ -151,7 +151,7 @@ fn g1_through_the_low_level_path_lifts_the_paw_like_the_direct_simulation() {
 fn walking_in_joint_mode_is_refused_with_a_reason_and_the_dog_keeps_standing() {
     let robot = VirtualGo1::spawn(VirtualConfig { level: Level::Low, ..VirtualConfig::default() }).unwrap();
     let (link, _backend) = joint_mode_backend(&robot);
-    wait_until(&link, 5.0, |s| s.fault.is_none() && s.t > 0.0);
+    wait_until(&link, 5.0, |s| s.link == LinkState::Up);
     link.send(RobotCommand::StandUp, Instant::now()).unwrap();
     let t0 = link.snapshot().t;
     wait_until(&link, 20.0, |s| s.t > t0 + 0.5 && s.activity == Activity::Holding);
@@ -185,7 +185,7 @@ fn lossy_links_are_ridden_out_a_silent_one_damps_and_a_new_command_recovers() {
     })
     .unwrap();
     let (link, _backend) = joint_mode_backend(&robot);
-    wait_until(&link, 5.0, |s| s.fault.is_none() && s.t > 0.0);
+    wait_until(&link, 5.0, |s| s.link == LinkState::Up);
     link.send(RobotCommand::StandUp, Instant::now()).unwrap();
     let t0 = link.snapshot().t;
     let s = wait_until(&link, 20.0, |s| s.t > t0 + 0.5 && s.activity == Activity::Holding);

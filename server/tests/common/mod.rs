@@ -2,6 +2,8 @@
 
 #![allow(dead_code)] // each test file uses its own part of these helpers
 
+pub mod process;
+
 use std::time::Duration;
 
 use futures_util::{SinkExt, StreamExt};
@@ -195,6 +197,20 @@ impl Client {
                 return value;
             }
         }
+    }
+
+    /// Read states until the robot's link is up (a Go1's first second of states is
+    /// "connecting", and motion waits until then); returns that state.
+    pub async fn link_up(&mut self) -> Value {
+        let wait = async {
+            loop {
+                let state = self.state().await;
+                if state["robot_link"] == "up" {
+                    return state;
+                }
+            }
+        };
+        tokio::time::timeout(PATIENCE, wait).await.expect("the robot's link comes up")
     }
 
     /// Skip the states already received, keeping everything else for later reads.
