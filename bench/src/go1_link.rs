@@ -25,8 +25,10 @@ fn send_period() -> Result<Vec<f64>, String> {
         robot: robot.local_addr().map_err(|e| e.to_string())?,
         local: "127.0.0.1:0".parse().expect("an address"),
         level_flag: 0,
+        // As the server runs it (real-time where the machine allows it).
+        realtime: true,
     };
-    let (_link, _driver) = spawn(config).map_err(|e| e.to_string())?;
+    let (_link, _driver, _) = spawn(config).map_err(|e| e.to_string())?;
     let state = HighState::default().encode(CrcForm::Plain);
     let mut buf = [0u8; 256];
     let mut arrivals = Vec::with_capacity(PERIODS + 1);

@@ -29,6 +29,8 @@ use std::time::{Duration, Instant};
 use pawlink_protocol::{BaseState, Health, JointState, LinkState};
 use pawlink_robot::{Activity, BackendEnd, RobotCommand, RobotLink, RobotSnapshot, Worker};
 
+use crate::realtime::Scheduling;
+
 use crate::CrcForm;
 use crate::high::{HIGH_STATE_LENGTH, HighCmd, HighState, gait, mode};
 use crate::link::LinkWatch;
@@ -75,6 +77,8 @@ pub struct DriverConfig {
     pub local: SocketAddr,
     /// `levelFlag` of the commands.
     pub level_flag: u8,
+    /// Ask for real-time scheduling of the 500 Hz loop ([`crate::realtime`]).
+    pub realtime: bool,
 }
 
 /// Link counters, reported in the snapshots' fault texts.
@@ -91,14 +95,15 @@ pub struct LinkStats {
 /// A running driver thread; dropping it stops the thread (after one damping command).
 pub type DriverHandle = Worker;
 
-/// Start the driver thread.
-pub fn spawn(config: DriverConfig) -> io::Result<(RobotLink, DriverHandle)> {
+/// Start the driver thread; also says how its loop is scheduled.
+pub fn spawn(config: DriverConfig) -> io::Result<(RobotLink, DriverHandle, Scheduling)> {
     let socket = UdpSocket::bind(config.local)?;
     socket.connect(config.robot)?;
     socket.set_nonblocking(true)?;
     let (link, end) = pawlink_robot::link();
     let driver = Driver::new(config, socket, end);
-    Ok((link, Worker::spawn("go1-high", move |stop| driver.run(stop))?))
+    let (worker, scheduling) = crate::realtime::spawn_loop("go1-high", config.realtime, move |stop| driver.run(stop))?;
+    Ok((link, worker, scheduling))
 }
 
 struct Driver {

@@ -16,6 +16,7 @@ pub mod low;
 pub mod low_backend;
 pub mod low_driver;
 pub mod pace;
+pub mod realtime;
 pub mod safety;
 mod wire;
 

@@ -27,6 +27,7 @@ use pawlink_robot::{
 use crate::low::LowState;
 use crate::low_driver::{DampReason, LowDriverConfig, LowLink, LowSnapshot};
 use crate::pace::Pacer;
+use crate::realtime::Scheduling;
 
 /// Control period of the behaviours (the driver sends at the same rate).
 pub const PERIOD: Duration = Duration::from_millis(2);
@@ -48,14 +49,17 @@ pub struct LowBackendConfig {
 }
 
 /// Start the backend: the low-level driver and the control loop on their own threads.
-pub fn spawn(config: LowBackendConfig) -> io::Result<(RobotLink, Worker)> {
+/// Also says how the driver's 500 Hz loop is scheduled (the behaviours' loop is not real-time:
+/// it runs the policies, and the driver damps by itself if it falls silent).
+pub fn spawn(config: LowBackendConfig) -> io::Result<(RobotLink, Worker, Scheduling)> {
     let driver = crate::low_driver::spawn(config.driver)?;
+    let scheduling = driver.scheduling().clone();
     let (link, end) = pawlink_robot::link();
     let robot = config.driver.robot;
     let worker = Worker::spawn("go1-low-backend", move |stop| {
         LowBackend::new(config.gestures, config.timing, driver, end, robot.to_string()).run(stop)
     })?;
-    Ok((link, worker))
+    Ok((link, worker, scheduling))
 }
 
 /// A gesture that is running, and the command to carry out once it has returned.

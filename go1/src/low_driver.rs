@@ -20,6 +20,8 @@ use std::time::{Duration, Instant};
 
 use pawlink_robot::{JointKind, NUM_JOINTS, Worker};
 
+use crate::realtime::Scheduling;
+
 use pawlink_protocol::LinkState;
 
 use crate::link::LinkWatch;
@@ -46,6 +48,8 @@ pub struct LowDriverConfig {
     pub power_factor: u32,
     /// Largest change of a position target per cycle, rad.
     pub max_step: f64,
+    /// Ask for real-time scheduling of the 500 Hz loop ([`crate::realtime`]).
+    pub realtime: bool,
 }
 
 /// Why the driver damped the robot.
@@ -80,6 +84,7 @@ pub struct LowSnapshot {
 pub struct LowLink {
     targets: mpsc::Sender<Option<MotorTargets>>,
     latest: Arc<Mutex<LowSnapshot>>,
+    scheduling: Scheduling,
     _worker: Worker,
 }
 
@@ -98,6 +103,11 @@ impl LowLink {
     pub fn snapshot(&self) -> LowSnapshot {
         self.latest.lock().unwrap_or_else(|e| e.into_inner()).clone()
     }
+
+    /// How the driver's loop is scheduled.
+    pub fn scheduling(&self) -> &Scheduling {
+        &self.scheduling
+    }
 }
 
 /// Start the low-level driver.
@@ -108,8 +118,10 @@ pub fn spawn(config: LowDriverConfig) -> io::Result<LowLink> {
     let (tx, rx) = mpsc::channel();
     let latest = Arc::new(Mutex::new(LowSnapshot::connecting()));
     let thread_latest = latest.clone();
-    let worker = Worker::spawn("go1-low", move |stop| LowDriver::new(config, socket, rx, thread_latest).run(stop))?;
-    Ok(LowLink { targets: tx, latest, _worker: worker })
+    let (worker, scheduling) = crate::realtime::spawn_loop("go1-low", config.realtime, move |stop| {
+        LowDriver::new(config, socket, rx, thread_latest).run(stop)
+    })?;
+    Ok(LowLink { targets: tx, latest, scheduling, _worker: worker })
 }
 
 struct LowDriver {

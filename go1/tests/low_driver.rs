@@ -65,6 +65,7 @@ fn driver(robot: &StandIn, power_factor: u32) -> LowLink {
         local: "127.0.0.1:0".parse().unwrap(),
         power_factor,
         max_step: 0.01,
+        realtime: false,
     })
     .unwrap()
 }

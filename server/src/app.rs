@@ -422,44 +422,46 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         .map(std::sync::Arc::new);
     let joint_mode = config.robot == RobotKind::Go1 && config.go1.level == Go1Level::Low;
     let mut gestures = Vec::new();
-    let (robot, backend): (_, Box<dyn std::any::Any + Send>) = match config.robot {
-        RobotKind::Sim => {
-            let (offered, library) = load_policies(config.policies.as_deref())?;
-            gestures = offered;
-            let (link, handle) = pawlink_sim::spawn_with_gestures(config.sim, library)?;
-            (link, Box::new(handle))
-        }
-        RobotKind::Go1 if joint_mode => {
-            let (offered, library) = load_policies(config.policies.as_deref())?;
-            gestures = offered;
-            let low = pawlink_go1::low_backend::LowBackendConfig {
-                driver: pawlink_go1::low_driver::LowDriverConfig {
-                    robot: config.go1.low,
+    let (robot, backend): (_, Box<dyn std::any::Any + Send>) =
+        match config.robot {
+            RobotKind::Sim => {
+                let (offered, library) = load_policies(config.policies.as_deref())?;
+                gestures = offered;
+                let (link, handle) = pawlink_sim::spawn_with_gestures(config.sim, library)?;
+                (link, Box::new(handle))
+            }
+            RobotKind::Go1 if joint_mode => {
+                let (offered, library) = load_policies(config.policies.as_deref())?;
+                gestures = offered;
+                let low = pawlink_go1::low_backend::LowBackendConfig {
+                    driver: pawlink_go1::low_driver::LowDriverConfig {
+                        robot: config.go1.low,
+                        local: config.go1.local,
+                        power_factor: GO1_POWER_FACTOR,
+                        max_step: GO1_MAX_TARGET_STEP,
+                        realtime: true,
+                    },
+                    gestures: library,
+                    timing: config.sim.gesture_timing,
+                };
+                let (link, handle, scheduling) = pawlink_go1::low_backend::spawn(low)
+                    .map_err(|source| StartError::Go1 { local: config.go1.local, robot: config.go1.low, source })?;
+                tracing::info!(%scheduling, "Go1 low-level link: 500 Hz loop");
+                (link, Box::new(handle))
+            }
+            RobotKind::Go1 => {
+                let driver = pawlink_go1::driver::DriverConfig {
+                    robot: config.go1.high,
                     local: config.go1.local,
-                    power_factor: GO1_POWER_FACTOR,
-                    max_step: GO1_MAX_TARGET_STEP,
-                },
-                gestures: library,
-                timing: config.sim.gesture_timing,
-            };
-            let (link, handle) = pawlink_go1::low_backend::spawn(low).map_err(|source| StartError::Go1 {
-                local: config.go1.local,
-                robot: config.go1.low,
-                source,
-            })?;
-            (link, Box::new(handle))
-        }
-        RobotKind::Go1 => {
-            let driver =
-                pawlink_go1::driver::DriverConfig { robot: config.go1.high, local: config.go1.local, level_flag: 0x00 };
-            let (link, handle) = pawlink_go1::driver::spawn(driver).map_err(|source| StartError::Go1 {
-                local: config.go1.local,
-                robot: config.go1.high,
-                source,
-            })?;
-            (link, Box::new(handle))
-        }
-    };
+                    level_flag: 0x00,
+                    realtime: true,
+                };
+                let (link, handle, scheduling) = pawlink_go1::driver::spawn(driver)
+                    .map_err(|source| StartError::Go1 { local: config.go1.local, robot: config.go1.high, source })?;
+                tracing::info!(%scheduling, "Go1 high-level link: 500 Hz loop");
+                (link, Box::new(handle))
+            }
+        };
     let robot_name = config.robot.name();
     let mut arbiter = Arbiter::new(config.arbiter).with_gestures(gestures.clone());
     if joint_mode {

@@ -23,13 +23,21 @@ export function startServer(bin, extraArgs = []) {
   });
 }
 
-/** Debian's Chromium, started at a lower CPU priority (nice 10): on a 2-core machine its
- * software rendering and wasm compilation must not starve the robot processes under test (a
- * virtual Go1 that misses its 100 ms state deadline rightly latches a fault). */
+/** Debian's Chromium, started at a lower CPU priority (nice 10) and without the right to raise
+ * it (CAP_SYS_NICE dropped from its bounding set). Run as root, Chromium otherwise moves its
+ * browser and GPU processes to nice -8 ("display critical"), and on a 2-core machine the GPU
+ * process's software rendering then kept a virtual Go1's loop off the processor for 230 ms
+ * (measured from its schedstat), past the driver's 100 ms link deadline. setpriv is util-linux's
+ * (on every Debian); without it, plain nice. */
 export const CHROMIUM = (() => {
   const dir = mkdtempSync(join(tmpdir(), 'pawlink-chromium-'));
   const wrapper = join(dir, 'chromium');
-  writeFileSync(wrapper, '#!/bin/sh\nexec nice -n 10 /usr/bin/chromium "$@"\n', { mode: 0o755 });
+  writeFileSync(wrapper, `#!/bin/sh
+if command -v setpriv >/dev/null 2>&1; then
+  exec setpriv --bounding-set -sys_nice --inh-caps -sys_nice nice -n 10 /usr/bin/chromium "$@"
+fi
+exec nice -n 10 /usr/bin/chromium "$@"
+`, { mode: 0o755 });
   return wrapper;
 })();
 

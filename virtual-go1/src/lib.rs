@@ -15,13 +15,12 @@
 mod faults;
 mod modes;
 mod motors;
-pub mod realtime;
 mod state;
 
 use std::io;
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex, mpsc};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use pawlink_go1::low_driver::damping;
@@ -33,7 +32,8 @@ use pawlink_sim::{PhysicsParams, SimulatedGo1};
 pub use faults::Faults;
 use faults::Outbox;
 use modes::ModeEmulator;
-pub use realtime::Scheduling;
+use pawlink_go1::realtime;
+pub use pawlink_go1::realtime::Scheduling;
 
 /// The robot's control period.
 const PERIOD: Duration = Duration::from_millis(2);
@@ -66,7 +66,7 @@ pub struct VirtualConfig {
     pub faults: Faults,
     /// The level it starts in.
     pub level: Level,
-    /// Ask for real-time scheduling of the control loop ([`realtime`]).
+    /// Ask for real-time scheduling of the control loop ([`pawlink_go1::realtime`]).
     pub realtime: bool,
     /// Answer the first state only this long after the first command arrives, as a robot
     /// that is still starting (zero: at once).
@@ -117,13 +117,9 @@ impl VirtualGo1 {
         let robot = SimulatedGo1::new(config.physics).map_err(io::Error::other)?;
         let controls = Arc::new(Mutex::new(Controls { faults: config.faults, level: config.level }));
         let thread_controls = controls.clone();
-        let (scheduled, scheduling) = mpsc::channel();
-        let worker = Worker::spawn("virtual-go1", move |stop| {
-            let how = if config.realtime { realtime::promote_current_thread() } else { Scheduling::Normal };
-            let _ = scheduled.send(how);
+        let (worker, scheduling) = realtime::spawn_loop("virtual-go1", config.realtime, move |stop| {
             run(sockets, robot, &thread_controls, config.first_state_after, stop)
         })?;
-        let scheduling = scheduling.recv().map_err(|_| io::Error::other("the virtual Go1's loop did not start"))?;
         Ok(VirtualGo1 { high, low, controls, scheduling, worker })
     }
 

@@ -93,12 +93,13 @@ fn wait_until(link: &RobotLink, seconds: f64, mut done: impl FnMut(&RobotSnapsho
 #[test]
 fn g1_through_the_low_level_path_lifts_the_paw_like_the_direct_simulation() {
     let robot = VirtualGo1::spawn(VirtualConfig { level: Level::Low, ..VirtualConfig::default() }).unwrap();
-    let (link, _backend) = spawn(LowBackendConfig {
+    let (link, _backend, _) = spawn(LowBackendConfig {
         driver: LowDriverConfig {
             robot: robot.low_addr(),
             local: "127.0.0.1:0".parse().unwrap(),
             power_factor: 10,
             max_step: 0.006,
+            realtime: false,
         },
         gestures: Some(library()),
         timing: TIMING,
@@ -163,17 +164,19 @@ fn walking_in_joint_mode_is_refused_with_a_reason_and_the_dog_keeps_standing() {
 }
 
 fn joint_mode_backend(robot: &VirtualGo1) -> (RobotLink, pawlink_robot::Worker) {
-    spawn(LowBackendConfig {
+    let (link, worker, _) = spawn(LowBackendConfig {
         driver: LowDriverConfig {
             robot: robot.low_addr(),
             local: "127.0.0.1:0".parse().unwrap(),
             power_factor: 10,
             max_step: 0.006,
+            realtime: false,
         },
         gestures: None,
         timing: TIMING,
     })
-    .unwrap()
+    .unwrap();
+    (link, worker)
 }
 
 #[test]

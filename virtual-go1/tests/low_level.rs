@@ -28,6 +28,7 @@ fn joint_targets_over_udp_stand_the_virtual_robot_up_and_the_other_level_is_igno
         local: "127.0.0.1:0".parse().unwrap(),
         power_factor: 10,
         max_step: 0.002,
+        realtime: false,
     })
     .unwrap();
     assert!(wait_for(|| link.snapshot().state.is_some(), 2.0), "LowState arrives");
