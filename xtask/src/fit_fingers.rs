@@ -1,9 +1,16 @@
 //! `cargo xtask fit-fingers [--cv]`: fit the finger-extension network of the hand rules
-//! (`web/gestures/src/fingers.rs`) on the labelled real landmarks in `../shared/data` and write
-//! its weights to `web/gestures/src/finger_model.rs`.
+//! (`web/gestures/src/fingers.rs`) on the labelled real landmarks of the shipped set
+//! ([`SHIPPED_SET`] in `../shared/data`) and write its weights to
+//! `web/gestures/src/finger_model.rs`. [`load`] reads every labelled set: the others judge the
+//! shipped network, and `cargo xtask gesture-report` judges the same recipe fitted on all the
+//! sets but one, for each source in turn. (Fitted on all the sets, the network reads the new
+//! negative shapes far better but drops the first set's fists to 96.6 % and fails the thumbs
+//! made from them: the rules around it need work first; see docs/gesture-accuracy.md.)
 //!
-//! Each labelled hand implies its fingers' states: an open palm has all four extended, a fist
-//! none, a pointer (up, sideways or down) only the index, an OK sign all but the index. Hands are
+//! Each labelled hand implies its fingers' states: an open palm or a "four" has all four
+//! extended, a fist or a thumb none, a pointer (up, sideways or down) or an L only the index,
+//! an OK sign all but the index, a victory sign the index and middle, and so on
+//! ([`implied_fingers`]). Hands are
 //! also seen squeezed to 0.56 and 0.75 and stretched to 1.33 and 1.78 of their width (landmarks
 //! normalised by a 16:9 or 4:3 frame whose size is not known). The network is
 //! trained full-batch with Adam on the masked logistic loss, from a fixed seed, so the same data
@@ -20,8 +27,17 @@ use pawlink_gestures::fingers::{FingerNet, HIDDEN, INPUTS, features};
 use pawlink_gestures::input::parse_line;
 use pawlink_gestures::{Hand, P};
 
-/// The development set, relative to the repository.
-pub const DATA: &str = "../shared/data/hand_landmarks/real_hands_dev.jsonl";
+/// The labelled sets, relative to the repository (`../shared`; see its README).
+pub const DATA_DIR: &str = "../shared/data/hand_landmarks";
+/// The set the shipped network is fitted on (the others judge it).
+pub const SHIPPED_SET: &str = "real_hands_dev.jsonl";
+/// Every labelled set (see their README), the shipped one first.
+pub const SETS: [&str; 4] = [
+    SHIPPED_SET,
+    "baron105_hand-gestures-on-raspberry-pi.jsonl",
+    "abhiramvad_hand-gesture-recognition-mediapipe.jsonl",
+    "adiossora_focus.jsonl",
+];
 const OUTPUT: &str = "web/gestures/src/finger_model.rs";
 const SQUEEZES: [f64; 5] = [0.5625, 0.75, 1.0, 1.333, 1.778];
 const EPOCHS: usize = 1000;
@@ -33,13 +49,22 @@ pub const FOLDS: usize = 5;
 /// Consecutive frames held out together.
 pub const RUN: usize = 40;
 
-/// One labelled hand of the development set.
+/// One labelled hand.
 pub struct Row {
     /// The hand.
     pub hand: Hand,
     /// Its label (`None`: none of the five gestures).
     pub label: Option<String>,
-    /// Finger states implied by the label: 1 extended, 0 flexed, `None` unknown.
+    /// Where it was recorded (the `source` field: one project, its people and camera).
+    pub source: String,
+    /// What the hand shows: the label, or for the others the shape (`victory`, `OK`, …).
+    pub shape: String,
+    /// Whether it is in the set the shipped network is fitted on.
+    pub shipped_set: bool,
+    /// Its recording session: a run of consecutive rows of one class in its source's file
+    /// (neighbouring rows are near-copies, so sessions, not rows, are the independent samples).
+    pub session: usize,
+    /// Finger states implied by the shape: 1 extended, 0 flexed, `None` unknown.
     fingers: [Option<f64>; 4],
 }
 
@@ -50,7 +75,7 @@ pub fn fit(root: &Path, args: &[String]) -> Result<(), String> {
         [flag] if flag == "--cv" => true,
         _ => return Err("usage: cargo xtask fit-fingers [--cv]".into()),
     };
-    let rows = load(root)?;
+    let rows: Vec<Row> = load(root)?.into_iter().filter(|r| r.shipped_set).collect();
     if cv {
         println!("{FOLDS}-fold cross-validation (runs of {RUN} frames held out):");
         print_table(&rows, &(0..rows.len()).collect::<Vec<_>>(), &cross_validated(&rows));
@@ -65,33 +90,77 @@ pub fn fit(root: &Path, args: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-/// The development set, each hand with the finger states its label implies.
+/// Every labelled set, each hand with its shape, session and the finger states its shape
+/// implies.
 pub fn load(root: &Path) -> Result<Vec<Row>, String> {
-    let path = root.join(DATA);
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| format!("cannot read {}: {e} (it lives in ../shared)", path.display()))?;
     let mut rows = Vec::new();
-    for line in text.lines() {
-        let value: serde_json::Value = serde_json::from_str(line).map_err(|e| e.to_string())?;
-        let frame = parse_line(line).map_err(|e| format!("unusable line in {DATA}: {e}"))?;
-        let hand = frame.hand.ok_or_else(|| format!("a line of {DATA} has no hand"))?;
-        let label = value["label"].as_str().map(str::to_owned);
-        let fingers = implied_fingers(label.as_deref(), value["source"].as_str().unwrap_or(""));
-        rows.push(Row { hand, label, fingers });
+    let mut session = 0;
+    for set in SETS {
+        let path = root.join(DATA_DIR).join(set);
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| format!("cannot read {}: {e} (it lives in ../shared)", path.display()))?;
+        let mut previous: Option<(String, String, u64)> = None;
+        for line in text.lines() {
+            let value: serde_json::Value = serde_json::from_str(line).map_err(|e| e.to_string())?;
+            let frame = parse_line(line).map_err(|e| format!("unusable line in {set}: {e}"))?;
+            let hand = frame.hand.ok_or_else(|| format!("a line of {set} has no hand"))?;
+            let label = value["label"].as_str().map(str::to_owned);
+            let source = value["source"].as_str().unwrap_or("").to_owned();
+            let shape = shape_of(&value);
+            let row_number = value["row"].as_u64().unwrap_or(0);
+            let class = value["class"].as_str().unwrap_or(&shape).to_owned();
+            let continues =
+                previous.as_ref().is_some_and(|(s, c, r)| *s == source && *c == class && row_number == r + 1);
+            if !continues {
+                session += 1;
+            }
+            previous = Some((source.clone(), class, row_number));
+            let fingers = implied_fingers(&shape, &source);
+            rows.push(Row { hand, label, source, shape, session, shipped_set: set == SHIPPED_SET, fingers });
+        }
     }
     Ok(rows)
 }
 
-/// Finger states implied by a label of the development set (see its README).
-fn implied_fingers(label: Option<&str>, source: &str) -> [Option<f64>; 4] {
+/// What a labelled line shows: its label, or the shape its source's class names (see the sets'
+/// README), under one name across sources.
+fn shape_of(value: &serde_json::Value) -> String {
+    if let Some(label) = value["label"].as_str() {
+        return label.to_owned();
+    }
+    let source = value["source"].as_str().unwrap_or("");
+    let class = value["class"].as_str().unwrap_or("");
+    let shape = match (source, class) {
+        ("kinivi", _) | (_, "ok") => "OK",
+        ("kazuhito00", _) | (_, "pointing" | "One" | "Left" | "Right") => "pointing sideways or down",
+        (_, "victory" | "Peace") => "victory",
+        (_, "yo") => "yo",
+        (_, "call_me") => "call me",
+        (_, "pinch") => "pinch",
+        (_, "horns") => "horns",
+        (_, "Four") => "four",
+        (_, "Three") => "three",
+        (_, "Gun") => "L-shape",
+        (_, "Rock") => "rock",
+        _ => class,
+    };
+    shape.to_owned()
+}
+
+/// Finger states (index, middle, ring, little) a shape implies, where its source says.
+fn implied_fingers(shape: &str, source: &str) -> [Option<f64>; 4] {
     let (e, f) = (Some(1.0), Some(0.0));
-    match (label, source) {
-        (Some("OPEN_PALM"), _) => [e; 4],
-        (Some("FIST"), _) => [f; 4],
-        // kazuhito00's Pointer class: pointing up (labelled) or sideways/down (unlabelled).
-        (Some("POINTING_UP"), _) | (None, "kazuhito00") => [e, f, f, f],
-        // kinivi's OK sign: the index curled onto the thumb, the other three extended.
-        (None, "kinivi") => [f, e, e, e],
+    match (shape, source) {
+        ("OPEN_PALM" | "four", _) => [e; 4],
+        ("FIST" | "THUMB_UP" | "THUMB_DOWN", _) => [f; 4],
+        ("POINTING_UP" | "pointing sideways or down" | "L-shape", _) => [e, f, f, f],
+        // The index curled onto the thumb, the other three extended.
+        ("OK", _) => [f, e, e, e],
+        ("victory", _) => [e, e, f, f],
+        ("yo" | "horns" | "rock", _) => [e, f, f, e],
+        ("call me", _) => [f, f, f, e],
+        // adiossora's Three is index, middle and ring; abhiramvad does not say which three.
+        ("three", "adiossora") => [e, e, e, f],
         _ => [None; 4],
     }
 }
@@ -101,7 +170,7 @@ fn squeezed(hand: &Hand, s: f64) -> Option<Hand> {
 }
 
 /// Train on the rows `subset` (each also squeezed).
-fn train(rows: &[Row], subset: &[usize]) -> FingerNet {
+pub fn train(rows: &[Row], subset: &[usize]) -> FingerNet {
     let mut x: Vec<[f64; INPUTS]> = Vec::new();
     let mut y: Vec<[Option<f64>; 4]> = Vec::new();
     for &i in subset {

@@ -1,50 +1,97 @@
-//! `cargo xtask gesture-report`: per-class precision, recall and confusion of the per-frame hand
-//! rules on the real labelled landmarks in `../shared/data`, written to docs/gesture-accuracy.md:
-//! once with the shipped finger network (fitted on this very set) and once cross-validated
-//! (see [`crate::fit_fingers`]), which is the fairer guess of accuracy on new people.
+//! `cargo xtask gesture-report`: how the per-frame hand rules do on real labelled landmarks of
+//! people they were not fitted on, written to docs/gesture-accuracy.md.
+//!
+//! The headline judges the recipe across sources: the finger network is refitted on every
+//! source but one (the same recipe as `cargo xtask fit-fingers`, on all labelled sets) and the
+//! rules are judged on the source left out, for each source in turn. A gesture that only one
+//! source has (thumb down) cannot be judged that way with any of it in the fit, so it is also
+//! judged on its recording sessions, each held out in turn within that source. Then the shipped
+//! network (fitted on the first set only) on every source, marked in-sample where it is, and the
+//! head sequences.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 use pawlink_gestures::config::HandConfig;
+use pawlink_gestures::fingers::FingerNet;
 use pawlink_gestures::{GestureConfig, Recognizer};
 
 use crate::fit_fingers::{self, Row};
 
 const OUTPUT: &str = "docs/gesture-accuracy.md";
 const NONE: &str = "none";
-
-/// confusion[truth][predicted] = count
-type Confusion = BTreeMap<String, BTreeMap<String, u64>>;
+/// The five hand gestures, in the order of the tables.
+const GESTURES: [&str; 5] = ["OPEN_PALM", "FIST", "POINTING_UP", "THUMB_UP", "THUMB_DOWN"];
+/// The targets: recall of each gesture, and the most of any other shape read as a gesture.
+const RECALL_GOAL: f64 = 0.97;
+const FALSE_GOAL: f64 = 0.01;
 
 /// Write the report.
 pub fn report(root: &Path) -> Result<(), String> {
     let rows = fit_fingers::load(root)?;
+    let sources: Vec<String> = rows.iter().fold(Vec::new(), |mut seen, r| {
+        if !seen.contains(&r.source) {
+            seen.push(r.source.clone());
+        }
+        seen
+    });
+    println!("fitting the finger network without each of {} sources (a few minutes)…", sources.len());
+    let held_out = leave_one_source_out(&rows, &sources);
+    let lone = lone_classes(&rows);
+    let mut within = Vec::new();
+    for (class, source) in &lone {
+        println!("fitting without each {class} session of {source}…");
+        within.push((class.clone(), source.clone(), leave_one_session_out(&rows, class)));
+    }
     let config = HandConfig::default();
-    let shipped: Vec<Option<&str>> = rows.iter().map(|r| r.hand.classify(&config).map(|g| g.name())).collect();
-    println!("cross-validating (five fits of the finger network, a minute or two)…");
-    let held_out = fit_fingers::cross_validated(&rows);
+    let shipped: Vec<Option<&'static str>> = rows.iter().map(|r| r.hand.classify(&config).map(|g| g.name())).collect();
+
     let mut doc = format!(
         "# Gesture accuracy\n\nMade by `cargo xtask gesture-report` from the per-frame hand rules \
-         (`web/gestures/src/hand.rs`, default thresholds) on the real MediaPipe landmarks of the \
-         development set `{}` ({} hands). `none` is \"no gesture\"; the set's unlabelled hands \
-         (pointing sideways or down, OK signs) should be `none`. The set has no thumb-up or \
-         thumb-down hands.\n\n\
-         ## Shipped rules\n\nThe finger network in `web/gestures/src/finger_model.rs` was fitted \
-         on this set (`cargo xtask fit-fingers`), so these are in-sample figures.\n\n",
-        fit_fingers::DATA,
-        rows.len()
+         (`web/gestures/src/hand.rs`, default thresholds) on the real MediaPipe landmarks in \
+         `{dir}` ({n} hands from {s} sources, {sessions} recording sessions; its README names them). \
+         A gesture's cell is its recall: the share of its frames read as that gesture. Another \
+         shape's cell is the share of its frames read as **any** gesture (it should give none), with \
+         the commonest wrong answer. Cells give frames and sessions (runs of consecutive rows of one \
+         class: neighbouring rows are near-copies, so sessions are what count). Targets: ≥ {rg:.0} % \
+         recall per gesture, ≤ {fg:.0} % of every other shape read as a gesture; ✗ marks a miss.\n\n\
+         ## New people: each source left out\n\nThe finger network refitted ({fits} times) on every \
+         source but one, with the recipe of `cargo xtask fit-fingers` on all the labelled sets, and \
+         the rules judged on the source left out. This is the headline: the people, cameras and \
+         labelling of the judged source were never seen by the fit.\n\n",
+        dir = fit_fingers::DATA_DIR,
+        n = rows.len(),
+        s = sources.len(),
+        sessions = rows.iter().map(|r| r.session).collect::<BTreeSet<_>>().len(),
+        rg = 100.0 * RECALL_GOAL,
+        fg = 100.0 * FALSE_GOAL,
+        fits = sources.len(),
     );
-    doc.push_str(&render(&confusion(&rows, &shipped)));
-    doc.push_str(&format!(
-        "\n## Cross-validated\n\nThe same rules with the finger network refitted {} times, each \
-         time without one fifth of the set, and judged on that fifth. Frames are held out in runs \
-         of {} consecutive ones: neighbouring frames of a recording are nearly the same hand, so \
-         this comes closer to a new person than holding out single frames would.\n\n",
-        fit_fingers::FOLDS,
-        fit_fingers::RUN
-    ));
-    doc.push_str(&render(&confusion(&rows, &held_out)));
+    doc.push_str(&table(&rows, &held_out, &sources));
+    for (class, source, predicted) in &within {
+        let judged: Vec<usize> =
+            (0..rows.len()).filter(|&i| rows[i].label.as_deref() == Some(class.as_str())).collect();
+        let sessions = judged.iter().map(|&i| rows[i].session).collect::<BTreeSet<_>>().len();
+        let right = judged.iter().filter(|&&i| predicted[i] == Some(class.as_str())).count();
+        let recall = right as f64 / judged.len().max(1) as f64;
+        doc.push_str(&format!(
+            "\n{class} is only in {source}: left out with it above. Judged instead on each of its {sessions} \
+             recording sessions held out in turn (the network refitted on everything else, the rest of \
+             {source} included): **{:.1} %** of {} frames{}.\n",
+            100.0 * recall,
+            judged.len(),
+            if recall < RECALL_GOAL { " ✗" } else { "" }
+        ));
+    }
+    doc.push_str(
+        "\n## The shipped network\n\nThe network in `web/gestures/src/finger_model.rs` is fitted on \
+         `real_hands_dev.jsonl` alone (kazuhito00 and kinivi), so those two columns are in-sample; \
+         the other sources never reached it. Fitted on all the sets instead (as above, with nothing \
+         left out), it reads the new negative shapes far better but drops the first set's fists to \
+         96.6 % and fails the thumbs made from them (`web/gestures/tests/real_hands.rs`), so it is \
+         not shipped yet.\n\n",
+    );
+    doc.push_str(&table(&rows, &shipped, &sources));
     doc.push_str(&head_section(root)?);
     doc.push_str(
         "\n## Real images through the page\n\nThe browser tests play real pictures through the page's \
@@ -58,6 +105,145 @@ pub fn report(root: &Path) -> Result<(), String> {
     print!("{doc}");
     println!("wrote {OUTPUT}");
     Ok(())
+}
+
+/// Run `fits` (each: the rows to fit on, the rows to judge) two at a time, and give every judged
+/// row the rules' answer with its fold's network.
+fn judge_folds(rows: &[Row], folds: Vec<(Vec<usize>, Vec<usize>)>) -> Vec<Option<&'static str>> {
+    let config = HandConfig::default();
+    let nets: Vec<FingerNet> = std::thread::scope(|scope| {
+        let half = folds.len().div_ceil(2);
+        let (first, second) = folds.split_at(half);
+        let other = scope.spawn(|| second.iter().map(|(fit, _)| fit_fingers::train(rows, fit)).collect::<Vec<_>>());
+        let mut nets: Vec<FingerNet> = first.iter().map(|(fit, _)| fit_fingers::train(rows, fit)).collect();
+        nets.extend(other.join().expect("a fit does not panic"));
+        nets
+    });
+    let mut predicted = vec![None; rows.len()];
+    for ((_, judged), net) in folds.iter().zip(&nets) {
+        for &i in judged {
+            predicted[i] = rows[i].hand.classify_with(&config, net).map(|g| g.name());
+        }
+    }
+    predicted
+}
+
+/// Every row's answer from a network fitted without its source.
+fn leave_one_source_out(rows: &[Row], sources: &[String]) -> Vec<Option<&'static str>> {
+    let folds = sources
+        .iter()
+        .map(|s| {
+            let (judged, fit): (Vec<usize>, Vec<usize>) = (0..rows.len()).partition(|&i| rows[i].source == *s);
+            (fit, judged)
+        })
+        .collect();
+    judge_folds(rows, folds)
+}
+
+/// The answer for each row of `class` from a network fitted without that row's session.
+fn leave_one_session_out(rows: &[Row], class: &str) -> Vec<Option<&'static str>> {
+    let sessions: BTreeSet<usize> =
+        rows.iter().filter(|r| r.label.as_deref() == Some(class)).map(|r| r.session).collect();
+    let folds = sessions
+        .iter()
+        .map(|&k| {
+            let (judged, fit): (Vec<usize>, Vec<usize>) = (0..rows.len()).partition(|&i| rows[i].session == k);
+            (fit, judged)
+        })
+        .collect();
+    judge_folds(rows, folds)
+}
+
+/// The gestures that only one source has, with that source.
+fn lone_classes(rows: &[Row]) -> Vec<(String, String)> {
+    let mut sources: BTreeMap<&str, BTreeSet<&str>> = BTreeMap::new();
+    for r in rows {
+        if let Some(label) = &r.label {
+            sources.entry(label).or_default().insert(&r.source);
+        }
+    }
+    sources
+        .into_iter()
+        .filter(|(_, s)| s.len() == 1)
+        .map(|(class, s)| (class.to_owned(), s.into_iter().next().expect("one source").to_owned()))
+        .collect()
+}
+
+/// Frames, sessions and right answers of one cell, and the wrong answers.
+#[derive(Default)]
+struct Cell {
+    frames: u32,
+    right: u32,
+    sessions: BTreeSet<usize>,
+    wrong: BTreeMap<&'static str, u32>,
+}
+
+impl Cell {
+    fn add(&mut self, row: &Row, got: Option<&'static str>) {
+        self.frames += 1;
+        self.sessions.insert(row.session);
+        let right = match &row.label {
+            Some(label) => got == Some(label.as_str()),
+            None => got.is_none(),
+        };
+        if right {
+            self.right += 1;
+        } else {
+            *self.wrong.entry(got.unwrap_or(NONE)).or_default() += 1;
+        }
+    }
+
+    /// Recall for a gesture; for another shape, the share read as a gesture.
+    fn figure(&self, gesture: bool) -> f64 {
+        let right = f64::from(self.right) / f64::from(self.frames.max(1));
+        if gesture { right } else { 1.0 - right }
+    }
+
+    fn render(&self, gesture: bool) -> String {
+        if self.frames == 0 {
+            return "—".into();
+        }
+        let figure = self.figure(gesture);
+        let miss = if gesture { figure < RECALL_GOAL } else { figure > FALSE_GOAL };
+        let commonest = self.wrong.iter().max_by_key(|(_, n)| **n).map(|(g, _)| *g);
+        let wrong = match commonest {
+            Some(g) if !gesture => format!(", mostly {g}"),
+            _ => String::new(),
+        };
+        format!(
+            "{:.1} %{}{wrong} ({} / {})",
+            100.0 * figure,
+            if miss { " ✗" } else { "" },
+            self.frames,
+            self.sessions.len()
+        )
+    }
+}
+
+/// The table of `predicted` per shape (rows) and source (columns), with all sources pooled.
+fn table(rows: &[Row], predicted: &[Option<&'static str>], sources: &[String]) -> String {
+    let mut cells: BTreeMap<(String, String), Cell> = BTreeMap::new();
+    for (row, got) in rows.iter().zip(predicted) {
+        cells.entry((row.shape.clone(), row.source.clone())).or_default().add(row, *got);
+        cells.entry((row.shape.clone(), "all".into())).or_default().add(row, *got);
+    }
+    let shapes: BTreeSet<&str> = rows.iter().filter(|r| r.label.is_none()).map(|r| r.shape.as_str()).collect();
+    let mut doc = format!("| | {} | all |\n|---|{}---|\n", sources.join(" | "), "---|".repeat(sources.len()));
+    let line = |doc: &mut String, shape: &str, gesture: bool, title: String| {
+        doc.push_str(&format!("| {title} |"));
+        for source in sources.iter().map(String::as_str).chain(["all"]) {
+            let cell = cells.get(&(shape.to_owned(), source.to_owned()));
+            doc.push_str(&format!(" {} |", cell.map_or("—".into(), |c| c.render(gesture))));
+        }
+        doc.push('\n');
+    };
+    for gesture in GESTURES {
+        line(&mut doc, gesture, true, format!("**{gesture}** recall"));
+    }
+    for shape in shapes {
+        line(&mut doc, shape, false, format!("{shape}: read as a gesture"));
+    }
+    doc
 }
 
 /// The head sequences made from the astronaut's turned Face Mesh (see `crate::head_media`), each
@@ -80,7 +266,8 @@ fn head_section(root: &Path) -> Result<String, String> {
          a shake) and no other, or nothing. `keypoints` and `mesh` are the 6 FaceDetector points \
          and the 478 mesh points of the turned mesh with landmark noise; `detected` is what \
          MediaPipe FaceDetector finds in the rendered frames (real images through the real \
-         detector).\n\n| source | nods right | shakes right | look-alikes quiet | wrong |\n|---|---|---|---|---|\n",
+         detector). These sequences were used while the head rules were tuned: they are not \
+         held-back data.\n\n| source | nods right | shakes right | look-alikes quiet | wrong |\n|---|---|---|---|---|\n",
         sequences.len()
     );
     for source in ["keypoints", "mesh", "detected"] {
@@ -109,44 +296,4 @@ fn head_section(root: &Path) -> Result<String, String> {
         doc.push_str(&format!("| {source} | {} | {} | {} | {wrong} |\n", cell("STAND"), cell("SIT"), cell(NONE)));
     }
     Ok(doc)
-}
-
-fn confusion(rows: &[Row], predicted: &[Option<&str>]) -> Confusion {
-    let mut table = Confusion::new();
-    for (row, got) in rows.iter().zip(predicted) {
-        let truth = row.label.as_deref().unwrap_or(NONE).to_owned();
-        *table.entry(truth).or_default().entry(got.unwrap_or(NONE).to_owned()).or_default() += 1;
-    }
-    table
-}
-
-fn render(confusion: &Confusion) -> String {
-    let mut columns: Vec<String> = confusion.values().flat_map(|m| m.keys().cloned()).collect();
-    columns.sort();
-    columns.dedup();
-    let mut doc = String::from("| class | frames | recall | precision |\n|---|---|---|---|\n");
-    for (truth, row) in confusion {
-        let n: u64 = row.values().sum();
-        let right = row.get(truth).copied().unwrap_or(0);
-        let predicted_as: u64 = confusion.values().map(|r| r.get(truth).copied().unwrap_or(0)).sum();
-        let precision = if predicted_as == 0 {
-            "—".to_owned()
-        } else {
-            format!("{:.1} %", 100.0 * right as f64 / predicted_as as f64)
-        };
-        doc.push_str(&format!("| {truth} | {n} | {:.1} % | {precision} |\n", 100.0 * right as f64 / n as f64));
-    }
-    doc.push_str("\nConfusion (rows: label, columns: the rules' answer):\n\n| label |");
-    for c in &columns {
-        doc.push_str(&format!(" {c} |"));
-    }
-    doc.push_str(&format!("\n|---|{}\n", "---|".repeat(columns.len())));
-    for (truth, row) in confusion {
-        doc.push_str(&format!("| {truth} |"));
-        for c in &columns {
-            doc.push_str(&format!(" {} |", row.get(c).copied().unwrap_or(0)));
-        }
-        doc.push('\n');
-    }
-    doc
 }
