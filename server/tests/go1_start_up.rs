@@ -7,7 +7,7 @@
 mod common;
 
 use common::PATIENCE;
-use common::process::spawn;
+use common::process::{serve_joint_mode, spawn};
 use futures_util::{SinkExt, StreamExt};
 use serde_json::{Value, json};
 use tokio_tungstenite::tungstenite::Message;
@@ -28,24 +28,7 @@ async fn a_go1_that_answers_late_is_connecting_then_up_with_no_fault() {
         "0.5",
     ]);
     let low = line.split("udp://").nth(2).and_then(|r| r.split_whitespace().next()).expect("the low address");
-    let (_server, first) = spawn(&[
-        "serve",
-        "--bind",
-        "127.0.0.1:0",
-        "--robot",
-        "go1",
-        "--go1-level",
-        "low",
-        "--go1-low",
-        low,
-        "--go1-local",
-        "127.0.0.1:0",
-        "--operator-token",
-        TOKEN,
-        "--no-event-log",
-        "--no-recordings",
-    ]);
-    let addr = first.strip_prefix("pawlink listening on http://").expect("the address line");
+    let (_server, addr) = serve_joint_mode(low, TOKEN, &["--no-event-log", "--no-recordings"]);
     let (mut ws, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/ws")).await.unwrap();
     let hello = json!({"type": "hello", "role": "operator", "token": TOKEN});
     ws.send(Message::Text(hello.to_string().into())).await.unwrap();

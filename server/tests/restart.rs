@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::process::{Killed, spawn};
+use common::process::{Killed, serve_joint_mode, spawn};
 use futures_util::{SinkExt, StreamExt};
 use serde_json::{Value, json};
 use tokio_tungstenite::tungstenite::Message;
@@ -15,26 +15,7 @@ const TOKEN: &str = "restart-operator";
 
 fn serve(low: &str, log: &std::path::Path) -> (Killed, String) {
     let log = log.to_string_lossy().into_owned();
-    let args = [
-        "serve",
-        "--bind",
-        "127.0.0.1:0",
-        "--robot",
-        "go1",
-        "--go1-level",
-        "low",
-        "--go1-low",
-        low,
-        "--go1-local",
-        "127.0.0.1:0",
-        "--operator-token",
-        TOKEN,
-        "--event-log",
-        &log,
-    ];
-    let (child, first) = spawn(&args);
-    let addr = first.strip_prefix("pawlink listening on http://").expect("the address line").to_owned();
-    (child, addr)
+    serve_joint_mode(low, TOKEN, &["--event-log", &log])
 }
 
 type Socket = tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;

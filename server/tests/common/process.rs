@@ -26,3 +26,28 @@ pub fn spawn(args: &[&str]) -> (Killed, String) {
     std::thread::spawn(move || lines.for_each(drop));
     (Killed(child), first)
 }
+
+/// `pawlink serve` on a free loopback port, driving the Go1 in joint mode whose motor
+/// controller is at `low`, with the operator token `token` and `extra` arguments; the child and
+/// the address it listens on.
+pub fn serve_joint_mode(low: &str, token: &str, extra: &[&str]) -> (Killed, String) {
+    let mut args = vec![
+        "serve",
+        "--bind",
+        "127.0.0.1:0",
+        "--robot",
+        "go1",
+        "--go1-level",
+        "low",
+        "--go1-low",
+        low,
+        "--go1-local",
+        "127.0.0.1:0",
+        "--operator-token",
+        token,
+    ];
+    args.extend_from_slice(extra);
+    let (child, first) = spawn(&args);
+    let addr = first.strip_prefix("pawlink listening on http://").expect("the address line").to_owned();
+    (child, addr)
+}
