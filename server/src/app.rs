@@ -505,8 +505,9 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
     let app = router(state).into_make_service_with_connect_info::<SocketAddr>();
     let (task, tls) = match &config.lan {
         None => {
+            use axum::serve::ListenerExt;
             let task = tokio::spawn(async move {
-                if let Err(e) = axum::serve(listener, app).await {
+                if let Err(e) = axum::serve(listener.tap_io(no_delay), app).await {
                     tracing::error!("server stopped: {e}");
                 }
             });
@@ -526,4 +527,25 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         }
     };
     Ok(RunningServer { addr, tokens, tls, task, recorder, _backend: backend })
+}
+
+/// Small frames (acks, 50 Hz states) leave at once: without `TCP_NODELAY`, Nagle's algorithm
+/// meeting the client's delayed ACKs held them back ≈ 40 ms (issue 17's bimodal round trip).
+pub(crate) fn no_delay(tcp: &mut tokio::net::TcpStream) {
+    if let Err(e) = tcp.set_nodelay(true) {
+        tracing::warn!("cannot set TCP_NODELAY: {e}");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[tokio::test]
+    async fn accepted_sockets_send_small_frames_at_once() {
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let client = tokio::net::TcpStream::connect(listener.local_addr().unwrap());
+        let ((mut accepted, _), _client) = tokio::try_join!(listener.accept(), client).unwrap();
+        assert!(!accepted.nodelay().unwrap(), "the kernel's default is Nagle's algorithm on");
+        super::no_delay(&mut accepted);
+        assert!(accepted.nodelay().unwrap(), "TCP_NODELAY set");
+    }
 }

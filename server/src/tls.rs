@@ -108,7 +108,7 @@ impl TlsListener {
         let (done, ready) = mpsc::channel(64);
         tokio::spawn(async move {
             loop {
-                let (tcp, peer) = match listener.accept().await {
+                let (mut tcp, peer) = match listener.accept().await {
                     Ok(accepted) => accepted,
                     Err(e) => {
                         tracing::warn!("accept: {e}");
@@ -116,6 +116,7 @@ impl TlsListener {
                         continue;
                     }
                 };
+                crate::app::no_delay(&mut tcp);
                 let (acceptor, done) = (acceptor.clone(), done.clone());
                 tokio::spawn(async move {
                     match tokio::time::timeout(HANDSHAKE_TIMEOUT, acceptor.accept(tcp)).await {
