@@ -29,13 +29,12 @@ use std::time::{Duration, Instant};
 use pawlink_protocol::{BaseState, Health, JointState, LinkState};
 use pawlink_robot::{Activity, BackendEnd, RobotCommand, RobotLink, RobotSnapshot, Worker};
 
-use crate::realtime::Scheduling;
-
 use crate::CrcForm;
 use crate::high::{HIGH_STATE_LENGTH, HighCmd, HighState, gait, mode};
 use crate::link::LinkWatch;
-pub use crate::link::STATE_TIMEOUT;
+pub use crate::link::{LinkStats, STATE_TIMEOUT};
 use crate::pace::Pacer;
+use crate::realtime::Scheduling;
 
 /// Control period, s.
 pub const PERIOD: Duration = Duration::from_millis(2);
@@ -79,17 +78,6 @@ pub struct DriverConfig {
     pub level_flag: u8,
     /// Ask for real-time scheduling of the 500 Hz loop ([`crate::realtime`]).
     pub realtime: bool,
-}
-
-/// Link counters, reported in the snapshots' fault texts.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct LinkStats {
-    /// Commands sent.
-    pub sent: u64,
-    /// Valid states received.
-    pub received: u64,
-    /// Datagrams refused (bad CRC, length or head).
-    pub refused: u64,
 }
 
 /// A running driver thread; dropping it stops the thread (after one damping command).
@@ -315,7 +303,6 @@ impl Driver {
                 c.refused
             )
         });
-        let counters = format!("sent {}, received {}, refused {}", c.sent, c.received, c.refused);
         let mut snapshot = RobotSnapshot {
             t: self.now(),
             command: self.command,
@@ -324,7 +311,7 @@ impl Driver {
             commands_applied: self.commands_applied,
             last_command_latency: self.latency,
             link: self.link.state(),
-            link_note: self.link.note(now, &self.config.robot.to_string(), &counters),
+            link_note: self.link.note(now, self.config.robot, c),
             ..RobotSnapshot::default()
         };
         if let Some(state) = &self.state {

@@ -9,6 +9,7 @@
 //! The same rule serves both levels (the high-level driver and the low-level one); times are
 //! passed in, so the rule is tested without waiting.
 
+use std::fmt;
 use std::time::{Duration, Instant};
 
 use pawlink_protocol::LinkState;
@@ -17,6 +18,23 @@ use pawlink_protocol::LinkState;
 pub const STATE_TIMEOUT: Duration = Duration::from_millis(100);
 /// States must arrive this long without a gap before the link counts as up.
 pub const WARM_UP: Duration = Duration::from_secs(1);
+
+/// A link's packet counters, for the texts that describe it.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LinkStats {
+    /// Commands sent.
+    pub sent: u64,
+    /// States received.
+    pub received: u64,
+    /// Datagrams refused (bad CRC, length or head).
+    pub refused: u64,
+}
+
+impl fmt::Display for LinkStats {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "sent {}, received {}, refused {}", self.sent, self.received, self.refused)
+    }
+}
 
 /// Watches one link's states.
 #[derive(Debug, Clone)]
@@ -65,8 +83,8 @@ impl LinkWatch {
     }
 
     /// While connecting: what the link waits for, for people (`robot` names the robot's
-    /// address, `counters` the link's counts).
-    pub fn note(&self, now: Instant, robot: &str, counters: &str) -> Option<String> {
+    /// address, `counters` the link's counts); nothing is formatted once the link is up.
+    pub fn note(&self, now: Instant, robot: impl fmt::Display, counters: impl fmt::Display) -> Option<String> {
         if self.up {
             return None;
         }

@@ -24,8 +24,8 @@ use crate::realtime::Scheduling;
 
 use pawlink_protocol::LinkState;
 
-use crate::link::LinkWatch;
 pub use crate::link::STATE_TIMEOUT;
+use crate::link::{LinkStats, LinkWatch};
 use crate::low::{LOW_STATE_LENGTH, LowCmd, LowState, MODE_DAMPING, MODE_SERVO, MotorCmd};
 use crate::pace::Pacer;
 use crate::safety::{Power, PowerGuard};
@@ -64,7 +64,7 @@ pub enum DampReason {
 }
 
 /// What the driver knows.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct LowSnapshot {
     /// The latest valid state.
     pub state: Option<LowState>,
@@ -74,7 +74,7 @@ pub struct LowSnapshot {
     pub last_command: Option<LowCmd>,
     /// Datagrams refused (CRC, length, head).
     pub refused: u64,
-    /// Connecting (the motors are damped, no fault) or up.
+    /// Connecting (the default: the motors are damped, no fault) or up.
     pub link: LinkState,
     /// While connecting: what the link waits for, for people.
     pub link_note: Option<String>,
@@ -116,7 +116,7 @@ pub fn spawn(config: LowDriverConfig) -> io::Result<LowLink> {
     socket.connect(config.robot)?;
     socket.set_nonblocking(true)?;
     let (tx, rx) = mpsc::channel();
-    let latest = Arc::new(Mutex::new(LowSnapshot::connecting()));
+    let latest = Arc::new(Mutex::new(LowSnapshot::default()));
     let thread_latest = latest.clone();
     let (worker, scheduling) = crate::realtime::spawn_loop("go1-low", config.realtime, move |stop| {
         LowDriver::new(config, socket, rx, thread_latest).run(stop)
@@ -134,9 +134,8 @@ struct LowDriver {
     guard: PowerGuard,
     snapshot: LowSnapshot,
     link: LinkWatch,
-    /// Valid states received and commands sent, for the link's note.
-    received: u64,
-    sent: u64,
+    /// Commands sent, valid states received, datagrams refused.
+    counters: LinkStats,
 }
 
 /// Check a LowState for values no healthy robot reports.
@@ -159,10 +158,9 @@ impl LowDriver {
             wanted: None,
             sent_q: None,
             guard: PowerGuard::new(),
-            snapshot: LowSnapshot::connecting(),
+            snapshot: LowSnapshot::default(),
             link: LinkWatch::new(Instant::now()),
-            received: 0,
-            sent: 0,
+            counters: LinkStats::default(),
         }
     }
 
@@ -189,11 +187,11 @@ impl LowDriver {
             // Publish first, so that whoever sees this command on the wire sees why, too.
             self.snapshot.last_command = Some(cmd);
             self.snapshot.link = self.link.state();
-            let counters = format!("sent {}, received {}, refused {}", self.sent, self.received, self.snapshot.refused);
-            self.snapshot.link_note = self.link.note(now, &self.config.robot.to_string(), &counters);
+            self.snapshot.refused = self.counters.refused;
+            self.snapshot.link_note = self.link.note(now, self.config.robot, self.counters);
             self.latest.lock().unwrap_or_else(|e| e.into_inner()).clone_from(&self.snapshot);
             if self.socket.send(&cmd.encode(CrcForm::Plain)).is_ok() {
-                self.sent += 1;
+                self.counters.sent += 1;
             }
             pacer.wait();
         }
@@ -208,12 +206,12 @@ impl LowDriver {
                 Ok((state, _)) => match check_low_state(&state) {
                     Ok(()) => {
                         self.snapshot.state = Some(state);
-                        self.received += 1;
+                        self.counters.received += 1;
                         self.link.state_arrived(Instant::now());
                     }
                     Err(why) => self.snapshot.damped = Some(DampReason::BadState(why)),
                 },
-                Err(_) => self.snapshot.refused += 1,
+                Err(_) => self.counters.refused += 1,
             }
         }
     }
@@ -251,20 +249,6 @@ impl LowDriver {
             self.snapshot.damped = Some(DampReason::Power);
         }
         cmd
-    }
-}
-
-impl LowSnapshot {
-    /// Before anything arrived: connecting, damped by rule.
-    fn connecting() -> Self {
-        LowSnapshot {
-            state: None,
-            damped: None,
-            last_command: None,
-            refused: 0,
-            link: LinkState::Connecting,
-            link_note: None,
-        }
     }
 }
 
