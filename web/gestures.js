@@ -10,7 +10,7 @@ import { Calibration } from '/calibration.js';
 const $ = (id) => document.getElementById(id);
 const ui = {
   camera: $('camera'), send: $('gestures-send'), practice: $('gestures-practice'), speak: $('gestures-speak'),
-  video: $('video'), overlay: $('overlay'), seen: $('gesture-seen'), hold: $('gesture-hold'),
+  video: $('video'), overlay: $('overlay'), seen: $('gesture-seen'), why: $('gesture-why'), hold: $('gesture-hold'),
   sent: $('gesture-sent'), infer: $('gesture-infer'), rules: $('gesture-rules'), ack: $('gesture-ack'),
   hint: $('gesture-hint'), calibrate: $('calibrate'), cooldown: $('gesture-cooldown'),
 };
@@ -150,6 +150,7 @@ function frame() {
     ui.rules.textContent = (t2 - t1).toFixed(2);
     ui.seen.textContent = out.candidate ? out.candidate.replace('_', ' ').toLowerCase() : (face ? 'face' : 'nothing');
     ui.seen.dataset.gesture = out.candidate || '';
+    showWhy(out.why);
     ui.hold.value = out.hold;
     ui.cooldown.textContent = out.cooldown_ms > 0 ? `wait ${(out.cooldown_ms / 1000).toFixed(1)} s` : '';
     ui.hint.textContent = hintFor(hand, face);
@@ -159,6 +160,21 @@ function frame() {
     for (const e of out.emitted) emit(e, t);
   }
   requestAnimationFrame(frame);
+}
+
+const DIGIT_NAMES = ['index', 'middle', 'ring', 'little', 'thumb'];
+
+/** How the rules read each finger and where the thumb points, so a caregiver sees what the camera sees. */
+function showWhy(why) {
+  const items = why
+    ? why.digits.map((state, i) => [DIGIT_NAMES[i], i === 4 && state === 'extended' ? `extended, pointing ${why.thumb}` : state, state])
+    : [];
+  ui.why.replaceChildren(...items.map(([digit, text, state]) => {
+    const li = document.createElement('li');
+    li.dataset.state = state;
+    li.textContent = `${digit}: ${text}`;
+    return li;
+  }));
 }
 
 /** A command the rules emitted: sent unless practising, calibrating or switched off; spoken. */

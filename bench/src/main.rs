@@ -1,7 +1,8 @@
 //! `pawlink-bench`: measures the project and prints one Markdown table row per figure
 //! (`| benchmark | figure | notes |`). `cargo xtask bench` runs it and rewrites BENCHMARKS.md.
 //!
-//! Usage: `pawlink-bench --pawlink PATH --python PATH`.
+//! Usage: `pawlink-bench --pawlink PATH --python PATH [--only NAME]` (`--only`: the benchmarks
+//! whose name contains NAME, e.g. `gesture`).
 
 mod client;
 mod fanout;
@@ -35,7 +36,7 @@ fn arg(args: &[String], name: &str) -> Option<PathBuf> {
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().collect();
     let (Some(pawlink), Some(python)) = (arg(&args, "--pawlink"), arg(&args, "--python")) else {
-        eprintln!("usage: pawlink-bench --pawlink PATH --python PATH");
+        eprintln!("usage: pawlink-bench --pawlink PATH --python PATH [--only NAME]");
         return ExitCode::FAILURE;
     };
     let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
@@ -49,7 +50,11 @@ fn main() -> ExitCode {
         ("gesture rules", Box::new(gestures::measure)),
         ("policy inference", Box::new(policy::measure)),
     ];
+    let only = arg(&args, "--only").map(|p| p.to_string_lossy().into_owned());
     for (what, step) in steps {
+        if only.as_deref().is_some_and(|name| !what.contains(name)) {
+            continue;
+        }
         eprintln!("bench: {what}…");
         match step() {
             Ok(more) => rows.extend(more),

@@ -45,6 +45,10 @@ test('an open palm on the camera walks the simulated dog forward', async () => {
   await page.getByRole('button', { name: 'Camera on' }).click();
   await page.waitForFunction(() => document.getElementById('gesture-sent').dataset.command === 'MOVE_FWD', null, { timeout: 60000 });
   assert.match(await page.locator('#gesture-sent').innerText(), /open palm → MOVE_FWD/);
+  // The panel says why: every finger read extended, the thumb not flexed.
+  const why = await page.locator('#gesture-why li').allInnerTexts();
+  assert.deepEqual(why.slice(0, 4), ['index: extended', 'middle: extended', 'ring: extended', 'little: extended'], `why: ${why}`);
+  assert.match(why[4] ?? '', /^thumb: (extended|unsure)/, `why: ${why}`);
   await page.waitForFunction(() => document.getElementById('mode').dataset.mode === 'walking', null, { timeout: 30000 });
   const t0 = latest.t;
   await page.waitForFunction(() => true, null, { timeout: 1000 });

@@ -1,48 +1,48 @@
-//! `cargo xtask fit-fingers [--cv]`: fit the finger-extension network of the hand rules
-//! (`web/gestures/src/fingers.rs`) on the labelled real landmarks of the shipped set
-//! ([`SHIPPED_SET`] in `../shared/data`) and write its weights to
-//! `web/gestures/src/finger_model.rs`. [`load`] reads every labelled set: the others judge the
-//! shipped network, and `cargo xtask gesture-report` judges the same recipe fitted on all the
-//! sets but one, for each source in turn. (Fitted on all the sets, the network reads the new
-//! negative shapes far better but drops the first set's fists to 96.6 % and fails the thumbs
-//! made from them: the rules around it need work first; see docs/gesture-accuracy.md.)
+//! `cargo xtask fit-fingers [--cv]`: fit the digit networks of the hand rules
+//! (`web/gestures/src/fingers.rs`) on every labelled set of real landmarks in `../shared/data`
+//! ([`SETS`]) and write their weights to `web/gestures/src/finger_model.rs`.
+//! `cargo xtask gesture-report` judges the same recipe fitted on all the sources but one, for
+//! each source in turn.
 //!
-//! Each labelled hand implies its fingers' states: an open palm or a "four" has all four
-//! extended, a fist or a thumb none, a pointer (up, sideways or down) or an L only the index,
-//! an OK sign all but the index, a victory sign the index and middle, and so on
-//! ([`implied_fingers`]). Hands are
-//! also seen squeezed to 0.56 and 0.75 and stretched to 1.33 and 1.78 of their width (landmarks
-//! normalised by a 16:9 or 4:3 frame whose size is not known). The network is
-//! trained full-batch with Adam on the masked logistic loss, from a fixed seed, so the same data
-//! gives the same weights. `--cv` first reports a five-fold cross-validation in which frames are
-//! held out in runs of 40 consecutive ones (neighbouring frames of one recording are nearly
-//! identical, so holding out single frames would flatter the figure).
+//! Each labelled hand implies its digits' states ([`implied_digits`]): an open palm has all five
+//! extended, a "four" all but the thumb, a fist none, a thumb up or down only the thumb, a pointer
+//! (up, sideways or down) the index (its thumb is not known), an L the index and the thumb, a
+//! victory sign the index and middle, and so on; the index and thumb of an OK sign or a pinch
+//! touch, neither extended nor flexed, and are fitted to the middle of the scale, so that the
+//! rules read them as unsure. Every hand is also seen [`AUGMENTED`] more times, each squeezed or
+//! stretched to a random 0.5–2 of its width (landmarks normalised by a frame whose aspect is not
+//! known) and with landmark jitter of up to 2 % of its palm size. The networks are fitted
+//! with minibatch Adam on the masked logistic loss ([`crate::mlp_fit`]) from fixed seeds, so the
+//! same data gives the same weights. `--cv` first reports a five-fold cross-validation in which
+//! frames are held out in runs of 40 consecutive ones.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
 use pawlink_gestures::config::HandConfig;
-use pawlink_gestures::fingers::{FingerNet, HIDDEN, INPUTS, features};
+use pawlink_gestures::fingers::{DIGITS, FINGER_INPUTS, FingerNet, INPUTS, Mlp, THUMB_FEATURES, features};
 use pawlink_gestures::input::parse_line;
 use pawlink_gestures::{Hand, P};
 
+use crate::mlp_fit::{self, Rng};
+
 /// The labelled sets, relative to the repository (`../shared`; see its README).
 pub const DATA_DIR: &str = "../shared/data/hand_landmarks";
-/// The set the shipped network is fitted on (the others judge it).
-pub const SHIPPED_SET: &str = "real_hands_dev.jsonl";
-/// Every labelled set (see their README), the shipped one first.
+/// Every labelled set (see their README).
 pub const SETS: [&str; 4] = [
-    SHIPPED_SET,
+    "real_hands_dev.jsonl",
     "baron105_hand-gestures-on-raspberry-pi.jsonl",
     "abhiramvad_hand-gesture-recognition-mediapipe.jsonl",
     "adiossora_focus.jsonl",
 ];
 const OUTPUT: &str = "web/gestures/src/finger_model.rs";
-const SQUEEZES: [f64; 5] = [0.5625, 0.75, 1.0, 1.333, 1.778];
-const EPOCHS: usize = 1000;
-const LEARNING_RATE: f64 = 0.01;
-const WEIGHT_DECAY: f64 = 1e-4;
+/// Augmented copies of every hand in a fit.
+pub const AUGMENTED: usize = 4;
+/// The widest squeeze or stretch of a copy's width.
+const MAX_SQUEEZE: f64 = 2.0;
+/// The largest landmark jitter of a copy, in palm sizes (standard deviation per coordinate).
+const MAX_JITTER: f64 = 0.02;
 const SEED: u64 = 0x5eed_f1a9;
 /// Cross-validation folds.
 pub const FOLDS: usize = 5;
@@ -59,13 +59,11 @@ pub struct Row {
     pub source: String,
     /// What the hand shows: the label, or for the others the shape (`victory`, `OK`, …).
     pub shape: String,
-    /// Whether it is in the set the shipped network is fitted on.
-    pub shipped_set: bool,
     /// Its recording session: a run of consecutive rows of one class in its source's file
     /// (neighbouring rows are near-copies, so sessions, not rows, are the independent samples).
     pub session: usize,
-    /// Finger states implied by the shape: 1 extended, 0 flexed, `None` unknown.
-    fingers: [Option<f64>; 4],
+    /// Digit states implied by the shape: 1 extended, 0 flexed, 0.5 neither, `None` unknown.
+    digits: [Option<f64>; DIGITS],
 }
 
 /// Fit, optionally cross-validate, and write the weights.
@@ -75,7 +73,7 @@ pub fn fit(root: &Path, args: &[String]) -> Result<(), String> {
         [flag] if flag == "--cv" => true,
         _ => return Err("usage: cargo xtask fit-fingers [--cv]".into()),
     };
-    let rows: Vec<Row> = load(root)?.into_iter().filter(|r| r.shipped_set).collect();
+    let rows = load(root)?;
     if cv {
         println!("{FOLDS}-fold cross-validation (runs of {RUN} frames held out):");
         print_table(&rows, &(0..rows.len()).collect::<Vec<_>>(), &cross_validated(&rows));
@@ -115,8 +113,8 @@ pub fn load(root: &Path) -> Result<Vec<Row>, String> {
                 session += 1;
             }
             previous = Some((source.clone(), class, row_number));
-            let fingers = implied_fingers(&shape, &source);
-            rows.push(Row { hand, label, source, shape, session, shipped_set: set == SHIPPED_SET, fingers });
+            let digits = implied_digits(&shape, &source);
+            rows.push(Row { hand, label, source, shape, session, digits });
         }
     }
     Ok(rows)
@@ -147,171 +145,86 @@ fn shape_of(value: &serde_json::Value) -> String {
     shape.to_owned()
 }
 
-/// Finger states (index, middle, ring, little) a shape implies, where its source says.
-fn implied_fingers(shape: &str, source: &str) -> [Option<f64>; 4] {
-    let (e, f) = (Some(1.0), Some(0.0));
+/// Digit states (index, middle, ring, little, thumb) a shape implies, where its source says:
+/// 1 extended, 0 flexed, 0.5 touching another digit (neither).
+fn implied_digits(shape: &str, source: &str) -> [Option<f64>; DIGITS] {
+    let (e, f, half, unknown) = (Some(1.0), Some(0.0), Some(0.5), None);
     match (shape, source) {
-        ("OPEN_PALM" | "four", _) => [e; 4],
-        ("FIST" | "THUMB_UP" | "THUMB_DOWN", _) => [f; 4],
-        ("POINTING_UP" | "pointing sideways or down" | "L-shape", _) => [e, f, f, f],
+        ("OPEN_PALM", _) => [e; DIGITS],
+        ("four", _) => [e, e, e, e, f],
+        ("FIST", _) => [f; DIGITS],
+        ("THUMB_UP" | "THUMB_DOWN", _) => [f, f, f, f, e],
+        ("POINTING_UP" | "pointing sideways or down", _) => [e, f, f, f, unknown],
+        ("L-shape", _) => [e, f, f, f, e],
         // The index curled onto the thumb, the other three extended.
-        ("OK", _) => [f, e, e, e],
-        ("victory", _) => [e, e, f, f],
-        ("yo" | "horns" | "rock", _) => [e, f, f, e],
-        ("call me", _) => [f, f, f, e],
+        ("OK", _) => [half, e, e, e, half],
+        // Thumb and index tips together; the other fingers as the person holds them.
+        ("pinch", _) => [half, unknown, unknown, unknown, half],
+        ("victory", _) => [e, e, f, f, unknown],
+        ("yo" | "rock", _) => [e, f, f, e, e],
+        ("horns", _) => [e, f, f, e, f],
+        ("call me", _) => [f, f, f, e, e],
         // adiossora's Three is index, middle and ring; abhiramvad does not say which three.
-        ("three", "adiossora") => [e, e, e, f],
-        _ => [None; 4],
+        ("three", "adiossora") => [e, e, e, f, f],
+        _ => [unknown; DIGITS],
     }
 }
 
-fn squeezed(hand: &Hand, s: f64) -> Option<Hand> {
-    Hand::new(hand.points().iter().map(|p| P { x: p.x * s, y: p.y }).collect()).ok()
+/// A copy of `hand` with its width scaled by `squeeze` and every coordinate jittered by
+/// `jitter` palm sizes (standard deviation).
+fn augmented(hand: &Hand, squeeze: f64, jitter: f64, rng: &mut Rng) -> Option<Hand> {
+    let sigma = jitter * hand.palm();
+    let points =
+        hand.points().iter().map(|p| P { x: p.x * squeeze + sigma * rng.normal(), y: p.y + sigma * rng.normal() });
+    Hand::new(points.collect()).ok()
 }
 
-/// Train on the rows `subset` (each also squeezed).
-pub fn train(rows: &[Row], subset: &[usize]) -> FingerNet {
-    let mut x: Vec<[f64; INPUTS]> = Vec::new();
-    let mut y: Vec<[Option<f64>; 4]> = Vec::new();
+/// The features and digit targets of the rows `subset`, each with its augmented copies.
+fn samples(rows: &[Row], subset: &[usize]) -> Vec<([f64; INPUTS], [Option<f64>; DIGITS])> {
+    let mut rng = Rng::new(SEED);
+    let mut out = Vec::with_capacity(subset.len() * (AUGMENTED + 1));
     for &i in subset {
-        for s in SQUEEZES {
-            if let Some(h) = squeezed(&rows[i].hand, s) {
-                x.push(features(&h));
-                y.push(rows[i].fingers);
+        out.push((features(&rows[i].hand), rows[i].digits));
+        for _ in 0..AUGMENTED {
+            let squeeze = MAX_SQUEEZE.powf(rng.symmetric(1.0));
+            let jitter = MAX_JITTER * rng.unit();
+            if let Some(h) = augmented(&rows[i].hand, squeeze, jitter, &mut rng) {
+                out.push((features(&h), rows[i].digits));
             }
         }
     }
-    let n = x.len() as f64;
-    let mean: [f64; INPUTS] = std::array::from_fn(|k| x.iter().map(|r| r[k]).sum::<f64>() / n);
+    out
+}
+
+/// A network with every weight zero (a placeholder until it is fitted).
+fn blank<const I: usize>() -> Mlp<I> {
+    Mlp { w1: [[0.0; I]; _], b1: [0.0; _], w2: [0.0; _], b2: 0.0 }
+}
+
+/// Fit both digit networks on the rows `subset` (each also augmented).
+pub fn train(rows: &[Row], subset: &[usize]) -> FingerNet {
+    let data = samples(rows, subset);
+    let n = data.len() as f64;
+    let mean: [f64; INPUTS] = std::array::from_fn(|k| data.iter().map(|(x, _)| x[k]).sum::<f64>() / n);
     let scale: [f64; INPUTS] =
-        std::array::from_fn(|k| (x.iter().map(|r| (r[k] - mean[k]).powi(2)).sum::<f64>() / n).sqrt().max(1e-6));
-    let mut rng = SEED;
-    let mut uniform = |bound: f64| {
-        rng ^= rng << 13;
-        rng ^= rng >> 7;
-        rng ^= rng << 17;
-        (rng as f64 / u64::MAX as f64 * 2.0 - 1.0) * bound
-    };
-    let b1_bound = 1.0 / (INPUTS as f64).sqrt();
-    let b2_bound = 1.0 / (HIDDEN as f64).sqrt();
-    let mut net = FingerNet {
-        mean,
-        scale,
-        w1: std::array::from_fn(|_| std::array::from_fn(|_| uniform(b1_bound))),
-        b1: std::array::from_fn(|_| uniform(b1_bound)),
-        w2: std::array::from_fn(|_| std::array::from_fn(|_| uniform(b2_bound))),
-        b2: std::array::from_fn(|_| uniform(b2_bound)),
-    };
-    let labelled = y.iter().flatten().flatten().count() as f64;
-    let mut adam = Adam::new(parameter_count());
-    for _ in 0..EPOCHS {
-        let mut grad = vec![0.0; parameter_count()];
-        for (xi, yi) in x.iter().zip(&y) {
-            let (h, out) = net.forward(xi);
-            let z: [f64; INPUTS] = std::array::from_fn(|i| (xi[i] - net.mean[i]) / net.scale[i]);
-            let mut dh = [0.0; HIDDEN];
-            for k in 0..4 {
-                let Some(target) = yi[k] else { continue };
-                let d_out = (1.0 / (1.0 + (-out[k]).exp()) - target) / labelled;
-                for j in 0..HIDDEN {
-                    grad[w2_index(k, j)] += d_out * h[j];
-                    dh[j] += d_out * net.w2[k][j];
-                }
-                grad[b2_index(k)] += d_out;
-            }
-            for j in 0..HIDDEN {
-                let da = dh[j] * (1.0 - h[j] * h[j]);
-                if da == 0.0 {
-                    continue;
-                }
-                for i in 0..INPUTS {
-                    grad[w1_index(j, i)] += da * z[i];
-                }
-                grad[b1_index(j)] += da;
+        std::array::from_fn(|k| (data.iter().map(|(x, _)| (x[k] - mean[k]).powi(2)).sum::<f64>() / n).sqrt().max(1e-6));
+    let mut net = FingerNet { mean, scale, finger: blank(), thumb: blank() };
+    let mut fingers: Vec<([f64; FINGER_INPUTS], f64)> = Vec::new();
+    let mut thumbs: Vec<([f64; THUMB_FEATURES], f64)> = Vec::new();
+    for (x, digits) in &data {
+        let inputs = net.inputs(x);
+        for (f, target) in digits[..4].iter().enumerate() {
+            if let Some(t) = target {
+                fingers.push((inputs.fingers[f], *t));
             }
         }
-        let mut params = flatten(&net);
-        for (g, p) in grad.iter_mut().zip(&params) {
-            *g += WEIGHT_DECAY * p;
+        if let Some(t) = digits[4] {
+            thumbs.push((inputs.thumb, t));
         }
-        adam.step(&mut params, &grad);
-        unflatten(&mut net, &params);
     }
+    net.finger = mlp_fit::fit(&fingers, SEED);
+    net.thumb = mlp_fit::fit(&thumbs, SEED + 1);
     net
-}
-
-fn parameter_count() -> usize {
-    HIDDEN * INPUTS + HIDDEN + 4 * HIDDEN + 4
-}
-fn w1_index(j: usize, i: usize) -> usize {
-    j * INPUTS + i
-}
-fn b1_index(j: usize) -> usize {
-    HIDDEN * INPUTS + j
-}
-fn w2_index(k: usize, j: usize) -> usize {
-    HIDDEN * INPUTS + HIDDEN + k * HIDDEN + j
-}
-fn b2_index(k: usize) -> usize {
-    HIDDEN * INPUTS + HIDDEN + 4 * HIDDEN + k
-}
-
-fn flatten(net: &FingerNet) -> Vec<f64> {
-    let mut p = vec![0.0; parameter_count()];
-    for j in 0..HIDDEN {
-        for i in 0..INPUTS {
-            p[w1_index(j, i)] = net.w1[j][i];
-        }
-        p[b1_index(j)] = net.b1[j];
-    }
-    for k in 0..4 {
-        for j in 0..HIDDEN {
-            p[w2_index(k, j)] = net.w2[k][j];
-        }
-        p[b2_index(k)] = net.b2[k];
-    }
-    p
-}
-
-fn unflatten(net: &mut FingerNet, p: &[f64]) {
-    for j in 0..HIDDEN {
-        for i in 0..INPUTS {
-            net.w1[j][i] = p[w1_index(j, i)];
-        }
-        net.b1[j] = p[b1_index(j)];
-    }
-    for k in 0..4 {
-        for j in 0..HIDDEN {
-            net.w2[k][j] = p[w2_index(k, j)];
-        }
-        net.b2[k] = p[b2_index(k)];
-    }
-}
-
-/// Adam with the usual constants.
-struct Adam {
-    m: Vec<f64>,
-    v: Vec<f64>,
-    t: i32,
-}
-
-impl Adam {
-    fn new(n: usize) -> Adam {
-        Adam { m: vec![0.0; n], v: vec![0.0; n], t: 0 }
-    }
-
-    fn step(&mut self, params: &mut [f64], grad: &[f64]) {
-        const B1: f64 = 0.9;
-        const B2: f64 = 0.999;
-        self.t += 1;
-        for ((p, g), (m, v)) in params.iter_mut().zip(grad).zip(self.m.iter_mut().zip(self.v.iter_mut())) {
-            *m = B1 * *m + (1.0 - B1) * g;
-            *v = B2 * *v + (1.0 - B2) * g * g;
-            let m_hat = *m / (1.0 - B1.powi(self.t));
-            let v_hat = *v / (1.0 - B2.powi(self.t));
-            *p -= LEARNING_RATE * m_hat / (v_hat.sqrt() + 1e-8);
-        }
-    }
 }
 
 /// Each hand's gesture according to a network fitted without its fold.
@@ -349,30 +262,40 @@ fn print_table(rows: &[Row], subset: &[usize], predicted: &[Option<&'static str>
     }
 }
 
+/// A row of numbers as Rust literals.
+fn render_row(v: &[f64]) -> String {
+    v.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(", ")
+}
+
+/// One network as the `name: Mlp { … },` field of `finger_model.rs`.
+fn render_mlp<const I: usize>(name: &str, net: &Mlp<I>) -> String {
+    let mut s = format!("    {name}: Mlp {{\n        w1: [\n");
+    for r in &net.w1 {
+        let _ = writeln!(s, "            [{}],", render_row(r));
+    }
+    let _ = writeln!(
+        s,
+        "        ],\n        b1: [{}],\n        w2: [{}],\n        b2: {:e},\n    }},",
+        render_row(&net.b1),
+        render_row(&net.w2),
+        net.b2
+    );
+    s
+}
+
 fn render(net: &FingerNet) -> String {
-    let row = |v: &[f64]| v.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(", ");
     let mut s = String::from(
-        "//! Weights of the finger-extension network ([`crate::fingers`]), written by\n\
-         //! `cargo xtask fit-fingers` from `../shared/data/hand_landmarks/real_hands_dev.jsonl`.\n\
-         //! Do not edit by hand: refit instead.\n\n\
-         use crate::fingers::FingerNet;\n\n\
-         /// The fitted network.\n\
+        "//! Weights of the digit networks ([`crate::fingers`]), written by `cargo xtask fit-fingers`\n\
+         //! from the labelled sets in `../shared/data/hand_landmarks`. Do not edit by hand: refit\n\
+         //! instead.\n\n\
+         use crate::fingers::{FingerNet, Mlp};\n\n\
+         /// The fitted networks.\n\
          pub(crate) const NET: FingerNet = FingerNet {\n",
     );
-    let _ = writeln!(s, "    mean: [{}],", row(&net.mean));
-    let _ = writeln!(s, "    scale: [{}],", row(&net.scale));
-    s.push_str("    w1: [\n");
-    for r in &net.w1 {
-        let _ = writeln!(s, "        [{}],", row(r));
-    }
-    s.push_str("    ],\n");
-    let _ = writeln!(s, "    b1: [{}],", row(&net.b1));
-    s.push_str("    w2: [\n");
-    for r in &net.w2 {
-        let _ = writeln!(s, "        [{}],", row(r));
-    }
-    s.push_str("    ],\n");
-    let _ = writeln!(s, "    b2: [{}],", row(&net.b2));
+    let _ = writeln!(s, "    mean: [{}],", render_row(&net.mean));
+    let _ = writeln!(s, "    scale: [{}],", render_row(&net.scale));
+    s.push_str(&render_mlp("finger", &net.finger));
+    s.push_str(&render_mlp("thumb", &net.thumb));
     s.push_str("};\n");
     s
 }

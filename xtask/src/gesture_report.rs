@@ -1,13 +1,12 @@
 //! `cargo xtask gesture-report`: how the per-frame hand rules do on real labelled landmarks of
 //! people they were not fitted on, written to docs/gesture-accuracy.md.
 //!
-//! The headline judges the recipe across sources: the finger network is refitted on every
+//! The headline judges the recipe across sources: the digit networks are refitted on every
 //! source but one (the same recipe as `cargo xtask fit-fingers`, on all labelled sets) and the
 //! rules are judged on the source left out, for each source in turn. A gesture that only one
 //! source has (thumb down) cannot be judged that way with any of it in the fit, so it is also
 //! judged on its recording sessions, each held out in turn within that source. Then the shipped
-//! network (fitted on the first set only) on every source, marked in-sample where it is, and the
-//! head sequences.
+//! networks (fitted on every set) on every source, marked in-sample, and the head sequences.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -25,6 +24,8 @@ const GESTURES: [&str; 5] = ["OPEN_PALM", "FIST", "POINTING_UP", "THUMB_UP", "TH
 /// The targets: recall of each gesture, and the most of any other shape read as a gesture.
 const RECALL_GOAL: f64 = 0.97;
 const FALSE_GOAL: f64 = 0.01;
+/// The target for the generated head sequences: right per kind.
+const HEAD_GOAL: f64 = 0.98;
 
 /// Write the report.
 pub fn report(root: &Path) -> Result<(), String> {
@@ -35,7 +36,7 @@ pub fn report(root: &Path) -> Result<(), String> {
         }
         seen
     });
-    println!("fitting the finger network without each of {} sources (a few minutes)…", sources.len());
+    println!("fitting the digit networks without each of {} sources (a few minutes)…", sources.len());
     let held_out = leave_one_source_out(&rows, &sources);
     let lone = lone_classes(&rows);
     let mut within = Vec::new();
@@ -55,7 +56,7 @@ pub fn report(root: &Path) -> Result<(), String> {
          the commonest wrong answer. Cells give frames and sessions (runs of consecutive rows of one \
          class: neighbouring rows are near-copies, so sessions are what count). Targets: ≥ {rg:.0} % \
          recall per gesture, ≤ {fg:.0} % of every other shape read as a gesture; ✗ marks a miss.\n\n\
-         ## New people: each source left out\n\nThe finger network refitted ({fits} times) on every \
+         ## New people: each source left out\n\nThe digit networks refitted ({fits} times) on every \
          source but one, with the recipe of `cargo xtask fit-fingers` on all the labelled sets, and \
          the rules judged on the source left out. This is the headline: the people, cameras and \
          labelling of the judged source were never seen by the fit.\n\n",
@@ -76,7 +77,7 @@ pub fn report(root: &Path) -> Result<(), String> {
         let recall = right as f64 / judged.len().max(1) as f64;
         doc.push_str(&format!(
             "\n{class} is only in {source}: left out with it above. Judged instead on each of its {sessions} \
-             recording sessions held out in turn (the network refitted on everything else, the rest of \
+             recording sessions held out in turn (the networks refitted on everything else, the rest of \
              {source} included): **{:.1} %** of {} frames{}.\n",
             100.0 * recall,
             judged.len(),
@@ -84,15 +85,14 @@ pub fn report(root: &Path) -> Result<(), String> {
         ));
     }
     doc.push_str(
-        "\n## The shipped network\n\nThe network in `web/gestures/src/finger_model.rs` is fitted on \
-         `real_hands_dev.jsonl` alone (kazuhito00 and kinivi), so those two columns are in-sample; \
-         the other sources never reached it. Fitted on all the sets instead (as above, with nothing \
-         left out), it reads the new negative shapes far better but drops the first set's fists to \
-         96.6 % and fails the thumbs made from them (`web/gestures/tests/real_hands.rs`), so it is \
-         not shipped yet.\n\n",
+        "\n## In-sample: the shipped networks\n\nThe networks in `web/gestures/src/finger_model.rs` \
+         are fitted on every labelled set (`cargo xtask fit-fingers`), so every column below is \
+         in-sample: it says how well the rules fit what they were fitted on, not how they do for \
+         new people (the table above says that).\n\n",
     );
     doc.push_str(&table(&rows, &shipped, &sources));
     doc.push_str(&head_section(root)?);
+    doc.push_str(&generated_heads_section(root)?);
     doc.push_str(
         "\n## Real images through the page\n\nThe browser tests play real pictures through the page's \
          own pipeline (MediaPipe tasks-vision in headless Chromium, the rules as wasm) with a fake \
@@ -248,6 +248,68 @@ fn table(rows: &[Row], predicted: &[Option<&'static str>], sources: &[String]) -
 
 /// The head sequences made from the astronaut's turned Face Mesh (see `crate::head_media`), each
 /// run through the whole temporal pipeline.
+/// The head rules on the generated sequences of the held-back seeds (`pawlink_gestures::head_sim`).
+fn generated_heads_section(root: &Path) -> Result<String, String> {
+    use pawlink_gestures::head_sim::{CLEAR, FaceMesh, HELD_BACK_SEEDS, Kind, Scenario, Source, TUNING_SEEDS, outcome};
+    let path = root.join(crate::head_media::HEAD_MEDIA).join("face_mesh.json");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok("\n## Generated head sequences\n\nNot measured: run `cargo xtask setup --tests` first.\n".into());
+    };
+    let mesh = FaceMesh::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let config = GestureConfig::default();
+    let variants = [(Source::Keypoints, true), (Source::Keypoints, false), (Source::Mesh, true), (Source::Mesh, false)];
+    let mut doc = format!(
+        "\n## Generated head sequences (held-back seeds)\n\n`pawlink_gestures::head_sim` turns the same \
+         real face mesh in 3-D and adds what a webcam does: faces 60–200 px wide in a 640 × 480 frame \
+         (0.4–1.2 m away), 0.3–2 px of landmark jitter, 15–30 frames a second, a seated person's sway; \
+         nods and shakes of 8–30° at 0.8–2.5 Hz, and seven look-alikes (see its doc). The thresholds were \
+         tuned on seeds {t0}–{t1}; the table is on seeds {h0}–{h1}, never looked at while tuning, {n} \
+         sequences per cell. A nod or shake is right when it gives its command and no other; a \
+         look-alike when it gives nothing. *Clear*: the swing is at least {CLEAR:.0} times the jitter \
+         its signal gets in a frame; a fainter one may be missed (the rules want a swing to stand \
+         clear of the jitter they measure on the face), never mistaken. *Wrong* counts commands \
+         other than the kind's (STAND from a shake, SIT from a nod, anything from a look-alike).\n\n\
+         | kind | keypoints, frame size given | keypoints, no size | mesh, size given | mesh, no size | wrong |\n\
+         |---|---|---|---|---|---|\n",
+        t0 = TUNING_SEEDS.start,
+        t1 = TUNING_SEEDS.end - 1,
+        h0 = HELD_BACK_SEEDS.start,
+        h1 = HELD_BACK_SEEDS.end - 1,
+        n = HELD_BACK_SEEDS.end - HELD_BACK_SEEDS.start,
+    );
+    for kind in Kind::ALL {
+        let mut cells = Vec::new();
+        let mut wrong = 0;
+        for (source, with_size) in variants {
+            let (mut all, mut right, mut clear, mut clear_right) = (0, 0, 0, 0);
+            for seed in HELD_BACK_SEEDS {
+                let out = outcome(&mesh, &Scenario::draw(kind, source, with_size, seed), &config);
+                wrong += u32::from(out.wrong_command(kind));
+                all += 1;
+                right += u32::from(out.right(kind));
+                if out.clarity.is_none_or(|c| c >= CLEAR) {
+                    clear += 1;
+                    clear_right += u32::from(out.right(kind));
+                }
+            }
+            let pct = |a: u32, b: u32| 100.0 * f64::from(a) / f64::from(b.max(1));
+            let mark = |a: u32, b: u32| if pct(a, b) < 100.0 * HEAD_GOAL { " ✗" } else { "" };
+            cells.push(if kind.command().is_some() {
+                format!(
+                    "{:.0} % all, **{:.0} %** of {clear} clear{}",
+                    pct(right, all),
+                    pct(clear_right, clear),
+                    mark(clear_right, clear)
+                )
+            } else {
+                format!("**{:.0} %** quiet{}", pct(right, all), mark(right, all))
+            });
+        }
+        doc.push_str(&format!("| {} | {} | {wrong} |\n", kind.name(), cells.join(" | ")));
+    }
+    Ok(doc)
+}
+
 fn head_section(root: &Path) -> Result<String, String> {
     let dir = root.join(crate::head_media::HEAD_MEDIA);
     let Ok(text) = std::fs::read_to_string(dir.join("manifest.json")) else {

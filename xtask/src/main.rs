@@ -7,7 +7,7 @@
 //! - `cargo xtask setup [--tests]`: only the set-up;
 //! - `cargo xtask gen-models`: render the MJCF and URDF from the robot description;
 //! - `cargo xtask gesture-report`: the hand rules' accuracy on ../shared/data, into
-//!   docs/gesture-accuracy.md; `cargo xtask fit-fingers [--cv]` refits the finger network of
+//!   docs/gesture-accuracy.md; `cargo xtask fit-fingers [--cv]` refits the digit networks of
 //!   those rules;
 //! - `cargo xtask train [ARGS…]`: train policies (`python -m pawlink_train.train ARGS`) in the
 //!   cached training environment; `cargo xtask export-policy [ARGS…]` exports one to ONNX;
@@ -19,6 +19,7 @@ mod bench;
 mod fit_fingers;
 mod gesture_report;
 mod head_media;
+mod mlp_fit;
 mod models;
 mod setup;
 mod shell;

@@ -50,6 +50,9 @@ fn gestures_wasm(root: &Path) -> Result<(), String> {
             "--target",
             "web",
             "--no-typescript",
+            // Function names are for debuggers; the page does not need them.
+            "--remove-name-section",
+            "--remove-producers-section",
             "--out-dir",
             "static/pkg",
             "target/wasm32-unknown-unknown/release/pawlink_gestures.wasm",

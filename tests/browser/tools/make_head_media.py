@@ -16,6 +16,8 @@ For every sequence OUT_DIR gets, in pawlink-classify's input format (one JSON li
 - `<name>.mesh.jsonl`: the 478 turned mesh points;
 - `<name>.detected.jsonl`: what MediaPipe FaceDetector finds in the rendered frames;
 
+`face_mesh.json` holds the portrait's 478 mesh points (pixels, with MediaPipe's relative depth
+in the same scale) for the gesture crate's own sequence generator (`pawlink_gestures::head_sim`),
 and `manifest.json` lists the sequences with the command each should produce (STAND for a nod,
 SIT for a shake, none otherwise). The browser tests' six videos (`nod`, `shake`, `look_aside`,
 `look_down`, `lean`, `drift`) are also written as `<name>.y4m` for Chromium's fake camera.
@@ -147,8 +149,9 @@ def smooth_step(x):
     return x * x * (3 - 2 * x)
 
 
-def gesture(kind, freq, amplitude, cycles=2.0, still=0.6):
-    """(pitch, yaw, roll, shift) per frame: `cycles` of a sine of peak-to-peak `amplitude`."""
+def gesture(kind, freq, amplitude, cycles=2.0, still=1.2):
+    """(pitch, yaw, roll, shift) per frame: `cycles` of a sine of peak-to-peak `amplitude`, after
+    `still` seconds of a still face (the rules measure the landmark jitter for a second first)."""
     active = cycles / freq
     n = int((2 * still + active) * FPS)
     out = []
@@ -235,6 +238,9 @@ def main():
     if image is None:
         sys.exit(f"cannot read {portrait}")
     mesh = mesh_of(image)
+    with open(os.path.join(out_dir, "face_mesh.json"), "w") as f:
+        json.dump({"portrait": os.path.basename(portrait), "image_size": [image.shape[1], image.shape[0]],
+                   "points": [[round(float(v), 3) for v in p] for p in mesh]}, f)
     tris = triangles_of(mp.solutions.face_mesh_connections.FACEMESH_TESSELATION)
     scene = Scene(image, mesh, tris)
     detector = mp.solutions.face_detection.FaceDetection(model_selection=0, min_detection_confidence=0.5)

@@ -12,28 +12,39 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct HandConfig {
-    /// A finger counts as extended above this extension score (see [`crate::fingers`]).
+    /// A digit counts as extended above this extension score (see [`crate::fingers`]).
     pub extended_above: f64,
-    /// A finger counts as flexed below this extension score; between the two it is neither, and
+    /// A digit counts as flexed below this extension score; between the two it is unsure, and
     /// no gesture that needs it is recognised.
     pub flexed_below: f64,
-    /// The thumb counts as straight above this chord-to-path ratio (MCP → tip).
-    pub thumb_straight: f64,
     /// Open palm: the thumb tip at least this far from the ring finger's MCP (a thumb folded
     /// across the palm, as in "four", is nearer).
     pub open_thumb_clear: f64,
     /// Open palm: neighbouring fingertips at least this far apart.
     pub open_spread: f64,
-    /// Thumb up/down: the tip lies this far above/below the thumb's MCP.
-    pub thumb_vertical: f64,
-    /// Thumb up/down: the thumb tip at least this far from the other fingers' joints (a fist's
-    /// tucked thumb is nearer).
-    pub thumb_sticks_out: f64,
-    /// Fist: the thumb tip within this distance of another finger's joints (tucked in or
-    /// lying on the fingers).
-    pub fist_thumb_tucked: f64,
+    /// Open palm: the thumb tip at least this far from the index tip (an OK sign's ring, with
+    /// the other three fingers up, is nearer).
+    pub open_thumb_index_apart: f64,
+    /// The thumb counts as extended, whatever its network says, when it is this straight
+    /// (MCP → tip chord over path) and its tip lies [`HandConfig::thumb_beyond`] beyond the
+    /// fingers: a thumb held up in front of the curled fingers (knuckles to the camera) looks
+    /// tucked to the network's other features.
+    pub thumb_straight: f64,
+    /// See [`HandConfig::thumb_straight`]: how far beyond every finger joint, along the thumb,
+    /// its tip must lie, palm sizes.
+    pub thumb_beyond: f64,
+    /// Thumb up/down: the thumb's MCP → tip direction within this angle of straight up/down,
+    /// degrees.
+    pub thumb_cone_deg: f64,
+    /// Fist: the thumb tip within this distance of the index's PIP (a fist's thumb lies over
+    /// the curled fingers; a pinch's touches the index tip, a pointer's lies elsewhere).
+    pub fist_thumb_over: f64,
     /// Pointing up: the index's MCP → tip direction within this angle of straight up, degrees.
     pub pointing_cone_deg: f64,
+    /// Pointing up: the thumb tip within this distance of a finger joint (a thumb held out
+    /// from the index, as in an L, is farther; a pointer's thumb lies tucked or along the
+    /// index).
+    pub pointing_thumb_near: f64,
 }
 
 impl Default for HandConfig {
@@ -41,13 +52,15 @@ impl Default for HandConfig {
         HandConfig {
             extended_above: 0.25,
             flexed_below: -0.25,
-            thumb_straight: 0.8,
             open_thumb_clear: 0.5,
             open_spread: 0.1,
-            thumb_vertical: 0.5,
-            thumb_sticks_out: 0.6,
-            fist_thumb_tucked: 0.6,
+            open_thumb_index_apart: 0.5,
+            thumb_straight: 0.85,
+            thumb_beyond: 0.3,
+            thumb_cone_deg: 50.0,
+            fist_thumb_over: 0.85,
             pointing_cone_deg: 45.0,
+            pointing_thumb_near: 0.8,
         }
     }
 }
@@ -76,6 +89,14 @@ pub struct HeadConfig {
     /// moves the face; a person swaying or drifting across the frame moves it far while the
     /// detector's points jitter).
     pub travel_per_amplitude: f64,
+    /// A swing must exceed this many times the landmark jitter of its signal (see
+    /// [`crate::jitter`]), when that is more than its amplitude above.
+    pub jitter_margin: f64,
+    /// Time constant of the short-term jitter estimate, ms; nothing counts before a face has
+    /// been seen this long.
+    pub jitter_window_ms: f64,
+    /// The jitter used is the lowest short-term estimate over this long, ms.
+    pub jitter_floor_ms: f64,
 }
 
 impl Default for HeadConfig {
@@ -93,6 +114,9 @@ impl Default for HeadConfig {
             smoothing_ms: 80.0,
             max_swing_ms: 700.0,
             travel_per_amplitude: 0.3,
+            jitter_margin: 4.5,
+            jitter_window_ms: 1000.0,
+            jitter_floor_ms: 3000.0,
         }
     }
 }

@@ -3,13 +3,14 @@
 //! The paper's rules keep their structure — which fingers are extended or flexed, where the thumb
 //! points, which fingertip is highest — with scale-free geometry: every distance is divided by
 //! the palm size, and no test depends on the hand's position, size, left/right or mirroring.
-//! Which fingers are extended comes from [`crate::fingers`] (a small network over finger
-//! geometry, because the paper's angle test fails on fingers seen edge-on); the thumb, spacing
-//! and direction tests are explicit rules with thresholds in [`HandConfig`].
+//! Which digits are extended comes from [`crate::fingers`] (small networks over digit geometry,
+//! because the paper's angle test fails on fingers seen edge-on); the spacing and direction tests
+//! are explicit rules with thresholds in [`HandConfig`]. [`Hand::read`] gives the whole reading,
+//! so that the page can show why a gesture was (or was not) seen.
 
 use crate::config::HandConfig;
 use crate::finger_model::NET;
-use crate::fingers::FingerNet;
+use crate::fingers::{DIGITS, FingerNet, thumb_beyond, thumb_straightness};
 use crate::gesture::Gesture;
 use crate::points::{FrameError, P};
 
@@ -76,12 +77,8 @@ impl Hand {
     }
 
     /// Distance from the thumb tip to the nearest joint of the other fingers, palm sizes.
-    fn thumb_out(&self) -> f64 {
+    pub(crate) fn thumb_out(&self) -> f64 {
         (5..HAND_POINTS).map(|i| self.dist(THUMB[3], i)).fold(f64::INFINITY, f64::min)
-    }
-
-    fn thumb_straightness(&self) -> f64 {
-        self.dist(THUMB[1], THUMB[3]) / (self.dist(THUMB[1], THUMB[2]) + self.dist(THUMB[2], THUMB[3])).max(1e-12)
     }
 
     fn highest(&self, i: usize) -> bool {
@@ -92,47 +89,149 @@ impl Hand {
         self.points.iter().all(|q| self.p(i).y >= q.y)
     }
 
-    /// The extension scores of index, middle, ring and pinky (positive: extended).
-    pub fn extension(&self) -> [f64; 4] {
+    /// The extension scores of index, middle, ring, little and thumb (positive: extended).
+    pub fn extension(&self) -> [f64; DIGITS] {
         NET.scores(self)
     }
 
     /// The hand gesture in this frame, if any.
     pub fn classify(&self, config: &HandConfig) -> Option<Gesture> {
-        self.classify_with(config, &NET)
+        self.read(config).gesture
     }
 
-    /// The hand gesture in this frame with another finger network (used when fitting one).
+    /// What the rules see in this frame: each digit's state, where the thumb points, and the
+    /// gesture, if any.
+    pub fn read(&self, config: &HandConfig) -> Reading {
+        self.read_with(config, &NET)
+    }
+
+    /// The hand gesture in this frame with another digit network (used when fitting one).
     pub fn classify_with(&self, config: &HandConfig, net: &FingerNet) -> Option<Gesture> {
-        let score = net.scores(self);
-        let extended = score.map(|s| s > config.extended_above);
-        let flexed = score.map(|s| s < config.flexed_below);
-        let others_flexed = flexed[1..].iter().all(|&f| f);
-        let thumb_straight = self.thumb_straightness() > config.thumb_straight;
-        if extended.iter().all(|&e| e) {
-            let thumb_clear = self.dist(THUMB[3], 13) > config.open_thumb_clear;
+        self.read_with(config, net).gesture
+    }
+
+    /// What the rules see with another digit network.
+    pub fn read_with(&self, config: &HandConfig, net: &FingerNet) -> Reading {
+        let scores = net.scores(self);
+        let mut digits = scores.map(|s| Digit::from_score(s, config));
+        let held_out = thumb_straightness(self) > config.thumb_straight && thumb_beyond(self) > config.thumb_beyond;
+        if held_out {
+            digits[4] = Digit::Extended;
+        }
+        let thumb = self.thumb_direction(config);
+        Reading { digits, thumb, gesture: self.gesture(&digits, thumb, config) }
+    }
+
+    /// Where the thumb (MCP → tip) points: up or down within the thumb cone, else sideways.
+    fn thumb_direction(&self, config: &HandConfig) -> ThumbPoints {
+        let dir = self.p(THUMB[1]).to(self.p(THUMB[3]));
+        let up = -dir.y / dir.norm().max(1e-12);
+        let cone = config.thumb_cone_deg.to_radians().cos();
+        if up > cone {
+            ThumbPoints::Up
+        } else if -up > cone {
+            ThumbPoints::Down
+        } else {
+            ThumbPoints::Sideways
+        }
+    }
+
+    /// The paper's rules on the digits' states: which fingers are extended, where the thumb
+    /// points, which tip is highest. Any digit the network is unsure of, where the gesture
+    /// needs it, gives no gesture.
+    fn gesture(&self, digits: &[Digit; DIGITS], thumb: ThumbPoints, config: &HandConfig) -> Option<Gesture> {
+        use Digit::{Extended, Flexed};
+        let [index, middle, ring, little, thumb_digit] = *digits;
+        let others_flexed = [middle, ring, little].iter().all(|&d| d == Flexed);
+        if [index, middle, ring, little].iter().all(|&d| d == Extended) {
+            let thumb_clear = self.dist(THUMB[3], 13) > config.open_thumb_clear
+                && self.dist(THUMB[3], FINGERS[0][3]) > config.open_thumb_index_apart;
             let tips = FINGERS.map(|f| f[3]);
             let spread = tips.windows(2).map(|w| self.dist(w[0], w[1])).fold(f64::INFINITY, f64::min);
-            return (thumb_clear && thumb_straight && spread > config.open_spread).then_some(Gesture::OpenPalm);
+            let open = thumb_digit == Extended && thumb_clear && spread > config.open_spread;
+            return open.then_some(Gesture::OpenPalm);
         }
-        if extended[0] && others_flexed {
+        if index == Extended && others_flexed {
             let [mcp, .., tip] = FINGERS[0];
             let dir = self.p(mcp).to(self.p(tip));
             let up = -dir.y / dir.norm().max(1e-12);
             let in_cone = up > config.pointing_cone_deg.to_radians().cos();
-            return (in_cone && self.highest(tip)).then_some(Gesture::PointingUp);
+            let thumb_near = self.thumb_out() < config.pointing_thumb_near;
+            return (thumb_near && in_cone && self.highest(tip)).then_some(Gesture::PointingUp);
         }
-        if !(flexed[0] && others_flexed) {
+        if !(index == Flexed && others_flexed) {
             return None;
         }
-        let rise = (self.p(THUMB[1]).y - self.p(THUMB[3]).y) / self.palm;
-        let sticks_out = self.thumb_out() > config.thumb_sticks_out && thumb_straight;
-        if sticks_out && rise > config.thumb_vertical && self.highest(THUMB[3]) {
-            return Some(Gesture::ThumbUp);
+        match (thumb_digit, thumb) {
+            (Extended, ThumbPoints::Up) => self.highest(THUMB[3]).then_some(Gesture::ThumbUp),
+            (Extended, ThumbPoints::Down) => self.lowest(THUMB[3]).then_some(Gesture::ThumbDown),
+            (Extended, ThumbPoints::Sideways) => None,
+            _ => (self.dist(THUMB[3], FINGERS[0][1]) < config.fist_thumb_over).then_some(Gesture::Fist),
         }
-        if sticks_out && -rise > config.thumb_vertical && self.lowest(THUMB[3]) {
-            return Some(Gesture::ThumbDown);
-        }
-        (self.thumb_out() < config.fist_thumb_tucked).then_some(Gesture::Fist)
     }
+}
+
+/// How the rules read one digit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Digit {
+    /// Its score is above [`HandConfig::extended_above`].
+    Extended,
+    /// Its score is below [`HandConfig::flexed_below`].
+    Flexed,
+    /// In between: no gesture that needs this digit is recognised.
+    Unsure,
+}
+
+impl Digit {
+    fn from_score(score: f64, config: &HandConfig) -> Digit {
+        if score > config.extended_above {
+            Digit::Extended
+        } else if score < config.flexed_below {
+            Digit::Flexed
+        } else {
+            Digit::Unsure
+        }
+    }
+
+    /// The state's name, as the page shows it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Digit::Extended => "extended",
+            Digit::Flexed => "flexed",
+            Digit::Unsure => "unsure",
+        }
+    }
+}
+
+/// Where the thumb points in the image.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ThumbPoints {
+    /// Within [`HandConfig::thumb_cone_deg`] of straight up.
+    Up,
+    /// Within the cone of straight down.
+    Down,
+    /// Neither.
+    Sideways,
+}
+
+impl ThumbPoints {
+    /// The direction's name, as the page shows it.
+    pub fn name(self) -> &'static str {
+        match self {
+            ThumbPoints::Up => "up",
+            ThumbPoints::Down => "down",
+            ThumbPoints::Sideways => "sideways",
+        }
+    }
+}
+
+/// What the rules see in one frame: the "why" behind the gesture.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Reading {
+    /// Index, middle, ring, little and thumb.
+    pub digits: [Digit; DIGITS],
+    /// Where the thumb points.
+    pub thumb: ThumbPoints,
+    /// The gesture, if the digits and the thumb make one.
+    pub gesture: Option<Gesture>,
 }

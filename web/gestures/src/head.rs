@@ -21,10 +21,14 @@
 //!
 //! Both signals are smoothed over time (a time constant, so the frame rate does not matter)
 //! before their reversals are counted: landmark jitter of a pixel is a sizeable part of a small
-//! nod's signal, and unsmoothed it adds reversals of its own.
+//! nod's signal, and unsmoothed it adds reversals of its own. And a swing must stand clear of
+//! the jitter measured on the face in view ([`crate::jitter`]): it grows with the distance to
+//! the camera and falls with light, and nothing counts before it has been measured (the first
+//! `jitter_window_ms` a face is in view).
 
 use crate::config::HeadConfig;
 use crate::gesture::Gesture;
+use crate::jitter::Jitter;
 use crate::points::{FrameError, P};
 
 /// The points a head pose is read from.
@@ -168,6 +172,10 @@ pub struct HeadDetector {
     /// Recent smoothed signals, each in its own unit (pitch and yaw in their amplitudes, the
     /// face's position in `travel_per_amplitude`), with their time.
     history: std::collections::VecDeque<(f64, [f64; 4])>,
+    /// The pitch signal's landmark jitter.
+    pitch_jitter: Jitter,
+    /// The yaw signal's landmark jitter.
+    yaw_jitter: Jitter,
 }
 
 /// Which signal: the pitch, the yaw, the face's position across and down the image.
@@ -180,6 +188,10 @@ impl HeadDetector {
     /// Take a face at `t_ms`; returns a nod or shake when one completes.
     pub fn push(&mut self, t_ms: f64, face: &Face, config: &HeadConfig) -> Option<Gesture> {
         let (pitch, yaw) = face.signals();
+        let floors = (
+            self.pitch_jitter.push(t_ms, pitch, config.jitter_window_ms, config.jitter_floor_ms),
+            self.yaw_jitter.push(t_ms, yaw, config.jitter_window_ms, config.jitter_floor_ms),
+        );
         let at = face.position();
         let [pitch, yaw, x, y] = self.smooth(t_ms, [pitch, yaw, at.x, at.y], config.smoothing_ms);
         let travel = config.travel_per_amplitude.max(1e-9);
@@ -189,12 +201,16 @@ impl HeadDetector {
         while self.history.front().is_some_and(|&(t, _)| t_ms - t > config.window_ms) {
             self.history.pop_front();
         }
-        if let Some(start) = self.pitch.push(t_ms, pitch, config.nod_amplitude)
+        // Until the jitter is measured, nothing counts; then a swing must stand clear of it.
+        let (Some(pitch_floor), Some(yaw_floor)) = floors else { return None };
+        let nod_amplitude = config.nod_amplitude.max(config.jitter_margin * pitch_floor);
+        let shake_amplitude = config.shake_amplitude.max(config.jitter_margin * yaw_floor);
+        if let Some(start) = self.pitch.push(t_ms, pitch, nod_amplitude)
             && self.dominant(start) == PITCH
         {
             self.pitch.count(t_ms, config.max_swing_ms);
         }
-        if let Some(start) = self.yaw.push(t_ms, yaw, config.shake_amplitude)
+        if let Some(start) = self.yaw.push(t_ms, yaw, shake_amplitude)
             && self.dominant(start) == YAW
         {
             self.yaw.count(t_ms, config.max_swing_ms);

@@ -9,8 +9,13 @@ pub mod fingers;
 pub mod gesture;
 pub mod hand;
 pub mod head;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod head_sim;
 pub mod input;
+mod jitter;
 pub mod points;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod rng;
 pub mod temporal;
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;

@@ -10,9 +10,10 @@ pub struct P {
 }
 
 impl P {
-    /// Distance to another point.
+    /// Distance to another point (a plain square root: landmarks never come near the range
+    /// where `hypot`'s care about overflow matters, and it is several times faster).
     pub fn dist(self, o: P) -> f64 {
-        (self.x - o.x).hypot(self.y - o.y)
+        self.to(o).norm()
     }
 
     /// Vector from `self` to `o`.
@@ -27,7 +28,7 @@ impl P {
 
     /// Length of a vector.
     pub fn norm(self) -> f64 {
-        self.x.hypot(self.y)
+        (self.x * self.x + self.y * self.y).sqrt()
     }
 }
 

@@ -3,7 +3,7 @@
 
 use crate::config::GestureConfig;
 use crate::gesture::Gesture;
-use crate::hand::Hand;
+use crate::hand::{Hand, Reading};
 use crate::head::{Face, HeadDetector};
 use crate::points::P;
 
@@ -34,6 +34,8 @@ pub struct Emission {
 pub struct HandProgress {
     /// The gesture the (smoothed) hand shows now.
     pub candidate: Option<Gesture>,
+    /// What the rules read in the (smoothed) hand now: the "why" of `candidate`.
+    pub reading: Option<Reading>,
     /// How much of the hold time it has been shown, 0–1.
     pub hold: f64,
     /// Time left of the cooldown, ms.
@@ -106,7 +108,7 @@ impl Recognizer {
                 let last_emission = ch.last_emission;
                 *ch = HandChannel { last_emission, ..HandChannel::default() };
             }
-            self.progress = HandProgress { candidate: None, hold: 0.0, cooldown_ms: cooldown_left };
+            self.progress = HandProgress { candidate: None, reading: None, hold: 0.0, cooldown_ms: cooldown_left };
             return None;
         };
         ch.last_seen = Some(t);
@@ -120,7 +122,8 @@ impl Recognizer {
         };
         let smoothed = Hand::new(points.clone()).ok();
         ch.smoothed = Some(points);
-        let gesture = smoothed.and_then(|h| h.classify(&self.config.hand));
+        let reading = smoothed.map(|h| h.read(&self.config.hand));
+        let gesture = reading.and_then(|r| r.gesture);
         match (gesture, ch.candidate) {
             (Some(g), Some((c, _))) if g == c => {}
             (Some(g), _) => ch.candidate = Some((g, t)),
@@ -130,7 +133,7 @@ impl Recognizer {
             }
         }
         let hold = ch.candidate.map_or(0.0, |(_, since)| ((t - since) / tc.hold_ms.max(1e-9)).min(1.0));
-        self.progress = HandProgress { candidate: gesture, hold, cooldown_ms: cooldown_left };
+        self.progress = HandProgress { candidate: gesture, reading, hold, cooldown_ms: cooldown_left };
         let (g, since) = ch.candidate?;
         if t - since < tc.hold_ms || ch.emitted == Some(g) || cooldown_left > 0.0 {
             return None;

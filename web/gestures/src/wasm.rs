@@ -55,7 +55,9 @@ impl GestureEngine {
     /// Take a frame: `hand` is 21 points of `hand_dims` (2 or 3) floats or empty, `face` is
     /// 6/468/478 points of `face_dims` floats or empty, coordinates normalised to the image;
     /// `aspect` = width / height. Returns `{"emitted":[{"gesture":G,"command":C}],
-    /// "candidate":G|null,"hold":0..1,"cooldown_ms":N,"skipped":REASON|null}`.
+    /// "candidate":G|null,"why":WHY|null,"hold":0..1,"cooldown_ms":N,"skipped":REASON|null}`,
+    /// where WHY = `{"digits":[S,S,S,S,S],"thumb":"up"|"down"|"sideways"}` says how the rules
+    /// read index, middle, ring, little and thumb (S: "extended", "flexed" or "unsure").
     pub fn push(
         &mut self,
         t_ms: f64,
@@ -93,8 +95,12 @@ impl GestureEngine {
             .collect();
         let candidate = progress.candidate.map_or("null".to_owned(), |g| format!("\"{}\"", g.name()));
         let skipped = skipped.map_or("null".to_owned(), |s| format!("\"{s}\""));
+        let why = progress.reading.map_or("null".to_owned(), |r| {
+            let digits: Vec<String> = r.digits.iter().map(|d| format!("\"{}\"", d.name())).collect();
+            format!(r#"{{"digits":[{}],"thumb":"{}"}}"#, digits.join(","), r.thumb.name())
+        });
         format!(
-            r#"{{"emitted":[{}],"candidate":{candidate},"hold":{:.3},"cooldown_ms":{:.0},"skipped":{skipped}}}"#,
+            r#"{{"emitted":[{}],"candidate":{candidate},"why":{why},"hold":{:.3},"cooldown_ms":{:.0},"skipped":{skipped}}}"#,
             list.join(","),
             progress.hold,
             progress.cooldown_ms

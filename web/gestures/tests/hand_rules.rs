@@ -81,26 +81,36 @@ fn thresholds_decide_at_their_values() {
     assert_eq!(hand(OPEN, 0.0).classify(&spread_demand), None, "fingertips must be apart");
     let thumb_demand = HandConfig { open_thumb_clear: 10.0, ..HandConfig::default() };
     assert_eq!(hand(OPEN, 0.0).classify(&thumb_demand), None, "the thumb must be clear of the palm");
-    let no_tuck = HandConfig { fist_thumb_tucked: 0.0, ..HandConfig::default() };
-    assert_eq!(hand(FIST, 0.0).classify(&no_tuck), None, "a fist's thumb lies on the fingers");
-    let steep_thumb = HandConfig { thumb_vertical: 10.0, ..HandConfig::default() };
-    assert_eq!(hand(THUMB, -38.0).classify(&steep_thumb), None, "the thumb must rise far enough");
-    let far_thumb = HandConfig { thumb_sticks_out: 10.0, ..HandConfig::default() };
-    assert_ne!(hand(THUMB, -38.0).classify(&far_thumb), Some(Gesture::ThumbUp), "the thumb must stick out");
-    let straighter = HandConfig { thumb_straight: 1.01, ..HandConfig::default() };
-    assert_eq!(hand(OPEN, 0.0).classify(&straighter), None, "no thumb is straighter than a line");
+    let narrow_thumb = HandConfig { thumb_cone_deg: 20.0, ..HandConfig::default() };
+    let tilted_thumb = hand(THUMB, -38.0 + 30.0);
+    assert_eq!(classify(&tilted_thumb), Some(Gesture::ThumbUp), "30° is inside the default 50° cone");
+    assert_eq!(tilted_thumb.classify(&narrow_thumb), None, "but outside a 20° cone");
+    let no_thumb_near = HandConfig { pointing_thumb_near: 0.0, ..HandConfig::default() };
+    assert_eq!(h.classify(&no_thumb_near), None, "a pointer's thumb lies near the fingers");
+    let ring_allowed = HandConfig { open_thumb_index_apart: 10.0, ..HandConfig::default() };
+    assert_eq!(hand(OPEN, 0.0).classify(&ring_allowed), None, "an open palm's thumb and index tips are apart");
+    let thumb_off_fingers = HandConfig { fist_thumb_over: 0.0, ..HandConfig::default() };
+    assert_eq!(hand(FIST, 0.0).classify(&thumb_off_fingers), None, "a fist's thumb lies over the fingers");
+    // A fist's tucked thumb does not stand out beyond the fingers, so no threshold of straightness
+    // makes it a thumb; with no demand on how far it stands out, any straight thumb counts.
+    let any_straight = HandConfig { thumb_beyond: -10.0, thumb_straight: 0.0, ..HandConfig::default() };
+    assert_eq!(classify(&hand(FIST, 0.0)), Some(Gesture::Fist));
+    assert_ne!(hand(FIST, 0.0).classify(&any_straight), Some(Gesture::Fist), "the thumb then counts as extended");
     let never_flexed = HandConfig { flexed_below: -1e9, ..HandConfig::default() };
     assert_eq!(hand(FIST, 0.0).classify(&never_flexed), None, "a fist needs flexed fingers");
 }
 
 #[test]
 fn finger_scores_say_which_fingers_are_extended() {
+    // Index, middle, ring, little, thumb.
     let open = hand(OPEN, 0.0).extension();
     assert!(open.iter().all(|&s| s > 0.0), "open hand: {open:?}");
     let fist = hand(FIST, 0.0).extension();
     assert!(fist.iter().all(|&s| s < 0.0), "fist: {fist:?}");
     let point = hand(POINT, 0.0).extension();
-    assert!(point[0] > 0.0 && point[1..].iter().all(|&s| s < 0.0), "pointer: {point:?}");
+    assert!(point[0] > 0.0 && point[1..4].iter().all(|&s| s < 0.0), "pointer: {point:?}");
+    let thumb = hand(THUMB, -38.0).extension();
+    assert!(thumb[..4].iter().all(|&s| s < 0.0) && thumb[4] > 0.0, "thumb up: {thumb:?}");
 }
 
 #[test]

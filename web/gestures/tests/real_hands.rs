@@ -1,119 +1,162 @@
-//! Per-frame accuracy on real MediaPipe hand landmarks (`../shared/data/hand_landmarks`).
+//! The shipped hand rules on the real MediaPipe landmarks of `../shared/data/hand_landmarks`,
+//! as recorded and as real cameras would change them.
 //!
-//! The project's target: every labelled class recognised in ≥ 97 % of its frames, and ≤ 1 % of
-//! the other hand shapes (pointing sideways or down, OK signs) read as one of the five gestures.
-//! The finger network was fitted on this set (`cargo xtask fit-fingers`), so this is the
-//! in-sample figure; the cross-validated one is in docs/gesture-accuracy.md.
+//! The digit networks are fitted on these very sets (`cargo xtask fit-fingers`), so the first
+//! test is in-sample: a guard that a change to the rules or a refit does not lose what the
+//! recorded figures in docs/gesture-accuracy.md say; how the rules do for new people is the
+//! leave-one-source-out table there (`cargo xtask gesture-report`). The second test asks that
+//! what cameras do to landmarks — the other hand, a tilted hand, a frame of unknown aspect,
+//! jitter, no z — changes the reading little.
 
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 
 use pawlink_gestures::config::HandConfig;
 use pawlink_gestures::input::parse_line;
+use pawlink_gestures::{Hand, P};
 
-fn lines() -> Option<Vec<serde_json::Value>> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/hand_landmarks/real_hands_dev.jsonl");
-    let Ok(text) = std::fs::read_to_string(path) else {
-        eprintln!("skipped: {path} is absent (test data lives in ../shared)");
-        return None;
-    };
-    Some(text.lines().map(|l| serde_json::from_str(l).expect("a JSON line")).collect())
+const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/hand_landmarks");
+const SETS: [&str; 4] = [
+    "real_hands_dev.jsonl",
+    "baron105_hand-gestures-on-raspberry-pi.jsonl",
+    "abhiramvad_hand-gesture-recognition-mediapipe.jsonl",
+    "adiossora_focus.jsonl",
+];
+/// Gestures whose meaning depends on which way is up (not turned in the augmentation), and the
+/// shapes that differ from one only by direction.
+const DIRECTIONAL: [&str; 3] = ["POINTING_UP", "THUMB_UP", "THUMB_DOWN"];
+
+/// One labelled hand: its landmarks, its label (`None`: no gesture), and whether its shape is
+/// defined by a direction (a pointer or a thumb, whichever way it points).
+struct Row {
+    points: Vec<P>,
+    label: Option<String>,
+    directional: bool,
 }
 
-#[test]
-fn every_class_is_recognised_in_97_percent_and_other_shapes_stay_unrecognised() {
-    let Some(rows) = lines() else { return };
-    let config = HandConfig::default();
-    let mut seen: HashMap<String, (u32, u32)> = HashMap::new();
-    for row in &rows {
-        let frame = parse_line(&row.to_string()).expect("the development set is well formed");
-        let got = frame.hand.and_then(|h| h.classify(&config)).map(|g| g.name().to_owned());
-        let label = row["label"].as_str().map(str::to_owned);
-        let entry = seen.entry(label.clone().unwrap_or_else(|| "other shapes".into())).or_default();
-        entry.0 += 1;
-        let right = match &label {
-            Some(l) => got.as_deref() == Some(l.as_str()),
-            None => got.is_none(),
+fn rows() -> Option<Vec<Row>> {
+    let mut rows = Vec::new();
+    for set in SETS {
+        let path = format!("{DIR}/{set}");
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            eprintln!("skipped: {path} is absent (test data lives in ../shared)");
+            return None;
         };
-        entry.1 += u32::from(right);
+        for line in text.lines() {
+            let value: serde_json::Value = serde_json::from_str(line).expect("a JSON line");
+            let hand = parse_line(line).expect("the labelled sets are well formed").hand.expect("a hand");
+            let label = value["label"].as_str().map(str::to_owned);
+            let pointer = value["note"].is_string() || value["source"] == "kazuhito00";
+            let directional =
+                label.as_deref().is_some_and(|l| DIRECTIONAL.contains(&l)) || (label.is_none() && pointer);
+            rows.push(Row { points: hand.points().to_vec(), label, directional });
+        }
     }
-    let rate = |k: &str| {
-        let (n, ok) = seen[k];
-        f64::from(ok) / f64::from(n)
-    };
-    for (class, floor) in [("OPEN_PALM", 0.97), ("FIST", 0.97), ("POINTING_UP", 0.97), ("other shapes", 0.99)] {
-        eprintln!("{class}: {:.1} % right of {}", 100.0 * rate(class), seen[class].0);
-        assert!(rate(class) >= floor, "{class}: {:.3} under its floor {floor}", rate(class));
-    }
+    Some(rows)
 }
 
-/// Median length of the thumb's three segments (CMC–MCP, MCP–IP, IP–tip) in palm sizes, over the
-/// real open palms of the set (their thumbs are extended).
-fn thumb_segments(hands: &[&pawlink_gestures::Hand]) -> [f64; 3] {
-    std::array::from_fn(|k| {
-        let mut lengths: Vec<f64> = hands.iter().map(|h| h.dist(1 + k, 2 + k)).collect();
-        lengths.sort_by(f64::total_cmp);
-        lengths[lengths.len() / 2]
-    })
+/// Per label (or "other shapes"): frames, and frames read right (its gesture, or none).
+fn score(rows: &[Row], mut read: impl FnMut(&Row) -> Option<String>) -> BTreeMap<String, (u32, u32)> {
+    let mut seen: BTreeMap<String, (u32, u32)> = BTreeMap::new();
+    for row in rows {
+        let got = read(row);
+        let entry = seen.entry(row.label.clone().unwrap_or_else(|| "other shapes".into())).or_default();
+        entry.0 += 1;
+        entry.1 += u32::from(got == row.label);
+    }
+    seen
 }
 
-/// A thumb-up (or thumb-down) hand made from a real fist: the fist turned on its side (the
-/// wrist → middle-MCP axis level, the index side up for a thumb up, down for a thumb down) and
-/// its thumb straightened from its own CMC, straight up (down) with real segment lengths.
-fn thumb_from_fist(fist: &pawlink_gestures::Hand, segments: [f64; 3], up: bool) -> pawlink_gestures::Hand {
-    use pawlink_gestures::P;
-    let p = |i: usize| fist.point(i);
-    let axis = p(0).to(p(9));
-    let turn = |angle: f64| {
-        let (s, c) = angle.sin_cos();
-        let pts: Vec<P> = fist
-            .points()
-            .iter()
-            .map(|q| {
-                let v = p(0).to(*q);
-                P { x: c * v.x - s * v.y, y: s * v.x + c * v.y }
-            })
-            .collect();
-        pts
-    };
-    // Level the axis one way or the other; keep the turn with the index side where it belongs.
-    let level = -axis.y.atan2(axis.x);
-    let mut pts = turn(level);
-    let index_above = pts[5].y < pts[17].y;
-    if index_above != up {
-        pts = turn(level + std::f64::consts::PI);
-    }
-    let dir = if up { -1.0 } else { 1.0 };
-    let mut at = pts[1];
-    for (k, len) in segments.iter().enumerate() {
-        at = P { x: at.x, y: at.y + dir * len * fist.palm() };
-        pts[2 + k] = at;
-    }
-    pawlink_gestures::Hand::new(pts).expect("a hand")
+fn rate((n, right): (u32, u32)) -> f64 {
+    f64::from(right) / f64::from(n.max(1))
+}
+
+fn classify(points: Vec<P>) -> Option<String> {
+    Hand::new(points).ok().and_then(|h| h.classify(&HandConfig::default())).map(|g| g.name().to_owned())
 }
 
 #[test]
-fn thumbs_up_and_down_made_from_real_fists_are_recognised() {
-    let Some(rows) = lines() else { return };
-    let config = HandConfig::default();
-    let hands: Vec<(Option<String>, pawlink_gestures::Hand)> = rows
+fn every_class_holds_its_recorded_in_sample_figure() {
+    let Some(rows) = rows() else { return };
+    let seen = score(&rows, |r| classify(r.points.clone()));
+    // In-sample guards, a little under the figures of docs/gesture-accuracy.md (not the targets:
+    // those are judged leave-one-source-out).
+    let floors = [
+        ("OPEN_PALM", 0.94),
+        ("FIST", 0.87),
+        ("POINTING_UP", 0.95),
+        ("THUMB_UP", 0.94),
+        ("THUMB_DOWN", 0.92),
+        ("other shapes", 0.95),
+    ];
+    for (class, floor) in floors {
+        eprintln!("{class}: {:.1} % right of {}", 100.0 * rate(seen[class]), seen[class].0);
+        assert!(rate(seen[class]) >= floor, "{class}: {:.3} under its floor {floor}", rate(seen[class]));
+    }
+}
+
+/// A small deterministic generator (xorshift64), uniform in [0, 1).
+struct Rng(u64);
+
+impl Rng {
+    fn unit(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn between(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+}
+
+/// `points` as another camera could give them: mirrored (the other hand), turned by `turn_deg`
+/// about the hand's centre, the width scaled by `squeeze`, and every coordinate moved by up to
+/// `jitter` of the hand's size.
+fn as_seen(points: &[P], turn_deg: f64, squeeze: f64, jitter: f64, rng: &mut Rng) -> Vec<P> {
+    let n = points.len() as f64;
+    let centre = P { x: points.iter().map(|p| p.x).sum::<f64>() / n, y: points.iter().map(|p| p.y).sum::<f64>() / n };
+    let size = points.iter().map(|p| p.dist(centre)).fold(0.0, f64::max);
+    let (s, c) = turn_deg.to_radians().sin_cos();
+    points
         .iter()
-        .map(|row| {
-            let frame = parse_line(&row.to_string()).expect("well formed");
-            (row["label"].as_str().map(str::to_owned), frame.hand.expect("a hand"))
+        .map(|p| {
+            let (x, y) = (centre.x - p.x, p.y - centre.y);
+            let (x, y) = (c * x - s * y, s * x + c * y);
+            let mut wobble = || jitter * size * rng.between(-1.0, 1.0);
+            P { x: 0.5 + squeeze * x + wobble(), y: 0.5 + y + wobble() }
         })
-        .collect();
-    let palms: Vec<_> = hands.iter().filter(|(l, _)| l.as_deref() == Some("OPEN_PALM")).map(|(_, h)| h).collect();
-    let segments = thumb_segments(&palms);
-    let fists: Vec<_> = hands.iter().filter(|(l, _)| l.as_deref() == Some("FIST")).map(|(_, h)| h).collect();
-    for (up, gesture) in [(true, pawlink_gestures::Gesture::ThumbUp), (false, pawlink_gestures::Gesture::ThumbDown)] {
-        let right =
-            fists.iter().filter(|f| thumb_from_fist(f, segments, up).classify(&config) == Some(gesture)).count();
-        let rate = right as f64 / fists.len() as f64;
+        .collect()
+}
+
+#[test]
+fn other_hands_tilts_aspects_jitter_and_no_z_change_the_reading_little() {
+    let Some(rows) = rows() else { return };
+    let recorded = score(&rows, |r| classify(r.points.clone()));
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let augmented = score(&rows, |r| {
+        // A tilt changes the meaning of a pointer or a thumb, and so does a strong squeeze (a
+        // pointer 40° from vertical squeezed to half its width is 23°, stretched to twice 59°):
+        // those are not turned, and squeezed only as a 4:3 frame read as square would be (the
+        // page gives the rules the frame's aspect).
+        let turn = if r.directional { 0.0 } else { rng.between(-30.0, 30.0) };
+        let widest: f64 = if r.directional { 4.0 / 3.0 } else { 2.0 };
+        let squeeze = widest.powf(rng.between(-1.0, 1.0));
+        let jitter = rng.between(0.01, 0.02);
+        let points = as_seen(&r.points, turn, squeeze, jitter, &mut rng);
+        // Without z, through the input format the page and pawlink-classify use.
+        let hand: Vec<String> = points.iter().map(|p| format!("[{},{}]", p.x, p.y)).collect();
+        let line = format!(r#"{{"t_ms":0,"hand":[{}]}}"#, hand.join(","));
+        let hand = parse_line(&line).expect("a well-formed line").hand.expect("a hand");
+        hand.classify(&HandConfig::default()).map(|g| g.name().to_owned())
+    });
+    for (class, counts) in &recorded {
+        let (before, after) = (rate(*counts), rate(augmented[class]));
         eprintln!(
-            "{gesture:?} from {} real fists (thumb segments {segments:.2?} palms): {:.1} %",
-            fists.len(),
-            100.0 * rate
+            "{class}: {:.1} % right as recorded, {:.1} % as another camera sees it",
+            100.0 * before,
+            100.0 * after
         );
-        assert!(rate >= 0.95, "{gesture:?}: {:.1} %", 100.0 * rate);
+        assert!(after >= before - 0.03, "{class}: {:.1} % → {:.1} %", 100.0 * before, 100.0 * after);
     }
 }

@@ -67,12 +67,17 @@ fn a_single_glitched_frame_does_not_break_a_hold() {
 /// A head's pose over time: t (s) → (pitch °, yaw °, roll °, image shift x, y).
 type HeadPath = dyn Fn(f64) -> (f64, f64, f64, f64, f64);
 
-/// A head moving by `pose(t_s)` = (pitch, yaw, roll, shift x, shift y) for `seconds`.
+/// How long a face is held still before it moves, s: the head rules measure its landmark jitter
+/// for their first second and count nothing meanwhile.
+const FACE_IN_VIEW_S: f64 = 1.2;
+
+/// A head held still for [`FACE_IN_VIEW_S`], then moving by `pose(t_s)` = (pitch, yaw, roll,
+/// shift x, shift y) for `seconds`.
 fn head_motion(seconds: f64, pose: impl Fn(f64) -> (f64, f64, f64, f64, f64)) -> Vec<Gesture> {
     let mut r = Recognizer::new(GestureConfig::default());
-    let frames = (seconds * 1000.0 / FRAME_MS) as usize;
+    let frames = ((seconds + FACE_IN_VIEW_S) * 1000.0 / FRAME_MS) as usize;
     run(&mut r, 0.0, frames, |t_ms| {
-        let (p, y, roll, sx, sy) = pose(t_ms / 1000.0);
+        let (p, y, roll, sx, sy) = pose((t_ms / 1000.0 - FACE_IN_VIEW_S).max(0.0));
         Frame { t_ms, hand: None, face: Some(face(p, y, roll, (sx, sy))) }
     })
     .into_iter()
@@ -122,10 +127,10 @@ fn looking_aside_or_down_leaning_and_drifting_are_not_gestures() {
 #[test]
 fn a_nod_while_a_hand_is_visible_is_still_a_nod() {
     let mut r = Recognizer::new(GestureConfig::default());
-    let out = run(&mut r, 0.0, 60, |t_ms| Frame {
+    let out = run(&mut r, 0.0, 100, |t_ms| Frame {
         t_ms,
         hand: Some(hand(FIST, 0.0)),
-        face: Some(face(sine(t_ms / 1000.0, 1.5, 8.0), 0.0, 0.0, (0.0, 0.0))),
+        face: Some(face(sine((t_ms / 1000.0 - FACE_IN_VIEW_S).max(0.0), 1.5, 8.0), 0.0, 0.0, (0.0, 0.0))),
     });
     let gestures: Vec<_> = out.iter().map(|e| e.gesture).collect();
     assert!(gestures.contains(&Gesture::Nod) && gestures.contains(&Gesture::Fist), "{gestures:?}");
@@ -170,8 +175,8 @@ fn slow_swings_are_not_a_run() {
 fn one_frame_glitches_of_the_face_are_smoothed_away() {
     let glitches = |config: GestureConfig| {
         let mut r = Recognizer::new(config);
-        run(&mut r, 0.0, 60, |t_ms| {
-            let glitch = matches!((t_ms / FRAME_MS).round() as i64, 20 | 22);
+        run(&mut r, 0.0, 100, |t_ms| {
+            let glitch = matches!((t_ms / FRAME_MS).round() as i64, 60 | 62);
             Frame { t_ms, hand: None, face: Some(face(if glitch { 12.0 } else { 0.0 }, 0.0, 0.0, (0.0, 0.0))) }
         })
     };

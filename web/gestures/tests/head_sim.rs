@@ -1,0 +1,72 @@
+//! The head rules on sequences generated from a real face mesh (`pawlink_gestures::head_sim`),
+//! on the seeds held back from tuning: 0.4–1.2 m from the camera, 0.3–2 px of landmark jitter,
+//! nods and shakes of 8–30° at 0.8–2.5 Hz and seven kinds of look-alike, for both landmark
+//! sources, with and without the frame's size. The mesh is written beside the head media by
+//! `cargo xtask setup --tests`.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use pawlink_gestures::GestureConfig;
+use pawlink_gestures::head_sim::{CLEAR, FaceMesh, HELD_BACK_SEEDS, Kind, Scenario, Source, outcome};
+
+fn mesh() -> Option<FaceMesh> {
+    let path = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../.cache/media/head/face_mesh.json"));
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        eprintln!("skipped: {} is absent (made by `cargo xtask setup --tests`)", path.display());
+        return None;
+    };
+    Some(FaceMesh::from_json(&text).expect("the face mesh is well formed"))
+}
+
+#[test]
+fn held_back_heads_give_their_command_and_look_alikes_give_nothing() {
+    let Some(mesh) = mesh() else { return };
+    let config = GestureConfig::default();
+    // Per kind: sequences judged, right, and commands that were not the kind's.
+    let mut tally: BTreeMap<Kind, (u32, u32, u32)> = BTreeMap::new();
+    for kind in Kind::ALL {
+        for source in [Source::Keypoints, Source::Mesh] {
+            for with_size in [true, false] {
+                for seed in HELD_BACK_SEEDS {
+                    let s = Scenario::draw(kind, source, with_size, seed);
+                    let out = outcome(&mesh, &s, &config);
+                    let entry = tally.entry(kind).or_default();
+                    entry.2 += u32::from(out.wrong_command(kind));
+                    // Nods and shakes are judged where they stand clear of the jitter.
+                    if out.clarity.is_some_and(|c| c < CLEAR) {
+                        continue;
+                    }
+                    entry.0 += 1;
+                    entry.1 += u32::from(out.right(kind));
+                }
+            }
+        }
+    }
+    for (kind, (n, right, wrong)) in &tally {
+        let rate = f64::from(*right) / f64::from((*n).max(1));
+        eprintln!("{}: {right} / {n} right ({:.1} %), {wrong} wrong commands", kind.name(), 100.0 * rate);
+        assert!(rate >= 0.98, "{}: {:.1} % right", kind.name(), 100.0 * rate);
+    }
+    assert_eq!(tally[&Kind::Still].2, 0, "a still face never gives a command");
+    assert_eq!(tally[&Kind::Nod].2, 0, "a nod never gives SIT");
+    assert_eq!(tally[&Kind::Shake].2, 0, "a shake never gives STAND");
+}
+
+#[test]
+fn a_seed_always_makes_the_same_sequence() {
+    let Some(mesh) = mesh() else { return };
+    let s = Scenario::draw(Kind::Nod, Source::Keypoints, true, 7);
+    assert_eq!(Scenario::draw(Kind::Nod, Source::Keypoints, true, 7), s);
+    let a = pawlink_gestures::head_sim::frames(&mesh, &s);
+    let b = pawlink_gestures::head_sim::frames(&mesh, &s);
+    assert_eq!(a.len(), b.len());
+    assert!(a.iter().zip(&b).all(|(x, y)| x.t_ms == y.t_ms && x.face == y.face));
+}
+
+#[test]
+fn a_malformed_mesh_is_refused_with_a_reason() {
+    assert!(FaceMesh::from_json("{nope").unwrap_err().contains("JSON"));
+    assert!(FaceMesh::from_json(r#"{"points":[[1,2,3]]}"#).unwrap_err().contains("478"));
+    assert!(FaceMesh::from_json(r#"{"points":[[1,2]]}"#).unwrap_err().contains("[x, y, z]"));
+}
