@@ -1,21 +1,38 @@
 //! A minimal protocol client for the benchmarks: a reader task keeps the socket answered.
 
+use std::time::Instant;
+
 use futures_util::{SinkExt, StreamExt};
 use serde_json::{Value, json};
+use tokio::io::{AsyncRead, AsyncWrite};
 use tokio::sync::mpsc;
+use tokio_tungstenite::WebSocketStream;
 use tokio_tungstenite::tungstenite::Message;
 
 /// A connected client.
 pub struct Client {
     outgoing: mpsc::UnboundedSender<Message>,
-    incoming: mpsc::UnboundedReceiver<Value>,
+    /// Each message with the time it was read off the socket.
+    incoming: mpsc::UnboundedReceiver<(Instant, Value)>,
     next_id: u64,
 }
 
 impl Client {
     /// Connect to `addr` and say hello with `role` (and `token`).
+    /// Like a browser, the client sets `TCP_NODELAY` (without it, Nagle's algorithm on the client
+    /// side holds a command back until the server acknowledges the previous frame: ≈ 20 ms).
     pub async fn connect(addr: &str, role: &str, token: Option<&str>) -> Result<Client, String> {
-        let (ws, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/ws")).await.map_err(|e| e.to_string())?;
+        let (ws, _) = tokio_tungstenite::connect_async_with_config(format!("ws://{addr}/ws"), None, true)
+            .await
+            .map_err(|e| e.to_string())?;
+        Client::over(ws, role, token).await
+    }
+
+    /// Say hello with `role` (and `token`) over an open websocket (plain or TLS).
+    pub async fn over<S>(ws: WebSocketStream<S>, role: &str, token: Option<&str>) -> Result<Client, String>
+    where
+        S: AsyncRead + AsyncWrite + Unpin + Send + 'static,
+    {
         let (mut sink, mut stream) = ws.split();
         let (out_tx, mut out_rx) = mpsc::unbounded_channel::<Message>();
         let (in_tx, in_rx) = mpsc::unbounded_channel();
@@ -28,9 +45,10 @@ impl Client {
         });
         tokio::spawn(async move {
             while let Some(Ok(frame)) = stream.next().await {
+                let at = Instant::now();
                 if let Message::Text(text) = frame
                     && let Ok(value) = serde_json::from_str::<Value>(text.as_str())
-                    && in_tx.send(value).is_err()
+                    && in_tx.send((at, value)).is_err()
                 {
                     break;
                 }
@@ -49,17 +67,23 @@ impl Client {
         Ok(client)
     }
 
-    fn send(&self, value: &Value) {
+    /// Send a message.
+    pub fn send(&self, value: &Value) {
         let _ = self.outgoing.send(Message::Text(value.to_string().into()));
+    }
+
+    /// The next message and when it arrived.
+    pub async fn next_timed(&mut self) -> Result<(Instant, Value), String> {
+        tokio::time::timeout(std::time::Duration::from_secs(30), self.incoming.recv())
+            .await
+            .map_err(|_| "no message within 30 s".to_owned())?
+            .ok_or_else(|| "connection closed".to_owned())
     }
 
     /// The next message of type `kind`, skipping others.
     pub async fn next_of(&mut self, kind: &str) -> Result<Value, String> {
         loop {
-            let value = tokio::time::timeout(std::time::Duration::from_secs(30), self.incoming.recv())
-                .await
-                .map_err(|_| format!("no {kind} within 30 s"))?
-                .ok_or("connection closed")?;
+            let (_, value) = self.next_timed().await?;
             if value["type"] == kind {
                 return Ok(value);
             }

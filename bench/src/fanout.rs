@@ -37,7 +37,9 @@ fn ticks_per_second() -> f64 {
 
 /// A viewer that reads and counts frames without parsing them.
 async fn viewer(addr: String, frames: Arc<AtomicU64>) -> Result<(), String> {
-    let (mut ws, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/ws")).await.map_err(|e| e.to_string())?;
+    let (mut ws, _) = tokio_tungstenite::connect_async_with_config(format!("ws://{addr}/ws"), None, true)
+        .await
+        .map_err(|e| e.to_string())?;
     ws.send(Message::Text(r#"{"type":"hello","role":"viewer"}"#.into())).await.map_err(|e| e.to_string())?;
     tokio::spawn(async move {
         while let Some(Ok(frame)) = ws.next().await {

@@ -4,6 +4,7 @@
 //! Usage: `pawlink-bench --pawlink PATH --python PATH [--only NAME]` (`--only`: the benchmarks
 //! whose name contains NAME, e.g. `gesture`).
 
+mod ack;
 mod client;
 mod fanout;
 mod gestures;
@@ -41,9 +42,10 @@ fn main() -> ExitCode {
     };
     let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
     let mut rows = Vec::new();
-    let steps: [(&str, Box<Measurement<'_>>); 7] = [
+    let steps: [(&str, Box<Measurement<'_>>); 8] = [
         ("simulation speed", Box::new(|| runtime.block_on(sim_speed::measure()))),
         ("command latency", Box::new(|| runtime.block_on(latency::measure()))),
+        ("ack round trip", Box::new(|| runtime.block_on(ack::measure()))),
         ("state fan-out", Box::new(|| runtime.block_on(fanout::measure(&pawlink)))),
         ("PD loop", Box::new(|| pd_loop::measure(&python))),
         ("Go1 link", Box::new(go1_link::measure)),

@@ -106,6 +106,8 @@ pub struct ServerConfig {
     pub lan: Option<LanConfig>,
     /// The folder each run's recording (MCAP) goes to; `None`: no recording.
     pub recordings: Option<std::path::PathBuf>,
+    /// How much of that folder the recordings may take.
+    pub recordings_keep: crate::retention::Budget,
 }
 
 /// Settings of LAN mode.
@@ -129,6 +131,7 @@ impl Default for ServerConfig {
             event_log: None,
             lan: None,
             recordings: None,
+            recordings_keep: crate::retention::Budget::default(),
         }
     }
 }
@@ -475,7 +478,10 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
                 || format!("{}", SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs())),
                 |log| log.session().to_string(),
             );
-            Some(crate::recorder::start(dir.join(format!("session-{id}.mcap")), control.subscribe())?)
+            let name = format!("session-{id}.mcap");
+            let thread = crate::recorder::start(dir.join(&name), control.subscribe())?;
+            tokio::spawn(keep_within_budget(dir.clone(), name, config.recordings_keep));
+            Some(thread)
         }
         None => None,
     };
@@ -507,7 +513,7 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         None => {
             use axum::serve::ListenerExt;
             let task = tokio::spawn(async move {
-                if let Err(e) = axum::serve(listener.tap_io(no_delay), app).await {
+                if let Err(e) = axum::serve(listener.tap_io(tune_accepted), app).await {
                     tracing::error!("server stopped: {e}");
                 }
             });
@@ -529,23 +535,46 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
     Ok(RunningServer { addr, tokens, tls, task, recorder, _backend: backend })
 }
 
-/// Small frames (acks, 50 Hz states) leave at once: without `TCP_NODELAY`, Nagle's algorithm
-/// meeting the client's delayed ACKs held them back ≈ 40 ms (issue 17's bimodal round trip).
-pub(crate) fn no_delay(tcp: &mut tokio::net::TcpStream) {
+/// Remove old recordings from `dir` (never `current`) at once and every
+/// [`crate::retention::PRUNE_EVERY`].
+async fn keep_within_budget(dir: std::path::PathBuf, current: String, budget: crate::retention::Budget) {
+    loop {
+        let (dir, current) = (dir.clone(), current.clone());
+        let _ = tokio::task::spawn_blocking(move || crate::retention::prune(&dir, &current, budget)).await;
+        tokio::time::sleep(crate::retention::PRUNE_EVERY).await;
+    }
+}
+
+/// Kernel send buffer of every accepted socket (Linux doubles it for its bookkeeping). With
+/// the default auto-tuning a client that stops reading could have megabytes (tens of seconds
+/// of states) queued for it; bounded, the session's writer soon sees it is slow and sends it
+/// the newest state instead of a stale backlog.
+pub const SEND_BUFFER_BYTES: usize = 64 * 1024;
+
+/// Set up every socket the server accepts, plain or TLS. Small frames (acks, 50 Hz states)
+/// leave at once: without `TCP_NODELAY`, Nagle's algorithm meeting the client's delayed ACKs
+/// held them back ≈ 40 ms (issue 17's bimodal round trip). And the send buffer is bounded
+/// ([`SEND_BUFFER_BYTES`]).
+pub(crate) fn tune_accepted(tcp: &mut tokio::net::TcpStream) {
     if let Err(e) = tcp.set_nodelay(true) {
         tracing::warn!("cannot set TCP_NODELAY: {e}");
+    }
+    if let Err(e) = socket2::SockRef::from(&*tcp).set_send_buffer_size(SEND_BUFFER_BYTES) {
+        tracing::warn!("cannot bound the send buffer: {e}");
     }
 }
 
 #[cfg(test)]
 mod tests {
     #[tokio::test]
-    async fn accepted_sockets_send_small_frames_at_once() {
+    async fn accepted_sockets_send_small_frames_at_once_from_a_bounded_buffer() {
         let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
         let client = tokio::net::TcpStream::connect(listener.local_addr().unwrap());
         let ((mut accepted, _), _client) = tokio::try_join!(listener.accept(), client).unwrap();
         assert!(!accepted.nodelay().unwrap(), "the kernel's default is Nagle's algorithm on");
-        super::no_delay(&mut accepted);
+        super::tune_accepted(&mut accepted);
         assert!(accepted.nodelay().unwrap(), "TCP_NODELAY set");
+        let buffer = socket2::SockRef::from(&accepted).send_buffer_size().unwrap();
+        assert!(buffer <= 2 * super::SEND_BUFFER_BYTES, "send buffer bounded: {buffer} bytes");
     }
 }

@@ -1,10 +1,17 @@
 //! The pawlink server: serves the operator page, speaks protocol v1 on `/ws`, arbitrates
 //! control and drives a robot backend (the simulated Go1 by default).
 //!
-//! Modules, one job each: [`arbiter`] decides, [`control`] is the actor that owns the arbiter
-//! and the robot link, [`session`] runs one websocket connection, [`auth`] checks tokens,
-//! [`limits`] guards the edge (Origin check, message rate),
-//! [`assets`] serves the embedded page, [`app`] wires them into a running server.
+//! Modules, one job each:
+//! - [`app`] wires the parts into a running server (configuration, backend choice, listeners);
+//! - [`arbiter`] decides (one motion at a time, E-stop latched), and [`control`] is the actor
+//!   that owns it and the robot link, streaming states and events;
+//! - [`session`] reads one websocket connection, [`outbox`] writes it;
+//! - [`auth`] checks tokens, [`limits`] guards the edge (Origin, message rate), [`handover`]
+//!   passes control between pages, [`pairing`] and [`tls`] make LAN mode;
+//! - [`event_log`] commits what happened (SQLite) and [`history`] shows it; [`recorder`]
+//!   writes each run as MCAP and [`retention`] keeps the recordings within a budget;
+//! - [`assets`] serves the embedded page and [`robot_files`] the robot description;
+//! - [`eval`] measures the learned gestures in the simulation (`pawlink eval`).
 
 pub mod app;
 pub mod arbiter;
@@ -16,8 +23,10 @@ pub mod event_log;
 pub mod handover;
 pub mod history;
 pub mod limits;
+pub mod outbox;
 pub mod pairing;
 pub mod recorder;
+pub mod retention;
 pub mod robot_files;
 pub mod session;
 pub mod tls;

@@ -82,6 +82,10 @@ enum CliCommand {
         /// Record nothing.
         #[arg(long)]
         no_recordings: bool,
+        /// The recordings folder's budget, `SIZE,AGE` (MB or GB; d or h): the oldest recordings
+        /// are removed, at start and every 10 minutes, until the rest fit; the current run's never.
+        #[arg(long, value_name = "SIZE,AGE", default_value = "2GB,30d")]
+        recordings_keep: pawlink_server::retention::Budget,
         /// Supervision over the LAN: HTTPS with a self-signed certificate made once and kept
         /// (its fingerprint is printed), and every viewer pairs with the code shown on the
         /// operator's page. Use with `--bind ADDR:PORT` on the LAN's address.
@@ -183,6 +187,7 @@ fn main() -> ExitCode {
         event_log,
         lan,
         recordings,
+        recordings_keep,
     ) = match Cli::parse().command {
         CliCommand::Serve {
             robot,
@@ -202,6 +207,7 @@ fn main() -> ExitCode {
             tls_dir,
             recordings,
             no_recordings,
+            recordings_keep,
         } => {
             let go1 = pawlink_server::Go1Config { level: go1_level, high: go1_high, low: go1_low, local: go1_local };
             let event_log = if no_event_log { None } else { event_log.or_else(default_event_log) };
@@ -230,6 +236,7 @@ fn main() -> ExitCode {
                 event_log,
                 lan,
                 recordings,
+                recordings_keep,
             )
         }
         CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics, trace } => {
@@ -285,6 +292,7 @@ fn main() -> ExitCode {
         event_log,
         lan,
         recordings,
+        recordings_keep,
     };
     let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
     let (code, recorder) = runtime.block_on(async move {

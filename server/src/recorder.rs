@@ -2,7 +2,9 @@
 //! JSON schemas, which Foxglove, Lichtblick and Rerun open), one file per run, and the way back
 //! out as JSON lines for the 3D viewer's replay.
 //!
-//! Messages are written in chunks of [`CHUNK_BYTES`] (a few seconds of states); the file is
+//! Messages are written in zstd-compressed chunks of [`CHUNK_BYTES`] (a few seconds of states;
+//! Foxglove, Lichtblick and the `mcap` tools read them; a 50 Hz state stream shrinks about
+//! tenfold, so a day of use is a few hundred megabytes rather than gigabytes); the file is
 //! finished (summary and footer) when the server stops. A killed server leaves a file without
 //! its summary, whose complete chunks still read (here, and with `mcap recover`).
 
@@ -44,7 +46,7 @@ struct Channels {
 fn open(path: &Path) -> Result<(mcap::Writer<std::fs::File>, Channels), String> {
     let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
     let mut writer = mcap::WriteOptions::new()
-        .compression(None)
+        .compression(Some(mcap::Compression::Zstd))
         .chunk_size(Some(CHUNK_BYTES))
         .profile("")
         // Unbuffered: the writer holds a chunk in memory and writes it whole, so a complete
@@ -212,6 +214,11 @@ mod tests {
         tokio::task::spawn_blocking(move || thread.join().unwrap()).await.unwrap();
         let full = states_as_json_lines(&path).unwrap();
         assert_eq!(full.lines().count(), 2000, "every state once the file is finished");
+        let bytes = std::fs::read(&path).unwrap();
+        let summary = mcap::Summary::read(&bytes).unwrap().expect("a finished file has a summary");
+        assert!(!summary.chunk_indexes.is_empty());
+        assert!(summary.chunk_indexes.iter().all(|c| c.compression == "zstd"), "chunks are zstd-compressed");
+        assert!(bytes.len() < full.len() / 4, "{} bytes on disk for {} of states", bytes.len(), full.len());
         assert!(full.lines().next().unwrap().contains(r#""t":0"#));
         assert_eq!(list(&dir).len(), 1);
         assert!(

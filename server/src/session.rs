@@ -1,5 +1,9 @@
 //! One websocket connection: the `hello` handshake, roles, the operator slot, commands and
 //! acks, the state stream, and liveness by ping/pong.
+//!
+//! A connection runs as two tasks: this module's reader, which reads, decides and carries out
+//! (an E-STOP included) without ever waiting for the client to take a frame, and the writer of
+//! [`crate::outbox`], which sends replies and the state stream as fast as the client reads.
 
 use std::net::SocketAddr;
 use std::sync::Arc;
@@ -9,16 +13,18 @@ use axum::extract::ws::{CloseFrame, Message, Utf8Bytes, WebSocket, WebSocketUpgr
 use axum::extract::{ConnectInfo, State};
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
+use futures_util::StreamExt;
+use futures_util::stream::SplitStream;
 use pawlink_protocol::{
     AckStatus, ClientMessage, ErrorCode, MAX_FRAME_BYTES, PROTOCOL_VERSION, Role, ServerMessage, Welcome, decode_client,
 };
-use tokio::sync::broadcast::error::RecvError;
 
 use crate::AppState;
 use crate::arbiter::{Rejection, SPEED_LEVELS};
 use crate::event_log::{Category, Entry};
 use crate::handover::Directive;
 use crate::limits::{RateLimit, origin_allowed};
+use crate::outbox::Outbox;
 
 /// How long a new connection may take to say `hello`.
 const HELLO_TIMEOUT: Duration = Duration::from_secs(5);
@@ -29,8 +35,9 @@ const PING_INTERVAL: Duration = Duration::from_millis(100);
 pub const OPERATOR_LIVENESS: Duration = Duration::from_millis(500);
 /// A viewer that answers nothing for this long is closed (it moves nothing: more patience).
 pub const VIEWER_LIVENESS: Duration = Duration::from_millis(1000);
-/// Longest wait for a client to take a frame before it counts as stuck.
-const SEND_TIMEOUT: Duration = Duration::from_secs(1);
+/// How long the writer may go on sending (the last replies, a close frame) once the reader
+/// has ended.
+const FLUSH_TIMEOUT: Duration = Duration::from_secs(1);
 
 /// `GET /ws`: upgrade to a protocol session.
 pub async fn upgrade(
@@ -52,14 +59,29 @@ pub async fn upgrade(
             .into_response();
     }
     ws.max_frame_size(MAX_FRAME_BYTES).max_message_size(MAX_FRAME_BYTES).on_upgrade(move |socket| async move {
-        Session { socket, app, peer, client: 0, role: Role::Viewer, rate: RateLimit::default(), last_flood_row: None }
-            .run()
-            .await;
+        let (sink, stream) = socket.split();
+        let (out, writer) = Outbox::start(sink);
+        let session = Session {
+            stream,
+            out,
+            app,
+            peer,
+            client: 0,
+            role: Role::Viewer,
+            rate: RateLimit::default(),
+            last_flood_row: None,
+        };
+        session.run().await;
+        // The last replies and the close frame, if the client takes them soon.
+        let _ = tokio::time::timeout(FLUSH_TIMEOUT, writer).await;
     })
 }
 
+/// The reading half of a connection.
 struct Session {
-    socket: WebSocket,
+    stream: SplitStream<WebSocket>,
+    /// What the writer task is to send.
+    out: Outbox,
     app: Arc<AppState>,
     peer: SocketAddr,
     client: u64,
@@ -86,25 +108,26 @@ fn to_text(message: &ServerMessage) -> Message {
 }
 
 impl Session {
-    async fn send(&mut self, message: Message) -> bool {
-        matches!(tokio::time::timeout(SEND_TIMEOUT, self.socket.send(message)).await, Ok(Ok(())))
+    /// Queue a frame for the client; `false` once the connection is gone.
+    fn send(&self, message: Message) -> bool {
+        self.out.push(message)
     }
 
-    async fn send_error(&mut self, code: ErrorCode, message: impl Into<String>) -> bool {
-        self.send(to_text(&ServerMessage::Error { code, message: message.into() })).await
+    fn send_error(&self, code: ErrorCode, message: impl Into<String>) -> bool {
+        self.send(to_text(&ServerMessage::Error { code, message: message.into() }))
     }
 
-    async fn close(&mut self, code: u16, reason: &str) {
+    fn close(&self, code: u16, reason: &str) {
         let frame = CloseFrame { code, reason: Utf8Bytes::from(reason.to_owned()) };
-        let _ = self.send(Message::Close(Some(frame))).await;
+        self.send(Message::Close(Some(frame)));
     }
 
     /// Refuse the handshake: an error message, then a close frame with the same reason.
-    async fn refuse(&mut self, code: ErrorCode, reason: &str) {
+    fn refuse(&self, code: ErrorCode, reason: &str) {
         tracing::info!(client = self.client, peer = %self.peer, reason, "connection refused");
         self.app.refusal(&code_name(code), Some(self.client), Some(self.peer), reason);
-        self.send_error(code, reason).await;
-        self.close(close_code::POLICY, reason).await;
+        self.send_error(code, reason);
+        self.close(close_code::POLICY, reason);
     }
 
     async fn run(mut self) {
@@ -133,15 +156,15 @@ impl Session {
 
     /// Wait for `hello`, check it, claim the operator slot; `None` if the connection was refused.
     async fn handshake(&mut self) -> Option<Role> {
-        let first = match tokio::time::timeout(HELLO_TIMEOUT, self.socket.recv()).await {
+        let first = match tokio::time::timeout(HELLO_TIMEOUT, self.stream.next()).await {
             Err(_) => {
-                self.refuse(ErrorCode::HelloRequired, "no hello within 5 s").await;
+                self.refuse(ErrorCode::HelloRequired, "no hello within 5 s");
                 return None;
             }
             Ok(None | Some(Err(_))) => return None,
             Ok(Some(Ok(Message::Text(text)))) => text,
             Ok(Some(Ok(_))) => {
-                self.refuse(ErrorCode::HelloRequired, "the first message must be a text hello").await;
+                self.refuse(ErrorCode::HelloRequired, "the first message must be a text hello");
                 return None;
             }
         };
@@ -150,11 +173,11 @@ impl Session {
             Ok(
                 ClientMessage::Command { .. } | ClientMessage::RequestControl { .. } | ClientMessage::Handover { .. },
             ) => {
-                self.refuse(ErrorCode::HelloRequired, "the first message must be hello").await;
+                self.refuse(ErrorCode::HelloRequired, "the first message must be hello");
                 return None;
             }
             Err(e) => {
-                self.refuse(e.code, &format!("bad hello: {}", e.message)).await;
+                self.refuse(e.code, &format!("bad hello: {}", e.message));
                 return None;
             }
         };
@@ -170,13 +193,13 @@ impl Session {
                 (Some(_), Role::Viewer) => "pairing required: enter the code shown on the operator's page".to_owned(),
                 _ => crate::auth::Refusal::BadToken(role).to_string(),
             };
-            self.refuse(ErrorCode::Unauthorized, &reason).await;
+            self.refuse(ErrorCode::Unauthorized, &reason);
             return None;
         }
         if role == Role::Operator
             && let Err(holder) = self.app.claim_operator(self.client, self.peer)
         {
-            self.refuse(ErrorCode::ControlHeld, &holder).await;
+            self.refuse(ErrorCode::ControlHeld, &holder);
             return None;
         }
         let welcome = ServerMessage::Welcome(Welcome {
@@ -188,7 +211,7 @@ impl Session {
             walk_timeout_s: self.app.walk_timeout,
             gestures: self.app.gestures.clone(),
         });
-        if !self.send(to_text(&welcome)).await {
+        if !self.send(to_text(&welcome)) || !self.out.follow(self.app.control.subscribe()) {
             self.app.release_operator(self.client);
             return None;
         }
@@ -200,7 +223,6 @@ impl Session {
     }
 
     async fn serve(&mut self, directives: &mut tokio::sync::mpsc::UnboundedReceiver<Directive>) {
-        let mut updates = self.app.control.subscribe();
         let mut ping = tokio::time::interval(PING_INTERVAL);
         let mut last_heard = Instant::now();
         // LAN mode: the operator's page shows the pairing code, sent now and when it changes.
@@ -208,7 +230,7 @@ impl Session {
         let mut code_shown = String::new();
         loop {
             tokio::select! {
-                incoming = self.socket.recv() => {
+                incoming = self.stream.next() => {
                     last_heard = Instant::now();
                     match incoming {
                         None | Some(Ok(Message::Close(_))) => return,
@@ -218,7 +240,7 @@ impl Session {
                             let too_big = e.to_string().contains("limit exceeded");
                             if too_big {
                                 self.app.refusal("frame_too_large", Some(self.client), Some(self.peer), "a frame over 64 KiB");
-                                self.close(close_code::SIZE, "frame larger than 64 KiB").await;
+                                self.close(close_code::SIZE, "frame larger than 64 KiB");
                             }
                             tracing::info!(client = self.client, error = %e, "connection error");
                             return;
@@ -229,22 +251,13 @@ impl Session {
                             }
                         }
                         Some(Ok(Message::Binary(_))) => {
-                            if !self.send_error(ErrorCode::BinaryNotSupported, "binary frames are not part of the protocol").await {
+                            if !self.send_error(ErrorCode::BinaryNotSupported, "binary frames are not part of the protocol") {
                                 return;
                             }
                         }
                         Some(Ok(Message::Ping(_) | Message::Pong(_))) => {}
                     }
                 }
-                update = updates.recv() => match update {
-                    Ok(text) => {
-                        if !self.send(Message::Text(text)).await {
-                            return;
-                        }
-                    }
-                    Err(RecvError::Lagged(_)) => {}
-                    Err(RecvError::Closed) => return,
-                },
                 Some(directive) = directives.recv() => {
                     if !self.on_directive(directive).await {
                         return;
@@ -255,7 +268,7 @@ impl Session {
                         let (code, left) = pairing.current(Instant::now());
                         if code != code_shown {
                             let message = ServerMessage::Pairing { code: code.clone(), expires_in_s: left.as_secs_f64() };
-                            if !self.send(to_text(&message)).await {
+                            if !self.send(to_text(&message)) {
                                 return;
                             }
                             code_shown = code;
@@ -266,10 +279,10 @@ impl Session {
                     let liveness = if self.role == Role::Operator { OPERATOR_LIVENESS } else { VIEWER_LIVENESS };
                     if last_heard.elapsed() > liveness {
                         tracing::info!(client = self.client, "no answer to pings: closing");
-                        self.close(close_code::AWAY, "no answer to pings").await;
+                        self.close(close_code::AWAY, "no answer to pings");
                         return;
                     }
-                    if !self.send(Message::Ping(Default::default())).await {
+                    if !self.send(Message::Ping(Default::default())) {
                         return;
                     }
                 }
@@ -287,12 +300,12 @@ impl Session {
             } else if let Some(log) = &self.app.event_log {
                 log.count_refusal("rate_limited");
             }
-            if !self.send_error(ErrorCode::RateLimited, "too many messages: slow down").await {
+            if !self.send_error(ErrorCode::RateLimited, "too many messages: slow down") {
                 return false;
             }
             return match decode_client(text) {
                 Ok(ClientMessage::Command { id, .. }) => {
-                    self.send_ack(id, AckStatus::Rejected, Some("rate limited: not carried out".into())).await
+                    self.send_ack(id, AckStatus::Rejected, Some("rate limited: not carried out".into()))
                 }
                 _ => true,
             };
@@ -302,22 +315,22 @@ impl Session {
             Ok(ClientMessage::RequestControl { token }) => return self.request_control(&token).await,
             Ok(ClientMessage::Handover { to, accept }) => return self.answer_handover(to, accept, received_at).await,
             Ok(ClientMessage::Hello { .. }) => {
-                return self.send_error(ErrorCode::AlreadyGreeted, "hello was already sent on this connection").await;
+                return self.send_error(ErrorCode::AlreadyGreeted, "hello was already sent on this connection");
             }
             Err(e) => {
                 self.app.refusal(&code_name(e.code), Some(self.client), Some(self.peer), e.message.clone());
-                if !self.send(to_text(&e.to_message())).await {
+                if !self.send(to_text(&e.to_message())) {
                     return false;
                 }
                 return match e.command_id {
-                    Some(id) => self.send_ack(id, AckStatus::Rejected, Some(e.message)).await,
+                    Some(id) => self.send_ack(id, AckStatus::Rejected, Some(e.message)),
                     None => true,
                 };
             }
         };
         let Ok(verdict) = self.app.control.command(command, self.role, received_at).await else { return false };
         if let Some(Rejection::NotAllowed(why)) = &verdict.rejection
-            && !self.send_error(ErrorCode::NotAllowed, format!("{command}: {why}")).await
+            && !self.send_error(ErrorCode::NotAllowed, format!("{command}: {why}"))
         {
             return false;
         }
@@ -340,11 +353,11 @@ impl Session {
             };
             log.commit(Category::Command, entry).await;
         }
-        self.send_ack(id, verdict.status, verdict.reason).await
+        self.send_ack(id, verdict.status, verdict.reason)
     }
 
     /// Change this connection's role and tell its page; `false` if the page is gone.
-    async fn change_role(&mut self, role: Role, detail: &str) -> bool {
+    fn change_role(&mut self, role: Role, detail: &str) -> bool {
         self.role = role;
         let entry = Entry {
             kind: format!("became_{}", role_name(role)),
@@ -355,14 +368,14 @@ impl Session {
             ..Entry::default()
         };
         self.app.log(Category::Client, entry);
-        self.send(to_text(&ServerMessage::RoleChanged { role, detail: detail.to_owned() })).await
+        self.send(to_text(&ServerMessage::RoleChanged { role, detail: detail.to_owned() }))
     }
 
     /// A viewer with the operator link asks for control: granted at once if nobody holds it,
     /// else forwarded to the operator's page for confirmation.
     async fn request_control(&mut self, token: &str) -> bool {
         if self.role == Role::Operator {
-            return self.send_error(ErrorCode::NotAllowed, "this page already has control").await;
+            return self.send_error(ErrorCode::NotAllowed, "this page already has control");
         }
         if self.app.tokens.admit(Role::Operator, Some(token)).is_err() {
             self.app.refusal(
@@ -371,16 +384,16 @@ impl Session {
                 Some(self.peer),
                 "control asked for with a wrong token",
             );
-            return self.send_error(ErrorCode::Unauthorized, "missing or wrong operator token").await;
+            return self.send_error(ErrorCode::Unauthorized, "missing or wrong operator token");
         }
         if self.app.claim_operator(self.client, self.peer).is_ok() {
             self.app.control.operator_connected(self.client).await;
-            return self.change_role(Role::Operator, "nobody had control: this page has it now").await;
+            return self.change_role(Role::Operator, "nobody had control: this page has it now");
         }
         let Some(holder) = self.app.operator_client() else { return true };
         self.app.handovers.ask(self.client);
         if !self.app.handovers.tell(holder, Directive::Asked { from: self.client, peer: self.peer }) {
-            return self.send_error(ErrorCode::ControlHeld, "the operator's page cannot be asked right now").await;
+            return self.send_error(ErrorCode::ControlHeld, "the operator's page cannot be asked right now");
         }
         tracing::info!(client = self.client, holder, "control requested");
         true
@@ -389,10 +402,10 @@ impl Session {
     /// The operator's answer to a request: hand over (the robot stops first) or keep control.
     async fn answer_handover(&mut self, to: u64, accept: bool, received_at: Instant) -> bool {
         if self.role != Role::Operator {
-            return self.send_error(ErrorCode::NotAllowed, "only the operator hands control over").await;
+            return self.send_error(ErrorCode::NotAllowed, "only the operator hands control over");
         }
         if !self.app.handovers.take(to) {
-            return self.send_error(ErrorCode::BadMessage, format!("client {to} has not asked for control")).await;
+            return self.send_error(ErrorCode::BadMessage, format!("client {to} has not asked for control"));
         }
         if !accept {
             self.app.handovers.tell(to, Directive::Refused);
@@ -410,17 +423,17 @@ impl Session {
             // The requester left meanwhile: take control back.
             let _ = self.app.transfer_operator(to, self.client, self.peer);
             self.app.control.operator_connected(self.client).await;
-            return self.send_error(ErrorCode::BadMessage, format!("client {to} left before taking over")).await;
+            return self.send_error(ErrorCode::BadMessage, format!("client {to} left before taking over"));
         }
         tracing::info!(from = self.client, to, "control handed over");
-        self.change_role(Role::Viewer, &format!("control handed over to client {to}; this page now watches")).await
+        self.change_role(Role::Viewer, &format!("control handed over to client {to}; this page now watches"))
     }
 
     /// Act on what another session told this one.
     async fn on_directive(&mut self, directive: Directive) -> bool {
         match directive {
             Directive::Asked { from, peer } if self.role == Role::Operator => {
-                self.send(to_text(&ServerMessage::HandoverRequest { from, peer: peer.to_string() })).await
+                self.send(to_text(&ServerMessage::HandoverRequest { from, peer: peer.to_string() }))
             }
             Directive::Asked { from, .. } => {
                 // No longer the operator: the request goes nowhere.
@@ -428,14 +441,12 @@ impl Session {
                 self.app.handovers.tell(from, Directive::Refused);
                 true
             }
-            Directive::BecomeOperator => {
-                self.change_role(Role::Operator, "the operator handed control to this page").await
-            }
-            Directive::Refused => self.send_error(ErrorCode::ControlHeld, "the operator kept control").await,
+            Directive::BecomeOperator => self.change_role(Role::Operator, "the operator handed control to this page"),
+            Directive::Refused => self.send_error(ErrorCode::ControlHeld, "the operator kept control"),
         }
     }
 
-    async fn send_ack(&mut self, id: u64, status: AckStatus, reason: Option<String>) -> bool {
-        self.send(to_text(&ServerMessage::Ack { id, status, reason })).await
+    fn send_ack(&self, id: u64, status: AckStatus, reason: Option<String>) -> bool {
+        self.send(to_text(&ServerMessage::Ack { id, status, reason }))
     }
 }

@@ -116,7 +116,7 @@ impl TlsListener {
                         continue;
                     }
                 };
-                crate::app::no_delay(&mut tcp);
+                crate::app::tune_accepted(&mut tcp);
                 let (acceptor, done) = (acceptor.clone(), done.clone());
                 tokio::spawn(async move {
                     match tokio::time::timeout(HANDSHAKE_TIMEOUT, acceptor.accept(tcp)).await {

@@ -83,3 +83,56 @@ async fn the_binary_serves_and_prints_a_working_operator_link() {
     assert_eq!(welcome["role"], "operator");
     assert_eq!(welcome["robot"], "sim");
 }
+
+#[test]
+fn old_recordings_are_removed_at_start_to_fit_the_budget_and_a_bad_budget_is_refused() {
+    let dir = std::env::temp_dir().join(format!("pawlink-keep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let now = std::time::SystemTime::now();
+    // Three earlier runs of 1 MB each, an hour apart, and a file that is not a recording.
+    for (i, name) in ["session-old1.mcap", "session-old2.mcap", "session-old3.mcap"].iter().enumerate() {
+        let file = std::fs::File::create(dir.join(name)).unwrap();
+        file.set_len(1_000_000).unwrap();
+        file.set_modified(now - std::time::Duration::from_secs(3600 * (3 - i as u64))).unwrap();
+    }
+    std::fs::write(dir.join("notes.txt"), "kept").unwrap();
+
+    let refused = Command::new(env!("CARGO_BIN_EXE_pawlink"))
+        .args(["serve", "--bind", "127.0.0.1:0", "--no-event-log", "--recordings-keep", "5TB"])
+        .arg("--recordings")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(!refused.status.success(), "an unknown unit is refused");
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("MB, GB, d or h"), "and says why");
+
+    let mut child = Child(
+        Command::new(env!("CARGO_BIN_EXE_pawlink"))
+            .args(["serve", "--bind", "127.0.0.1:0", "--no-event-log", "--recordings-keep", "1.5MB,30d"])
+            .arg("--recordings")
+            .arg(&dir)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("pawlink starts"),
+    );
+    let mut lines = BufReader::new(child.0.stdout.take().unwrap()).lines();
+    assert!(lines.next().unwrap().unwrap().starts_with("pawlink listening"));
+    let left = |dir: &std::path::Path| {
+        let mut names: Vec<String> =
+            std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        names.sort();
+        names
+    };
+    let deadline = std::time::Instant::now() + common::PATIENCE;
+    while dir.join("session-old2.mcap").exists() && std::time::Instant::now() < deadline {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let names = left(&dir);
+    assert!(!names.contains(&"session-old1.mcap".to_owned()) && !names.contains(&"session-old2.mcap".to_owned()));
+    assert!(names.contains(&"session-old3.mcap".to_owned()), "the newest earlier run fits: {names:?}");
+    assert!(names.contains(&"notes.txt".to_owned()), "only recordings are removed: {names:?}");
+    assert_eq!(names.len(), 3, "the current run's recording is there too: {names:?}");
+    drop(child);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -58,7 +58,9 @@ fn rss_mb(pid: u32) -> Option<f64> {
 
 /// A viewer that counts the states it receives and the longest gap between two.
 async fn viewer(addr: String, states: Arc<AtomicU64>, max_gap_us: Arc<AtomicU64>) -> Result<(), String> {
-    let (mut ws, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/ws")).await.map_err(|e| e.to_string())?;
+    let (mut ws, _) = tokio_tungstenite::connect_async_with_config(format!("ws://{addr}/ws"), None, true)
+        .await
+        .map_err(|e| e.to_string())?;
     ws.send(Message::Text(r#"{"type":"hello","role":"viewer"}"#.into())).await.map_err(|e| e.to_string())?;
     tokio::spawn(async move {
         let mut last: Option<Instant> = None;
@@ -88,7 +90,9 @@ struct OperatorFigures {
 
 /// The operator: a command every 200 ms for `duration`, each answered within 2 s.
 async fn operator(addr: &str, duration: Duration) -> Result<OperatorFigures, String> {
-    let (mut ws, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/ws")).await.map_err(|e| e.to_string())?;
+    let (mut ws, _) = tokio_tungstenite::connect_async_with_config(format!("ws://{addr}/ws"), None, true)
+        .await
+        .map_err(|e| e.to_string())?;
     let hello = json!({"type": "hello", "role": "operator", "token": TOKEN});
     ws.send(Message::Text(hello.to_string().into())).await.map_err(|e| e.to_string())?;
     let mut figures = OperatorFigures { sent: 0, acked: 0, rate_limited: 0, dropped: false, worst_ack_ms: 0.0 };
