@@ -170,11 +170,26 @@ test('the viewer page watches and offers only the E-stop', async () => {
 });
 
 test('a second page with the operator link asks for control and the operator hands it over', async () => {
-  const first = await openPage(operatorLink);
-  await first.waitForFunction(() => window.pawlink.isOperator(), null, { timeout: 20000 });
-  const second = await openPage(operatorLink);
+  // On 2 cores the first page's renderer can starve while the second loads, stop reading its
+  // socket, miss pings and be dropped by the 500 ms deadman (correctly): then the second page
+  // finds control free. That is not the hand-over under test, so the set-up is tried again.
+  let first;
+  let second;
+  for (let attempt = 1; ; attempt++) {
+    first = await openPage(operatorLink);
+    await first.waitForFunction(() => window.pawlink.isOperator(), null, { timeout: 20000 });
+    second = await openPage(operatorLink);
+    await second.waitForFunction(() => document.getElementById('connection').dataset.state === 'connected', null, { timeout: 20000 });
+    const firstKept = await first.evaluate(() => window.pawlink.isOperator());
+    const secondHas = await second.evaluate(() => window.pawlink.isOperator());
+    if (firstKept && !secondHas) break;
+    assert.ok(attempt < 3, 'the first page kept control while a second one loaded, in one of three tries');
+    console.log(`# set-up try ${attempt}: the first page lost control to the deadman while the second loaded; again`);
+    await first.context().close();
+    await second.context().close();
+    await new Promise((r) => setTimeout(r, 1000));
+  }
   await second.locator('#ask-control').waitFor({ state: 'visible', timeout: 20000 });
-  await second.waitForFunction(() => document.getElementById('connection').dataset.state === 'connected', null, { timeout: 20000 });
   assert.match(await second.locator('#role').innerText(), /Watching/);
   await second.locator('#ask-control').click();
   await first.locator('#handover').waitFor({ state: 'visible', timeout: 10000 });
