@@ -38,6 +38,12 @@ enum Request {
     OperatorLost { client: u64 },
 }
 
+/// Whether a text of the update stream is a state (the actor serialises `type` first); the
+/// others are events.
+pub(crate) fn is_state(text: &str) -> bool {
+    text.starts_with(r#"{"type":"state""#)
+}
+
 /// A cheap handle to the control actor.
 #[derive(Clone)]
 pub struct ControlHandle {

@@ -17,6 +17,8 @@ use futures_util::stream::SplitSink;
 use tokio::sync::broadcast::{self, error::TryRecvError};
 use tokio::sync::mpsc;
 
+use crate::control::is_state;
+
 /// Replies that may wait for a client that is not reading (about 100 KiB of acks and errors).
 pub const REPLY_BACKLOG: usize = 1024;
 
@@ -71,11 +73,6 @@ impl Outbox {
             Err(mpsc::error::TrySendError::Closed(_)) => false,
         }
     }
-}
-
-/// Whether a broadcast text is a state (the control actor writes `type` first).
-fn is_state(text: &str) -> bool {
-    text.starts_with(r#"{"type":"state""#)
 }
 
 /// Add an update to the waiting ones, replacing a waiting state by a newer one.

@@ -96,7 +96,7 @@ pub fn start(
         .spawn(move || {
             let mut sequence = 0u32;
             for text in rx {
-                let topic = if text.as_str().starts_with(r#"{"type":"state""#) {
+                let topic = if crate::control::is_state(text.as_str()) {
                     channels.state
                 } else if text.as_str().starts_with(r#"{"type":"event""#) {
                     channels.event
