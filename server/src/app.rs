@@ -315,6 +315,9 @@ pub enum StartError {
     /// The event log cannot be opened.
     #[error(transparent)]
     EventLog(#[from] crate::event_log::LogError),
+    /// The operator token given is too weak to guard the robot.
+    #[error("{0}")]
+    WeakToken(String),
     /// The LAN mode's certificate cannot be made or read.
     #[error(transparent)]
     Certificate(#[from] crate::tls::TlsError),
@@ -415,6 +418,9 @@ fn load_policies(dir: Option<&std::path::Path>) -> Result<Policies, StartError> 
 /// Start the robot backend, the control actor and the listener.
 pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
     // Checked before anything starts: a bad folder must not leave a robot running.
+    if let Some(token) = &config.operator_token {
+        crate::auth::check_token_strength(token).map_err(StartError::WeakToken)?;
+    }
     let robot_description =
         config.robot_description.as_deref().map(crate::robot_files::RobotDescription::open).transpose()?;
     let event_log = config

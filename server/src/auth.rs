@@ -9,6 +9,40 @@ pub fn generate_token() -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
+/// The least strength of an operator token given at start, in bits (the generated one has 128).
+pub const MIN_TOKEN_BITS: f64 = 128.0;
+
+/// An upper bound of a token's strength: its length times the bits of a character of the
+/// smallest usual alphabet that holds it (hexadecimal, lower-case letters and digits, letters
+/// and digits, printable ASCII; anything else counts as printable ASCII too). A chosen word is
+/// weaker than this says, a random one as strong.
+pub fn token_bits(token: &str) -> f64 {
+    let all = |f: fn(&char) -> bool| token.chars().all(|c| f(&c));
+    let alphabet: f64 =
+        if all(char::is_ascii_hexdigit) && (all(|c| !c.is_ascii_uppercase()) || all(|c| !c.is_ascii_lowercase())) {
+            16.0
+        } else if all(|c| c.is_ascii_lowercase() || c.is_ascii_digit()) {
+            36.0
+        } else if all(char::is_ascii_alphanumeric) {
+            62.0
+        } else {
+            95.0
+        };
+    token.chars().count() as f64 * alphabet.log2()
+}
+
+/// `Err` with what to do when an operator token given at start is under [`MIN_TOKEN_BITS`].
+pub fn check_token_strength(token: &str) -> Result<(), String> {
+    let bits = token_bits(token);
+    if bits >= MIN_TOKEN_BITS {
+        return Ok(());
+    }
+    Err(format!(
+        "the operator token is too weak: at most {bits:.0} bits, at least {MIN_TOKEN_BITS:.0} needed \
+         (32 random hexadecimal characters, or leave --operator-token out to have one generated)"
+    ))
+}
+
 /// Compare two strings in time that depends only on their lengths.
 pub fn tokens_match(given: &str, expected: &str) -> bool {
     let (a, b) = (given.as_bytes(), expected.as_bytes());
@@ -60,6 +94,20 @@ impl Tokens {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_token_under_128_bits_is_refused() {
+        assert!(check_token_strength(&generate_token()).is_ok(), "the generated token is strong enough");
+        assert_eq!(token_bits(&generate_token()), 128.0);
+        assert_eq!(token_bits("1234"), 16.0);
+        for weak in ["1234", "operator-secret", "0123456789abcdef0123456789abcde", "Correct-Horse-9"] {
+            let error = check_token_strength(weak).expect_err(weak);
+            assert!(error.contains("too weak"), "{error}");
+        }
+        // 22 letters and digits carry 131 bits; 20 printable characters 131.
+        assert!(check_token_strength("aZ3kQ9mX2pL7vB5nR8tY4w").is_ok());
+        assert!(check_token_strength("x!9-Q_4z&7mK#2pV*8nL").is_ok());
+    }
 
     #[test]
     fn generated_tokens_are_distinct_hex() {

@@ -16,7 +16,8 @@ use axum::response::{IntoResponse, Response};
 use futures_util::StreamExt;
 use futures_util::stream::SplitStream;
 use pawlink_protocol::{
-    AckStatus, ClientMessage, ErrorCode, MAX_FRAME_BYTES, PROTOCOL_VERSION, Role, ServerMessage, Welcome, decode_client,
+    AckStatus, ClientMessage, Command, ErrorCode, MAX_FRAME_BYTES, PROTOCOL_VERSION, Role, ServerMessage, Welcome,
+    decode_client,
 };
 
 use crate::AppState;
@@ -69,6 +70,7 @@ pub async fn upgrade(
             client: 0,
             role: Role::Viewer,
             rate: RateLimit::default(),
+            stop_rate: RateLimit::default(),
             last_flood_row: None,
         };
         session.run().await;
@@ -87,6 +89,9 @@ struct Session {
     client: u64,
     role: Role,
     rate: RateLimit,
+    /// STOP and E-STOP have a bucket of their own: no flood of other messages can crowd them out,
+    /// and a flood of stops (the first of which already stopped the robot) is still bounded.
+    stop_rate: RateLimit,
     /// When this connection's last rate-limit refusal was written (a flood writes one a second).
     last_flood_row: Option<Instant>,
 }
@@ -292,7 +297,11 @@ impl Session {
 
     /// Handle one text frame received at `received_at`; `false` when the connection should end.
     async fn on_text(&mut self, text: &str, received_at: Instant) -> bool {
-        if !self.rate.allow(received_at) {
+        let decoded = decode_client(text);
+        // "E-stop always wins": STOP and E-STOP are counted apart from everything else.
+        let stops = matches!(&decoded, Ok(ClientMessage::Command { command: Command::Stop | Command::Estop, .. }));
+        let bucket = if stops { &mut self.stop_rate } else { &mut self.rate };
+        if !bucket.allow(received_at) {
             tracing::warn!(client = self.client, "message dropped: over the rate limit");
             if self.last_flood_row.is_none_or(|at| received_at.duration_since(at) >= Duration::from_secs(1)) {
                 self.last_flood_row = Some(received_at);
@@ -303,14 +312,14 @@ impl Session {
             if !self.send_error(ErrorCode::RateLimited, "too many messages: slow down") {
                 return false;
             }
-            return match decode_client(text) {
+            return match decoded {
                 Ok(ClientMessage::Command { id, .. }) => {
                     self.send_ack(id, AckStatus::Rejected, Some("rate limited: not carried out".into()))
                 }
                 _ => true,
             };
         }
-        let (id, command, source) = match decode_client(text) {
+        let (id, command, source) = match decoded {
             Ok(ClientMessage::Command { id, command, source }) => (id, command, source),
             Ok(ClientMessage::RequestControl { token }) => return self.request_control(&token).await,
             Ok(ClientMessage::Handover { to, accept }) => return self.answer_handover(to, accept, received_at).await,

@@ -136,3 +136,15 @@ fn old_recordings_are_removed_at_start_to_fit_the_budget_and_a_bad_budget_is_ref
     drop(child);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_weak_operator_token_is_refused_at_start_and_nothing_runs() {
+    let refused = Command::new(env!("CARGO_BIN_EXE_pawlink"))
+        .args(["serve", "--bind", "127.0.0.1:0", "--no-event-log", "--no-recordings", "--operator-token", "1234"])
+        .output()
+        .unwrap();
+    assert!(!refused.status.success(), "a 16-bit token is refused");
+    let said = String::from_utf8_lossy(&refused.stderr);
+    assert!(said.contains("too weak") && said.contains("128"), "and says why: {said}");
+    assert!(!String::from_utf8_lossy(&refused.stdout).contains("listening"), "no server started");
+}

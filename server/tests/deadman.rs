@@ -18,7 +18,7 @@ async fn operator_that_falls_silent(
     until: impl Fn(&Value) -> bool,
 ) -> (impl Sized, f64) {
     let (mut ws, _) = tokio_tungstenite::connect_async(format!("ws://{}/ws", server.addr)).await.unwrap();
-    let hello = json!({"type": "hello", "role": "operator", "token": "operator-secret"});
+    let hello = json!({"type": "hello", "role": "operator", "token": "operator-secret-of-the-server-tests"});
     ws.send(Message::Text(hello.to_string().into())).await.unwrap();
     for (id, command) in commands.iter().enumerate() {
         let command = json!({"type": "command", "id": id + 1, "command": command});

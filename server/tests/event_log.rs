@@ -64,7 +64,7 @@ async fn commands_sources_connections_and_refusals_are_logged_and_counted() {
     assert!(tokio_tungstenite::connect_async(foreign).await.is_err());
     let mut flooder = Client::viewer(&server).await;
     for id in 1..=100u64 {
-        flooder.send_json(&json!({"type": "command", "id": id, "command": "ESTOP"})).await;
+        flooder.send_json(&json!({"type": "command", "id": id, "command": "TURN_LEFT"})).await;
     }
     let mut limited = 0;
     while limited == 0 {
@@ -112,7 +112,7 @@ async fn commands_sources_connections_and_refusals_are_logged_and_counted() {
         assert!(find("refusal", kind).is_some(), "refusal {kind} logged: {rows:#?}");
     }
     assert!(
-        rows.iter().all(|r| !r.to_string().contains("operator-secret") && !r.to_string().contains("guess")),
+        rows.iter().all(|r| !r.to_string().contains("operator-secret-of-the-server-tests") && !r.to_string().contains("guess")),
         "no token in the log"
     );
 
@@ -140,7 +140,14 @@ async fn commands_sources_connections_and_refusals_are_logged_and_counted() {
 /// Start `pawlink serve` with `log`; its address.
 fn start_binary(log: &std::path::Path) -> (std::process::Child, SocketAddr) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_pawlink"))
-        .args(["serve", "--bind", "127.0.0.1:0", "--operator-token", "operator-secret", "--event-log"])
+        .args([
+            "serve",
+            "--bind",
+            "127.0.0.1:0",
+            "--operator-token",
+            "operator-secret-of-the-server-tests",
+            "--event-log",
+        ])
         .arg(log)
         .arg("--recordings")
         .arg(log.with_extension("recordings"))
@@ -161,7 +168,7 @@ async fn a_server_killed_with_sigkill_keeps_every_acknowledged_command() {
     let log = temp_log("sigkill");
     let (mut child, addr) = start_binary(&log);
     let (mut ws, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/ws")).await.unwrap();
-    let hello = json!({"type": "hello", "role": "operator", "token": "operator-secret"});
+    let hello = json!({"type": "hello", "role": "operator", "token": "operator-secret-of-the-server-tests"});
     ws.send(Message::Text(hello.to_string().into())).await.unwrap();
     let commands = ["STAND", "SPEED_UP", "SPEED_UP", "SPEED_DOWN"];
     for (i, c) in commands.iter().enumerate() {

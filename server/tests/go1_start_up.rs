@@ -12,7 +12,7 @@ use futures_util::{SinkExt, StreamExt};
 use serde_json::{Value, json};
 use tokio_tungstenite::tungstenite::Message;
 
-const TOKEN: &str = "start-up-operator";
+const TOKEN: &str = "start-up-operator-token-of-the-test";
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_go1_that_answers_late_is_connecting_then_up_with_no_fault() {

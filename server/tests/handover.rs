@@ -29,7 +29,7 @@ async fn the_operator_confirms_a_handover_and_the_robot_stops_while_control_chan
     let second_id = welcome["client_id"].as_u64().unwrap();
     second.send_json(&json!({"type": "request_control", "token": "wrong"})).await;
     assert_eq!(next_of(&mut second, "error").await["code"], "unauthorized");
-    second.send_json(&json!({"type": "request_control", "token": "operator-secret"})).await;
+    second.send_json(&json!({"type": "request_control", "token": "operator-secret-of-the-server-tests"})).await;
     let asked = next_of(&mut first, "handover_request").await;
     assert_eq!(asked["from"], second_id);
 
@@ -43,7 +43,7 @@ async fn the_operator_confirms_a_handover_and_the_robot_stops_while_control_chan
     assert_eq!(first.state().await["mode"], "walking", "the walk goes on");
 
     // Accepted: the robot stops, the roles swap.
-    second.send_json(&json!({"type": "request_control", "token": "operator-secret"})).await;
+    second.send_json(&json!({"type": "request_control", "token": "operator-secret-of-the-server-tests"})).await;
     assert_eq!(next_of(&mut first, "handover_request").await["from"], second_id);
     first.send_json(&json!({"type": "handover", "to": second_id, "accept": true})).await;
     assert_eq!(next_of(&mut first, "role_changed").await["role"], "viewer");
@@ -62,7 +62,7 @@ async fn the_operator_confirms_a_handover_and_the_robot_stops_while_control_chan
 async fn with_nobody_in_control_the_request_is_granted_at_once() {
     let server = server().await;
     let (mut page, _) = Client::hello(&server, "viewer", None).await;
-    page.send_json(&json!({"type": "request_control", "token": "operator-secret"})).await;
+    page.send_json(&json!({"type": "request_control", "token": "operator-secret-of-the-server-tests"})).await;
     assert_eq!(next_of(&mut page, "role_changed").await["role"], "operator");
     page.accepted("STAND").await;
 }

@@ -17,7 +17,7 @@ async fn malformed_frames_get_errors_and_the_connection_stays_up() {
         (r#"{"role":"viewer"}"#, "bad_message"),
         (r#"{"type":"dance"}"#, "unknown_type"),
         (r#"{"type":"command","command":"STAND"}"#, "bad_message"),
-        (r#"{"type":"hello","role":"operator","token":"operator-secret"}"#, "already_greeted"),
+        (r#"{"type":"hello","role":"operator","token":"operator-secret-of-the-server-tests"}"#, "already_greeted"),
     ];
     for (frame, code) in cases {
         op.send_text(frame).await;
@@ -77,7 +77,7 @@ async fn the_first_message_must_be_a_valid_hello() {
 async fn a_second_operator_is_told_who_holds_control_and_can_reclaim_it_later() {
     let server = server().await;
     let mut first = Client::operator(&server).await;
-    let (mut second, answer) = Client::hello(&server, "operator", Some("operator-secret")).await;
+    let (mut second, answer) = Client::hello(&server, "operator", Some("operator-secret-of-the-server-tests")).await;
     assert_eq!(answer["code"], "control_held");
     assert!(answer["message"].as_str().unwrap().contains("client 1"), "{answer}");
     assert!(second.next().await.is_none());
@@ -88,7 +88,7 @@ async fn a_second_operator_is_told_who_holds_control_and_can_reclaim_it_later() 
     // The old connection is gone: reopening the operator link takes control again.
     let mut reclaimed = None;
     for _ in 0..50 {
-        let (client, answer) = Client::hello(&server, "operator", Some("operator-secret")).await;
+        let (client, answer) = Client::hello(&server, "operator", Some("operator-secret-of-the-server-tests")).await;
         if answer["type"] == "welcome" {
             reclaimed = Some(client);
             break;
@@ -116,7 +116,7 @@ async fn a_one_mebibyte_frame_closes_only_that_connection() {
     assert!(t1 > t0);
     let mut again = None;
     for _ in 0..50 {
-        let (client, answer) = Client::hello(&server, "operator", Some("operator-secret")).await;
+        let (client, answer) = Client::hello(&server, "operator", Some("operator-secret-of-the-server-tests")).await;
         if answer["type"] == "welcome" {
             again = Some(client);
             break;
@@ -198,4 +198,31 @@ async fn a_flood_of_commands_is_rate_limited_and_every_command_still_acked() {
     // The connection survives and normal use works again after a pause.
     tokio::time::sleep(std::time::Duration::from_millis(300)).await;
     op.accepted("STAND").await;
+}
+
+#[tokio::test]
+async fn a_flood_of_other_commands_never_crowds_out_stop_and_estop() {
+    let server = server().await;
+    let mut op = Client::operator(&server).await;
+    // 60 quick commands empty the bucket (40), then STOP and E-STOP come at once.
+    for id in 1..=60u64 {
+        op.send_json(&json!({"type": "command", "id": id, "command": "SPEED_UP"})).await;
+    }
+    op.send_json(&json!({"type": "command", "id": 61, "command": "STOP"})).await;
+    op.send_json(&json!({"type": "command", "id": 62, "command": "ESTOP"})).await;
+    let (mut limited, mut stop, mut estop) = (0, None, None);
+    while stop.is_none() || estop.is_none() {
+        let message = op.next_non_state().await.expect("the server keeps answering");
+        match (message["type"].as_str(), message["id"].as_u64()) {
+            (Some("ack"), Some(61)) => stop = Some(message["status"].clone()),
+            (Some("ack"), Some(62)) => estop = Some(message["status"].clone()),
+            (Some("error"), _) if message["code"] == "rate_limited" => limited += 1,
+            _ => {}
+        }
+    }
+    assert!(limited > 0, "the burst before them was over the rate");
+    assert_eq!(stop.unwrap(), "accepted", "STOP has a bucket of its own");
+    assert_eq!(estop.unwrap(), "accepted", "so has E-STOP");
+    let (state, latched) = op.until(1.0, |s| s["mode"] == "estop").await;
+    assert!(latched, "the robot is in estop: {}", state["mode"]);
 }

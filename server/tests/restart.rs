@@ -11,7 +11,7 @@ use futures_util::{SinkExt, StreamExt};
 use serde_json::{Value, json};
 use tokio_tungstenite::tungstenite::Message;
 
-const TOKEN: &str = "restart-operator";
+const TOKEN: &str = "restart-operator-token-of-the-test";
 
 fn serve(low: &str, log: &std::path::Path) -> (Killed, String) {
     let log = log.to_string_lossy().into_owned();

@@ -274,17 +274,37 @@ pub fn spawn_with_gestures(
     Ok((link, worker))
 }
 
+/// The robot time the simulation should have reached: the wall clock since a start, times the
+/// real-time factor. After a stall longer than [`MAX_LAG`] (an overloaded machine, a process
+/// that was stopped) it starts again from now, so the robot never races to catch up.
+#[derive(Debug, Clone, Copy)]
+struct Pace {
+    clock_start: Instant,
+    sim_start: f64,
+    realtime_factor: f64,
+}
+
+impl Pace {
+    fn new(now: Instant, robot_time: f64, realtime_factor: f64) -> Self {
+        Pace { clock_start: now, sim_start: robot_time, realtime_factor }
+    }
+
+    /// The robot time to step to at wall time `now`, the robot being at `robot_time`.
+    fn target(&mut self, now: Instant, robot_time: f64) -> f64 {
+        let target = self.sim_start + now.duration_since(self.clock_start).as_secs_f64() * self.realtime_factor;
+        if target - robot_time > MAX_LAG {
+            *self = Pace::new(now, robot_time, self.realtime_factor);
+            return robot_time;
+        }
+        target
+    }
+}
+
 fn run(mut robot: SimulatedGo1, end: BackendEnd, realtime_factor: f64, stop: &AtomicBool) {
-    let mut clock_start = Instant::now();
-    let mut sim_start = robot.time();
+    let mut pace = Pace::new(Instant::now(), robot.time(), realtime_factor);
     let mut latency = None;
     while !stop.load(Ordering::Relaxed) {
-        let target = sim_start + clock_start.elapsed().as_secs_f64() * realtime_factor;
-        if target - robot.time() > MAX_LAG {
-            // Too far behind (machine overloaded): let the wall clock go rather than race.
-            clock_start = Instant::now();
-            sim_start = robot.time();
-        }
+        let target = pace.target(Instant::now(), robot.time());
         while robot.time() < target {
             loop {
                 match end.commands.try_recv() {
@@ -302,5 +322,24 @@ fn run(mut robot: SimulatedGo1, end: BackendEnd, realtime_factor: f64, stop: &At
         snapshot.last_command_latency = latency;
         end.publish(&snapshot);
         std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_pace_follows_the_wall_clock_and_restarts_from_now_after_a_stall() {
+        let start = Instant::now();
+        let mut pace = Pace::new(start, 10.0, 1.0);
+        let at = |ms: u64| start + Duration::from_millis(ms);
+        assert!((pace.target(at(20), 10.0) - 10.02).abs() < 1e-9, "20 ms of wall time, 20 ms of robot time");
+        // The process was stopped for 2 s: no 2 s of robot time in one go.
+        assert_eq!(pace.target(at(2020), 10.02), 10.02, "nothing to catch up");
+        // …and from then on real time again, from the moment it resumed.
+        assert!((pace.target(at(2040), 10.02) - 10.04).abs() < 1e-9);
+        let mut fast = Pace::new(start, 0.0, 2.0);
+        assert!((fast.target(at(30), 0.0) - 0.06).abs() < 1e-9, "a real-time factor of 2");
     }
 }

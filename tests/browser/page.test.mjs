@@ -170,25 +170,16 @@ test('the viewer page watches and offers only the E-stop', async () => {
 });
 
 test('a second page with the operator link asks for control and the operator hands it over', async () => {
-  // On 2 cores the first page's renderer can starve while the second loads, stop reading its
-  // socket, miss pings and be dropped by the 500 ms deadman (correctly): then the second page
-  // finds control free. That is not the hand-over under test, so the set-up is tried again.
-  let first;
-  let second;
-  for (let attempt = 1; ; attempt++) {
-    first = await openPage(operatorLink);
-    await first.waitForFunction(() => window.pawlink.isOperator(), null, { timeout: 20000 });
-    second = await openPage(operatorLink);
-    await second.waitForFunction(() => document.getElementById('connection').dataset.state === 'connected', null, { timeout: 20000 });
-    const firstKept = await first.evaluate(() => window.pawlink.isOperator());
-    const secondHas = await second.evaluate(() => window.pawlink.isOperator());
-    if (firstKept && !secondHas) break;
-    assert.ok(attempt < 3, 'the first page kept control while a second one loaded, in one of three tries');
-    console.log(`# set-up try ${attempt}: the first page lost control to the deadman while the second loaded; again`);
-    await first.context().close();
-    await second.context().close();
-    await new Promise((r) => setTimeout(r, 1000));
-  }
+  // The operator has the page open and loaded (the 3D view drawing the robot) when a second page
+  // with the link appears. While the first page is still starting its 3D view (wasm, shaders and
+  // meshes on its main thread, 250–400 ms tasks alone), a second page loading beside it on 2 cores
+  // stretched those tasks to ~1 s, and the first page then answered no ping for the deadman's
+  // 500 ms (measured: 4 of 8 set-ups dropped it; once loaded, 0 of 10, longest stall 430 ms).
+  const first = await openPage(operatorLink);
+  await first.waitForFunction(() => window.pawlink.isOperator() && window.pawlinkViewer.ready, null, { timeout: 30000 });
+  const second = await openPage(operatorLink);
+  await second.waitForFunction(() => document.getElementById('connection').dataset.state === 'connected', null, { timeout: 20000 });
+  assert.equal(await first.evaluate(() => window.pawlink.isOperator()), true, 'the first page keeps control');
   await second.locator('#ask-control').waitFor({ state: 'visible', timeout: 20000 });
   assert.match(await second.locator('#role').innerText(), /Watching/);
   await second.locator('#ask-control').click();

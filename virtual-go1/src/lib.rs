@@ -267,7 +267,7 @@ fn run(
             Level::High => {
                 let mut state = state::high_state(&robot.snapshot(), emulator.mode());
                 now.faults.distort_high(&mut state);
-                (state.encode(CrcForm::Plain), high_peer, &high_socket)
+                (state.encode(CrcForm::Encrypted), high_peer, &high_socket)
             }
             Level::Low => {
                 let mut state = state::low_state(&robot.snapshot());

@@ -4,9 +4,11 @@
 //!
 //! The face is scikit-image's astronaut portrait, taken from the package's wheel; the mesh
 //! comes from MediaPipe Face Mesh (the `mediapipe` wheel) in a small environment of its own,
-//! `.cache/media-venv`. The output is remade when the tool or its requirements change.
+//! `.cache/media-venv`. The output is remade when the tool or its requirements change, and kept
+//! under `~/.cache/pawlink` (keyed by both) so that later checkouts and CI runs copy it instead
+//! of spending minutes rendering it again.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::setup::{WHEEL_DIR, download_wheel};
 use crate::shell::{fingerprint, run};
@@ -24,17 +26,30 @@ const MEDIAPIPE: &str = "mediapipe==0.10.21";
 pub fn ensure(root: &Path) -> Result<(), String> {
     let read = |p: &str| std::fs::read_to_string(root.join(p)).map_err(|e| format!("{p}: {e}"));
     let stamp = fingerprint(&format!("{}{}", read(TOOL)?, read(REQUIREMENTS)?));
-    let stamp_file = root.join(HEAD_MEDIA).join("made-by");
-    if std::fs::read_to_string(&stamp_file).is_ok_and(|s| s == stamp) {
+    let out = root.join(HEAD_MEDIA);
+    if is_made(&out, &stamp) {
         return Ok(());
     }
-    let python = venv(root)?;
-    portrait(root)?;
-    let out = root.join(HEAD_MEDIA);
+    let home = std::env::var_os("HOME").map(PathBuf::from).ok_or("HOME is not set")?;
+    let kept = home.join(".cache/pawlink").join(format!("head-media-{}", &stamp[..12]));
+    if !is_made(&kept, &stamp) {
+        let python = venv(root)?;
+        portrait(root)?;
+        let _ = std::fs::remove_dir_all(&kept);
+        println!("making the head-gesture media (a few minutes, once per machine)…");
+        run(root, &python, &[TOOL, PORTRAIT, &kept.to_string_lossy()])?;
+        std::fs::write(kept.join(MADE_BY), &stamp).map_err(|e| e.to_string())?;
+    }
     let _ = std::fs::remove_dir_all(&out);
-    println!("making the head-gesture media (a few minutes)…");
-    run(root, &python, &[TOOL, PORTRAIT, HEAD_MEDIA])?;
-    std::fs::write(&stamp_file, stamp).map_err(|e| e.to_string())
+    std::fs::create_dir_all(out.parent().expect("a parent")).map_err(|e| e.to_string())?;
+    run(root, "cp", &["-r", &kept.to_string_lossy(), &out.to_string_lossy()])
+}
+
+/// The stamp file, written last: media with it are complete.
+const MADE_BY: &str = "made-by";
+
+fn is_made(dir: &Path, stamp: &str) -> bool {
+    std::fs::read_to_string(dir.join(MADE_BY)).is_ok_and(|s| s == stamp)
 }
 
 /// The tool's Python, with mediapipe from its wheel and the pinned requirements.

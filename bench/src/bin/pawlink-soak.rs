@@ -20,7 +20,7 @@ use futures_util::{SinkExt, StreamExt};
 use serde_json::{Value, json};
 use tokio_tungstenite::tungstenite::Message;
 
-const TOKEN: &str = "soak-operator-token";
+const TOKEN: &str = "soak-operator-token-of-the-benchmark";
 /// Commands the operator cycles through: postures, speed, walking and stopping.
 const CYCLE: [&str; 8] = ["STAND", "SPEED_UP", "MOVE_FWD", "STOP", "SPEED_DOWN", "TURN_LEFT", "STOP", "SIT"];
 

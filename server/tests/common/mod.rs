@@ -23,7 +23,7 @@ pub async fn server() -> RunningServer {
 
 pub async fn server_with(mut config: ServerConfig) -> RunningServer {
     config.bind = "127.0.0.1:0".parse().unwrap();
-    config.operator_token = Some("operator-secret".into());
+    config.operator_token = Some("operator-secret-of-the-server-tests".into());
     pawlink_server::start(config).await.expect("server starts")
 }
 
@@ -107,7 +107,7 @@ impl Client {
     }
 
     pub async fn operator(server: &RunningServer) -> Client {
-        let (client, welcome) = Client::hello(server, "operator", Some("operator-secret")).await;
+        let (client, welcome) = Client::hello(server, "operator", Some("operator-secret-of-the-server-tests")).await;
         assert_eq!(welcome["type"], "welcome", "{welcome}");
         assert_eq!(welcome["role"], "operator");
         client

@@ -27,6 +27,7 @@ slow sway of a degree or two, seeded, so the output is the same on every run.
 
 import json
 import math
+import multiprocessing
 import os
 import sys
 
@@ -231,6 +232,53 @@ def write_y4m(path, frames):
             f.write(b"FRAME\n" + yuv.tobytes())
 
 
+# Each worker process's scene, output folder and face detector (`start_worker`).
+SCENE = None
+OUT_DIR = None
+DETECTOR = None
+
+
+def start_worker(image, mesh, tris, out_dir):
+    """Set up a worker process (started fresh: MediaPipe's threads do not survive a fork)."""
+    global SCENE, OUT_DIR, DETECTOR
+    SCENE, OUT_DIR = Scene(image, mesh, tris), out_dir
+    DETECTOR = mp.solutions.face_detection.FaceDetection(model_selection=0, min_detection_confidence=0.5)
+
+
+def make_sequence(job):
+    """Render sequence `job` = (index, (name, command, motion)) and write its files; its manifest
+    entry and the landmark sources written."""
+    index, (name, command, motion) = job
+    scene, out_dir = SCENE, OUT_DIR
+    rng = np.random.default_rng(1000 + index)
+    sway_pitch, sway_yaw = sway(rng, len(motion))
+    lines = {"keypoints": [], "mesh": [], "detected": []}
+    frames = []
+    for i, (pitch, yaw, roll, shift) in enumerate(motion):
+        points = scene.turned(pitch + sway_pitch[i], yaw + sway_yaw[i])
+        view = scene.view(roll, shift)
+        on_frame = np.c_[points[:, :2], np.ones(len(points))] @ view.T
+        source = scene.render(points)
+        frame = cv2.warpAffine(source, view, (WIDTH, HEIGHT), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        frames.append(frame)
+        t_ms = round(i * 1000 / FPS, 1)
+        jitter = rng.normal(0, NOISE * WIDTH, on_frame.shape)
+        noisy = on_frame + jitter
+        lines["mesh"].append({"t_ms": t_ms, "face": normalised(noisy), "image_size": [WIDTH, HEIGHT]})
+        lines["keypoints"].append({"t_ms": t_ms, "face": normalised(keypoints(noisy)), "image_size": [WIDTH, HEIGHT]})
+        found = DETECTOR.process(cv2.cvtColor(frame, cv2.COLOR_BGR2RGB)).detections
+        face = [] if not found else [[round(k.x, 5), round(k.y, 5)] for k in found[0].location_data.relative_keypoints]
+        lines["detected"].append({"t_ms": t_ms, "face": face, "image_size": [WIDTH, HEIGHT]})
+    for source, rows in lines.items():
+        with open(os.path.join(out_dir, f"{name}.{source}.jsonl"), "w") as f:
+            f.writelines(json.dumps(r) + "\n" for r in rows)
+    if name in VIDEOS:
+        write_y4m(os.path.join(out_dir, f"{name}.y4m"), frames)
+    seen = sum(1 for r in lines["detected"] if r["face"])
+    print(f"{name}: {len(motion)} frames, face detected in {seen}", flush=True)
+    return {"name": name, "command": command, "frames": len(motion), "detected_frames": seen}, list(lines)
+
+
 def main():
     portrait, out_dir = sys.argv[1], sys.argv[2]
     os.makedirs(out_dir, exist_ok=True)
@@ -242,39 +290,15 @@ def main():
         json.dump({"portrait": os.path.basename(portrait), "image_size": [image.shape[1], image.shape[0]],
                    "points": [[round(float(v), 3) for v in p] for p in mesh]}, f)
     tris = triangles_of(mp.solutions.face_mesh_connections.FACEMESH_TESSELATION)
-    scene = Scene(image, mesh, tris)
-    detector = mp.solutions.face_detection.FaceDetection(model_selection=0, min_detection_confidence=0.5)
-    manifest = []
-    for index, (name, command, motion) in enumerate(sequences()):
-        rng = np.random.default_rng(1000 + index)
-        sway_pitch, sway_yaw = sway(rng, len(motion))
-        lines = {"keypoints": [], "mesh": [], "detected": []}
-        frames = []
-        for i, (pitch, yaw, roll, shift) in enumerate(motion):
-            points = scene.turned(pitch + sway_pitch[i], yaw + sway_yaw[i])
-            view = scene.view(roll, shift)
-            on_frame = np.c_[points[:, :2], np.ones(len(points))] @ view.T
-            source = scene.render(points)
-            frame = cv2.warpAffine(source, view, (WIDTH, HEIGHT), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-            frames.append(frame)
-            t_ms = round(i * 1000 / FPS, 1)
-            jitter = rng.normal(0, NOISE * WIDTH, on_frame.shape)
-            noisy = on_frame + jitter
-            lines["mesh"].append({"t_ms": t_ms, "face": normalised(noisy), "image_size": [WIDTH, HEIGHT]})
-            lines["keypoints"].append({"t_ms": t_ms, "face": normalised(keypoints(noisy)), "image_size": [WIDTH, HEIGHT]})
-            found = detector.process(cv2.cvtColor(frame, cv2.COLOR_BGR2RGB)).detections
-            face = [] if not found else [[round(k.x, 5), round(k.y, 5)] for k in found[0].location_data.relative_keypoints]
-            lines["detected"].append({"t_ms": t_ms, "face": face, "image_size": [WIDTH, HEIGHT]})
-        for source, rows in lines.items():
-            with open(os.path.join(out_dir, f"{name}.{source}.jsonl"), "w") as f:
-                f.writelines(json.dumps(r) + "\n" for r in rows)
-        if name in VIDEOS:
-            write_y4m(os.path.join(out_dir, f"{name}.y4m"), frames)
-        seen = sum(1 for r in lines["detected"] if r["face"])
-        manifest.append({"name": name, "command": command, "frames": len(motion), "detected_frames": seen})
-        print(f"{name}: {len(motion)} frames, face detected in {seen}", flush=True)
+    # The sequences are independent (each has its own seed): one process per core; the manifest
+    # keeps the sequences' order.
+    context = multiprocessing.get_context("spawn")
+    with context.Pool(os.cpu_count() or 1, initializer=start_worker, initargs=(image, mesh, tris, out_dir)) as pool:
+        made = pool.map(make_sequence, list(enumerate(sequences())), chunksize=1)
+    manifest = [entry for entry, _ in made]
+    sources = made[0][1]
     with open(os.path.join(out_dir, "manifest.json"), "w") as f:
-        json.dump({"sources": list(lines), "sequences": manifest}, f, indent=1)
+        json.dump({"sources": sources, "sequences": manifest}, f, indent=1)
 
 
 if __name__ == "__main__":
