@@ -131,7 +131,10 @@ fn recording_path(app: &AppState, name: &str) -> Result<std::path::PathBuf, Resp
         app.refusal("bad_path", None, None, format!("recording {}", name.chars().take(100).collect::<String>()));
         return Err(not_found());
     }
-    Some(dir.join(name)).filter(|p| p.is_file()).ok_or_else(not_found)
+    // A plain file only: a link placed in the folder is not followed.
+    let path = dir.join(name);
+    let plain = std::fs::symlink_metadata(&path).is_ok_and(|m| m.file_type().is_file());
+    plain.then_some(path).ok_or_else(not_found)
 }
 
 /// `GET /history/recordings/{name}`: the MCAP file, as a download.

@@ -164,7 +164,7 @@ pub fn valid_name(name: &str) -> bool {
         .is_some_and(|stem| !stem.is_empty() && stem.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_'))
 }
 
-/// The recordings in `dir`, newest first.
+/// The recordings in `dir` (plain files; links are not followed), newest first.
 pub fn list(dir: &Path) -> Vec<Recording> {
     let mut found: Vec<Recording> = std::fs::read_dir(dir)
         .into_iter()
@@ -172,7 +172,8 @@ pub fn list(dir: &Path) -> Vec<Recording> {
         .filter_map(Result::ok)
         .filter_map(|entry| {
             let name = entry.file_name().to_string_lossy().into_owned();
-            let meta = entry.metadata().ok()?;
+            // Not followed: a link placed here is not a recording of this folder.
+            let meta = entry.metadata().ok().filter(|m| m.file_type().is_file())?;
             let modified = meta.modified().ok()?.duration_since(UNIX_EPOCH).ok()?.as_millis() as i64;
             valid_name(&name).then_some(Recording { name, bytes: meta.len(), modified_ms: modified })
         })

@@ -159,6 +159,25 @@ impl Session {
         }
     }
 
+    /// A frame the websocket layer refused ends the connection: with its close code and a logged
+    /// refusal where the client broke a rule (too large, not UTF-8, the protocol). The close frame
+    /// is best effort: a client still sending a huge frame usually sees the connection reset first.
+    fn on_broken_frame(&self, e: &axum::Error) {
+        let text = e.to_string();
+        if text.contains("limit exceeded") {
+            self.app.refusal("frame_too_large", Some(self.client), Some(self.peer), "a frame over 64 KiB");
+            self.close(close_code::SIZE, "frame larger than 64 KiB");
+        } else if text.contains("UTF-8") {
+            self.app.refusal("invalid_utf8", Some(self.client), Some(self.peer), "a text frame that is not UTF-8");
+            self.close(close_code::INVALID, "text frames must be UTF-8");
+        } else if text.contains("protocol error") {
+            let detail: String = text.chars().take(200).collect();
+            self.app.refusal("protocol_violation", Some(self.client), Some(self.peer), detail);
+            self.close(close_code::PROTOCOL, "websocket protocol error");
+        }
+        tracing::info!(client = self.client, error = %e, "connection error");
+    }
+
     /// Wait for `hello`, check it, claim the operator slot; `None` if the connection was refused.
     async fn handshake(&mut self) -> Option<Role> {
         let first = match tokio::time::timeout(HELLO_TIMEOUT, self.stream.next()).await {
@@ -166,7 +185,11 @@ impl Session {
                 self.refuse(ErrorCode::HelloRequired, "no hello within 5 s");
                 return None;
             }
-            Ok(None | Some(Err(_))) => return None,
+            Ok(None) => return None,
+            Ok(Some(Err(e))) => {
+                self.on_broken_frame(&e);
+                return None;
+            }
             Ok(Some(Ok(Message::Text(text)))) => text,
             Ok(Some(Ok(_))) => {
                 self.refuse(ErrorCode::HelloRequired, "the first message must be a text hello");
@@ -240,14 +263,7 @@ impl Session {
                     match incoming {
                         None | Some(Ok(Message::Close(_))) => return,
                         Some(Err(e)) => {
-                            // Oversized frames end here. The close frame is best effort: a client still
-                            // sending its huge frame usually sees the connection reset first.
-                            let too_big = e.to_string().contains("limit exceeded");
-                            if too_big {
-                                self.app.refusal("frame_too_large", Some(self.client), Some(self.peer), "a frame over 64 KiB");
-                                self.close(close_code::SIZE, "frame larger than 64 KiB");
-                            }
-                            tracing::info!(client = self.client, error = %e, "connection error");
+                            self.on_broken_frame(&e);
                             return;
                         }
                         Some(Ok(Message::Text(text))) => {

@@ -211,6 +211,14 @@ async fn a_server_killed_with_sigkill_keeps_every_acknowledged_command() {
     let listed: Value = serde_json::from_str(body(&answer)).unwrap();
     let names: Vec<&str> = listed["recordings"].as_array().unwrap().iter().filter_map(|r| r["name"].as_str()).collect();
     assert!(names.contains(&"session-1.mcap") && names.contains(&"session-2.mcap"), "{names:?}");
+    // A link placed in the recordings folder is neither listed nor served (links are not followed).
+    let outside = log.with_extension("outside.mcap");
+    std::fs::write(&outside, "not a recording of this folder").unwrap();
+    std::os::unix::fs::symlink(&outside, log.with_extension("recordings").join("linked.mcap")).unwrap();
+    let answer = tokio::task::spawn_blocking(move || http_get(addr, "/history/recordings.json")).await.unwrap();
+    assert!(!body(&answer).contains("linked.mcap"), "{answer}");
+    let answer = tokio::task::spawn_blocking(move || http_get(addr, "/history/recordings/linked.mcap")).await.unwrap();
+    assert!(answer.contains(" 404 "), "{answer}");
     let status = Command::new("kill").args(["-TERM", &again.id().to_string()]).status().unwrap();
     assert!(status.success());
     assert!(again.wait().unwrap().success(), "a clean exit on SIGTERM");

@@ -226,3 +226,99 @@ async fn a_flood_of_other_commands_never_crowds_out_stop_and_estop() {
     let (state, latched) = op.until(1.0, |s| s["mode"] == "estop").await;
     assert!(latched, "the robot is in estop: {}", state["mode"]);
 }
+
+/// A websocket client over a plain TCP socket, to send frames no library would send.
+mod raw {
+    use std::io::{Read, Write};
+    use std::net::{SocketAddr, TcpStream};
+    use std::time::Duration;
+
+    pub struct Raw(TcpStream);
+
+    impl Raw {
+        /// Upgrade and say hello as a viewer.
+        pub fn viewer(addr: SocketAddr) -> Raw {
+            let mut raw = Raw::connect(addr);
+            raw.send(0x81, br#"{"type":"hello","role":"viewer"}"#);
+            raw
+        }
+
+        /// Upgrade, and say nothing yet.
+        pub fn connect(addr: SocketAddr) -> Raw {
+            let mut stream = TcpStream::connect(addr).unwrap();
+            stream.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+            write!(
+                stream,
+                "GET /ws HTTP/1.1\r\nHost: {addr}\r\nOrigin: http://{addr}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n\
+                 Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n"
+            )
+            .unwrap();
+            let mut head = Vec::new();
+            let mut byte = [0u8; 1];
+            while !head.ends_with(b"\r\n\r\n") {
+                stream.read_exact(&mut byte).unwrap();
+                head.push(byte[0]);
+            }
+            assert!(String::from_utf8_lossy(&head).starts_with("HTTP/1.1 101"), "upgraded");
+            Raw(stream)
+        }
+
+        /// One masked frame with the first byte `first` (FIN, RSV bits, opcode).
+        pub fn send(&mut self, first: u8, payload: &[u8]) {
+            assert!(payload.len() < 126);
+            let mask = [1u8, 2, 3, 4];
+            let mut frame = vec![first, 0x80 | payload.len() as u8];
+            frame.extend_from_slice(&mask);
+            frame.extend(payload.iter().enumerate().map(|(i, b)| b ^ mask[i % 4]));
+            self.0.write_all(&frame).unwrap();
+        }
+
+        /// Read frames until a close frame; its code (`None` when the connection ends first).
+        pub fn close_code(&mut self) -> Option<u16> {
+            loop {
+                let mut head = [0u8; 2];
+                self.0.read_exact(&mut head).ok()?;
+                let mut len = u64::from(head[1] & 0x7f);
+                if len == 126 {
+                    let mut l = [0u8; 2];
+                    self.0.read_exact(&mut l).ok()?;
+                    len = u64::from(u16::from_be_bytes(l));
+                } else if len == 127 {
+                    let mut l = [0u8; 8];
+                    self.0.read_exact(&mut l).ok()?;
+                    len = u64::from_be_bytes(l);
+                }
+                let mut payload = vec![0u8; len as usize];
+                self.0.read_exact(&mut payload).ok()?;
+                if head[0] & 0x0f == 0x8 {
+                    return (payload.len() >= 2).then(|| u16::from_be_bytes([payload[0], payload[1]]));
+                }
+            }
+        }
+    }
+}
+
+#[tokio::test]
+async fn invalid_utf8_and_reserved_bits_get_their_close_codes() {
+    let server = server().await;
+    let addr = server.addr;
+    let codes = tokio::task::spawn_blocking(move || {
+        let mut utf8 = raw::Raw::viewer(addr);
+        utf8.send(0x81, &[b'{', 0xff, 0xfe, b'}']);
+        let mut rsv = raw::Raw::viewer(addr);
+        rsv.send(0x81 | 0x40, br#"{"type":"ping"}"#);
+        let mut first = raw::Raw::connect(addr);
+        first.send(0x81, &[0xc0, 0x80]);
+        (utf8.close_code(), rsv.close_code(), first.close_code())
+    })
+    .await
+    .unwrap();
+    assert_eq!(
+        codes,
+        (Some(1007), Some(1002), Some(1007)),
+        "1007 for invalid UTF-8 (before hello too), 1002 for a protocol error"
+    );
+    // Everyone else is served as before.
+    let mut op = Client::operator(&server).await;
+    op.accepted("STAND").await;
+}
