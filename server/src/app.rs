@@ -3,7 +3,7 @@
 use std::net::SocketAddr;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::SystemTime;
+use std::time::{Instant, SystemTime};
 
 use axum::Router;
 use axum::http::{HeaderValue, header};
@@ -15,6 +15,7 @@ use tokio::task::JoinHandle;
 use crate::arbiter::{Arbiter, ArbiterConfig};
 use crate::auth::{Tokens, generate_token};
 use crate::control::{self, ControlHandle};
+use crate::limits::{DETAIL_BYTES, clip};
 
 /// Which robot the server drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -170,6 +171,7 @@ pub struct AppState {
     pub recordings: Option<std::path::PathBuf>,
     operator: Mutex<Option<OperatorSlot>>,
     next_client: AtomicU64,
+    refusal_rows: Mutex<crate::limits::RefusalRows>,
 }
 
 impl AppState {
@@ -180,10 +182,17 @@ impl AppState {
         }
     }
 
-    /// Count and log a refused request.
+    /// Count a refused request and log it with its detail cut to [`DETAIL_BYTES`], unless its
+    /// address (or everyone) has written too many such rows lately: then it is only counted.
     pub fn refusal(&self, kind: &str, client: Option<u64>, peer: Option<SocketAddr>, detail: impl Into<String>) {
-        if let Some(log) = &self.event_log {
-            log.refusal(kind, client, peer.map(|p| p.to_string()), detail.into());
+        let Some(log) = &self.event_log else { return };
+        let written =
+            self.refusal_rows.lock().unwrap_or_else(|e| e.into_inner()).allow(peer.map(|p| p.ip()), Instant::now());
+        if written {
+            let detail = clip(&detail.into(), DETAIL_BYTES).into_owned();
+            log.refusal(kind, client, peer.map(|p| p.to_string()), detail);
+        } else {
+            log.count_refusal(kind);
         }
     }
 
@@ -509,6 +518,7 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         recordings: config.recordings.clone(),
         operator: Mutex::new(None),
         next_client: AtomicU64::new(0),
+        refusal_rows: Mutex::new(crate::limits::RefusalRows::default()),
     });
     let listener = tokio::net::TcpListener::bind(config.bind)
         .await

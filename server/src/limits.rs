@@ -1,6 +1,9 @@
-//! Guards at the edge of a session: the Origin check of the websocket upgrade and the
-//! per-connection message rate limit.
+//! Guards at the edge of a session: the Origin check of the websocket upgrade, the
+//! per-connection message rate limit, and the bounds on what a refused request may write.
 
+use std::borrow::Cow;
+use std::collections::HashMap;
+use std::net::IpAddr;
 use std::time::Instant;
 
 use axum::http::{HeaderMap, header};
@@ -57,6 +60,62 @@ impl RateLimit {
     }
 }
 
+/// Bytes of a refusal's detail kept in the event log and on standard error.
+pub const DETAIL_BYTES: usize = 200;
+/// Bytes of a close frame's reason (the websocket protocol allows 123).
+pub const CLOSE_REASON_BYTES: usize = 123;
+
+/// `text` cut to at most `max_bytes` bytes on a character boundary, ending in "…" when cut.
+pub fn clip(text: &str, max_bytes: usize) -> Cow<'_, str> {
+    if text.len() <= max_bytes {
+        return Cow::Borrowed(text);
+    }
+    let ellipsis = "…";
+    let mut end = max_bytes.saturating_sub(ellipsis.len());
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    Cow::Owned(format!("{}{ellipsis}", &text[..end]))
+}
+
+/// Refusal rows one address may write: a second's worth on average, and at once.
+const ROWS_PER_ADDRESS: (f64, f64) = (2.0, 20.0);
+/// Refusal rows all addresses together may write.
+const ROWS_OVERALL: (f64, f64) = (20.0, 200.0);
+/// Addresses remembered; beyond this the table starts afresh (the overall bucket still holds).
+const ADDRESSES: usize = 4096;
+
+/// Which refused requests get a row of their own in the event log, so that a flood of them
+/// cannot fill the disk: a bucket per address and one for all; the others are only counted.
+#[derive(Debug)]
+pub struct RefusalRows {
+    per_address: HashMap<IpAddr, RateLimit>,
+    overall: RateLimit,
+}
+
+impl Default for RefusalRows {
+    fn default() -> Self {
+        RefusalRows { per_address: HashMap::new(), overall: RateLimit::new(ROWS_OVERALL.0, ROWS_OVERALL.1) }
+    }
+}
+
+impl RefusalRows {
+    /// Whether a refusal from `peer` at `now` is written (`false`: count it only).
+    pub fn allow(&mut self, peer: Option<IpAddr>, now: Instant) -> bool {
+        if let Some(ip) = peer {
+            if self.per_address.len() >= ADDRESSES && !self.per_address.contains_key(&ip) {
+                self.per_address.clear();
+            }
+            let bucket =
+                self.per_address.entry(ip).or_insert_with(|| RateLimit::new(ROWS_PER_ADDRESS.0, ROWS_PER_ADDRESS.1));
+            if !bucket.allow(now) {
+                return false;
+            }
+        }
+        self.overall.allow(now)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -79,6 +138,28 @@ mod tests {
         assert!(!origin_allowed(&headers(Some("http://evil.example"), "127.0.0.1:8080")));
         assert!(!origin_allowed(&headers(Some("http://127.0.0.1:9999"), "127.0.0.1:8080")));
         assert!(!origin_allowed(&headers(Some("null"), "127.0.0.1:8080")));
+    }
+
+    #[test]
+    fn clipping_keeps_short_text_and_cuts_on_a_character_boundary() {
+        assert_eq!(clip("short", 10), "short");
+        let accents = "é".repeat(100);
+        let cut = clip(&accents, 11);
+        assert!(cut.len() <= 11 && cut.ends_with('…'), "{cut}");
+        assert_eq!(clip(&"x".repeat(65_000), DETAIL_BYTES).len(), DETAIL_BYTES);
+    }
+
+    #[test]
+    fn refusal_rows_are_bounded_per_address_and_overall() {
+        let mut rows = RefusalRows::default();
+        let now = Instant::now();
+        let one: IpAddr = "127.0.0.1".parse().unwrap();
+        let written = (0..200).filter(|_| rows.allow(Some(one), now)).count();
+        assert_eq!(written, 20, "one address: its burst, then nothing at the same instant");
+        let others = (0..1000u32).filter(|i| rows.allow(Some(IpAddr::from(i.to_be_bytes())), now)).count();
+        assert_eq!(others, 180, "all addresses together: the overall burst");
+        let later = now + std::time::Duration::from_secs(1);
+        assert!(rows.allow(Some(one), later), "the address's bucket refills");
     }
 
     #[test]

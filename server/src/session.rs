@@ -24,7 +24,7 @@ use crate::AppState;
 use crate::arbiter::{Rejection, SPEED_LEVELS};
 use crate::event_log::{Category, Entry};
 use crate::handover::Directive;
-use crate::limits::{RateLimit, origin_allowed};
+use crate::limits::{CLOSE_REASON_BYTES, DETAIL_BYTES, RateLimit, clip, origin_allowed};
 use crate::outbox::Outbox;
 
 /// How long a new connection may take to say `hello`.
@@ -123,12 +123,13 @@ impl Session {
     }
 
     fn close(&self, code: u16, reason: &str) {
-        let frame = CloseFrame { code, reason: Utf8Bytes::from(reason.to_owned()) };
+        let frame = CloseFrame { code, reason: Utf8Bytes::from(clip(reason, CLOSE_REASON_BYTES).into_owned()) };
         self.send(Message::Close(Some(frame)));
     }
 
     /// Refuse the handshake: an error message, then a close frame with the same reason.
     fn refuse(&self, code: ErrorCode, reason: &str) {
+        let reason: &str = &clip(reason, DETAIL_BYTES);
         tracing::info!(client = self.client, peer = %self.peer, reason, "connection refused");
         self.app.refusal(&code_name(code), Some(self.client), Some(self.peer), reason);
         self.send_error(code, reason);

@@ -230,3 +230,46 @@ async fn a_server_killed_with_sigkill_keeps_every_acknowledged_command() {
     let first: Value = serde_json::from_str(states.lines().next().unwrap()).unwrap();
     assert_eq!(first["type"], "state");
 }
+
+/// The event log's files (database and write-ahead log), in bytes.
+fn log_bytes(path: &std::path::Path) -> u64 {
+    ["", "-wal"].iter().filter_map(|s| std::fs::metadata(format!("{}{s}", path.display())).ok()).map(|m| m.len()).sum()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_flood_of_huge_refused_hellos_grows_the_log_by_little_and_every_one_is_counted() {
+    let path = temp_log("flood");
+    let config = pawlink_server::ServerConfig { event_log: Some(path.clone()), ..Default::default() };
+    let server = server_with(config).await;
+    let addr = server.addr;
+    tokio::time::sleep(std::time::Duration::from_millis(500)).await;
+    let before = log_bytes(&path);
+    let huge = json!({"type": "x".repeat(65_000)}).to_string();
+    for _ in 0..200 {
+        let mut client = Client::raw(&server).await;
+        client.send_text(&huge).await;
+        while client.next().await.is_some() {}
+    }
+    let mut counted = 0;
+    for _ in 0..50 {
+        let health = tokio::task::spawn_blocking(move || http_get(addr, "/healthz")).await.unwrap();
+        let health: Value = serde_json::from_str(body(&health)).unwrap();
+        counted = health["refused"].as_object().unwrap().values().filter_map(Value::as_u64).sum::<u64>();
+        if counted >= 200 {
+            break;
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+    }
+    assert_eq!(counted, 200, "every refusal is counted");
+    tokio::time::sleep(std::time::Duration::from_millis(500)).await;
+    let grown = log_bytes(&path).saturating_sub(before);
+    println!("200 refused 65 KB hellos grew the log by {grown} bytes");
+    assert!(grown < 1_000_000, "200 refused 65 KB hellos grew the log by {grown} bytes");
+    let rows = tokio::task::spawn_blocking(move || http_get(addr, "/history/events.json?category=refusal&limit=10000"))
+        .await
+        .unwrap();
+    let rows: Value = serde_json::from_str(body(&rows)).unwrap();
+    let rows = rows["rows"].as_array().unwrap();
+    assert!(!rows.is_empty() && rows.len() < 200, "rows written for some, counted for all: {}", rows.len());
+    assert!(rows.iter().all(|r| r.to_string().len() < 1000), "each row's detail is cut short");
+}
