@@ -374,7 +374,8 @@ async fn security_headers(mut response: axum::response::Response) -> axum::respo
     response
 }
 
-fn router(state: std::sync::Arc<AppState>) -> Router {
+fn router(state: std::sync::Arc<AppState>, port: u16) -> Router {
+    let hosts = HostCheck { app: state.clone(), port };
     Router::new()
         .route("/", get(crate::assets::index))
         .route("/healthz", get(healthz))
@@ -393,7 +394,37 @@ fn router(state: std::sync::Arc<AppState>) -> Router {
         .route("/robot/files/{*path}", get(crate::robot_files::file))
         .route("/{*path}", get(crate::assets::file))
         .with_state(state)
+        .layer(axum::middleware::from_fn_with_state(hosts, check_host))
         .layer(axum::middleware::map_response(security_headers))
+}
+
+/// What [`check_host`] needs: the port the server listens on, and the log for refusals.
+#[derive(Clone)]
+struct HostCheck {
+    app: std::sync::Arc<AppState>,
+    port: u16,
+}
+
+/// Refuse (421) a request whose `Host` is not a name of this server ([`host_allowed`]).
+async fn check_host(
+    axum::extract::State(check): axum::extract::State<HostCheck>,
+    axum::extract::ConnectInfo(peer): axum::extract::ConnectInfo<SocketAddr>,
+    request: axum::extract::Request,
+    next: axum::middleware::Next,
+) -> axum::response::Response {
+    let host = request.headers().get(header::HOST).and_then(|h| h.to_str().ok());
+    if crate::limits::host_allowed(host, check.port) {
+        return next.run(request).await;
+    }
+    let detail = format!("Host {}", host.unwrap_or("(none)"));
+    tracing::warn!(%peer, host = %clip(host.unwrap_or("(none)"), DETAIL_BYTES), "request for another host name refused");
+    check.app.refusal("bad_host", None, Some(peer), detail);
+    use axum::response::IntoResponse;
+    (
+        axum::http::StatusCode::MISDIRECTED_REQUEST,
+        "this server answers to localhost and to its IP addresses only (see docs/security.md)",
+    )
+        .into_response()
 }
 
 /// The gestures a policy library offers, and the library as a backend takes it.
@@ -524,7 +555,7 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         .await
         .map_err(|source| StartError::Bind { addr: config.bind, source })?;
     let addr = listener.local_addr().map_err(|source| StartError::Bind { addr: config.bind, source })?;
-    let app = router(state).into_make_service_with_connect_info::<SocketAddr>();
+    let app = router(state, addr.port()).into_make_service_with_connect_info::<SocketAddr>();
     let (task, tls) = match &config.lan {
         None => {
             use axum::serve::ListenerExt;

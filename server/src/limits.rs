@@ -20,6 +20,27 @@ pub fn origin_allowed(headers: &HeaderMap) -> bool {
     authority.is_some_and(|a| a.eq_ignore_ascii_case(host))
 }
 
+/// Whether a request's `Host` names this server as it is reached: `localhost` or an IP address,
+/// with the server's `port` (a browser leaves out 80 and 443). Any other name is refused: a web
+/// page whose own name is later made to resolve to this machine (DNS rebinding) sends its own
+/// name, and must not get the robot's page, stream or history. These are also the names the
+/// LAN mode's certificate holds.
+pub fn host_allowed(host: Option<&str>, port: u16) -> bool {
+    let Some(host) = host else { return false };
+    let (name, given_port) = match host.rsplit_once(':') {
+        // An IPv6 address without a port ("[::1]") has colons too: only a bracketed one can carry one.
+        Some((name, p)) if !name.contains(':') || name.ends_with(']') => (name, p.parse::<u16>().ok()),
+        _ => (host, None),
+    };
+    let port_ok = match given_port {
+        Some(p) => p == port,
+        None if host.ends_with(']') || !host.contains(':') => port == 80 || port == 443,
+        None => false,
+    };
+    let bare = name.strip_prefix('[').and_then(|n| n.strip_suffix(']')).unwrap_or(name);
+    port_ok && (name.eq_ignore_ascii_case("localhost") || bare.parse::<IpAddr>().is_ok())
+}
+
 /// A token bucket: `rate` messages a second on average, bursts up to `burst`.
 #[derive(Debug, Clone)]
 pub struct RateLimit {
@@ -138,6 +159,27 @@ mod tests {
         assert!(!origin_allowed(&headers(Some("http://evil.example"), "127.0.0.1:8080")));
         assert!(!origin_allowed(&headers(Some("http://127.0.0.1:9999"), "127.0.0.1:8080")));
         assert!(!origin_allowed(&headers(Some("null"), "127.0.0.1:8080")));
+    }
+
+    #[test]
+    fn only_localhost_and_ip_addresses_with_the_port_are_served() {
+        for host in ["127.0.0.1:8080", "localhost:8080", "LOCALHOST:8080", "[::1]:8080", "192.168.1.20:8080"] {
+            assert!(host_allowed(Some(host), 8080), "{host}");
+        }
+        for host in [
+            "evil.example:8080",
+            "127.0.0.1:9999",
+            "127.0.0.1",
+            "localhost",
+            "localhost.evil.example:8080",
+            "",
+            "[::1]",
+            "::1",
+        ] {
+            assert!(!host_allowed(Some(host), 8080), "{host}");
+        }
+        assert!(!host_allowed(None, 8080), "no Host at all");
+        assert!(host_allowed(Some("127.0.0.1"), 80) && host_allowed(Some("[::1]"), 443), "default ports left out");
     }
 
     #[test]

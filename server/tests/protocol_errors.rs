@@ -177,6 +177,42 @@ async fn a_foreign_origin_is_refused_with_403() {
 }
 
 #[tokio::test]
+async fn dns_rebinding_another_host_name_gets_nothing() {
+    use std::io::{Read, Write};
+    use tokio_tungstenite::tungstenite::client::IntoClientRequest;
+    let server = server().await;
+    let addr = server.addr;
+    // A page on evil.example whose name now resolves to this machine: Host and Origin are its own.
+    let evil = format!("evil.example:{}", addr.port());
+    let mut request = format!("ws://{addr}/ws").into_client_request().unwrap();
+    request.headers_mut().insert("Host", evil.parse().unwrap());
+    request.headers_mut().insert("Origin", format!("http://{evil}").parse().unwrap());
+    match tokio_tungstenite::connect_async(request).await {
+        Err(tokio_tungstenite::tungstenite::Error::Http(response)) => assert_eq!(response.status(), 421),
+        other => panic!("expected 421, got {:?}", other.map(|(_, r)| r.status())),
+    }
+    let get = move |host: String, path: &'static str| {
+        let mut stream = std::net::TcpStream::connect(addr).unwrap();
+        write!(stream, "GET {path} HTTP/1.0\r\nHost: {host}\r\n\r\n").unwrap();
+        let mut answer = String::new();
+        stream.read_to_string(&mut answer).unwrap();
+        answer.lines().next().unwrap_or("").to_owned()
+    };
+    let answers = tokio::task::spawn_blocking(move || {
+        [
+            get(evil.clone(), "/history/events.csv"),
+            get(evil.clone(), "/"),
+            get(format!("localhost:{}", addr.port()), "/healthz"),
+            get(addr.to_string(), "/healthz"),
+        ]
+    })
+    .await
+    .unwrap();
+    assert!(answers[0].contains(" 421 ") && answers[1].contains(" 421 "), "{answers:?}");
+    assert!(answers[2].contains(" 200 ") && answers[3].contains(" 200 "), "its own names still work: {answers:?}");
+}
+
+#[tokio::test]
 async fn a_flood_of_commands_is_rate_limited_and_every_command_still_acked() {
     let server = server().await;
     let mut op = Client::operator(&server).await;
