@@ -38,11 +38,32 @@ async function loadSessions() {
   return true;
 }
 
+/** Save `url` as `name`, fetched with the token in a header: a token never goes in an address
+ * (addresses end up in logs, proxies and the browser's history). */
+async function download(url, name) {
+  const response = await fetch(url, auth);
+  if (!response.ok) { status.textContent = `Cannot download ${name}: ${await response.text()}`; return; }
+  const href = URL.createObjectURL(await response.blob());
+  const a = Object.assign(document.createElement('a'), { href, download: name });
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(href), 60000);
+}
+
+/** A link that downloads `name`: a plain link without a token, else through `download`. */
+function downloadOnClick(link, name) {
+  link.addEventListener('click', (e) => {
+    if (!token) return;
+    e.preventDefault();
+    download(link.href, name);
+  });
+}
+downloadOnClick(el('csv'), 'pawlink-events.csv');
+
 async function refresh() {
   const p = params();
-  const csv = new URLSearchParams(p);
-  if (token) csv.set('token', token);
-  el('csv').href = `/history/events.csv?${csv}`;
+  el('csv').href = `/history/events.csv?${new URLSearchParams(p)}`;
   const response = await fetch(`/history/events.json?${p}`, auth);
   if (!response.ok) { status.textContent = `Cannot read the log: ${await response.text()}`; return; }
   const { rows } = await response.json();
@@ -66,18 +87,21 @@ async function loadRecordings() {
     return;
   }
   const { recordings } = await response.json();
-  const suffix = token ? `?token=${encodeURIComponent(token)}` : '';
+  // The replay page fetches the recording itself: the token goes in its address's fragment,
+  // which is never sent to the server.
+  const tokenFragment = token ? `&token=${encodeURIComponent(token)}` : '';
   list.replaceChildren(...recordings.map((r) => {
     const li = document.createElement('li');
     const when = new Date(r.modified_ms).toLocaleString();
-    const download = Object.assign(document.createElement('a'), {
-      href: `/history/recordings/${encodeURIComponent(r.name)}${suffix}`, textContent: `${r.name}`, download: r.name,
+    const file = Object.assign(document.createElement('a'), {
+      href: `/history/recordings/${encodeURIComponent(r.name)}`, textContent: `${r.name}`, download: r.name,
     });
+    downloadOnClick(file, r.name);
     const replay = Object.assign(document.createElement('a'), {
-      href: `/replay.html#log=${encodeURIComponent(`/history/recordings/${r.name}/states.jsonl${suffix}`)}`,
+      href: `/replay.html#log=${encodeURIComponent(`/history/recordings/${r.name}/states.jsonl`)}${tokenFragment}`,
       textContent: 'replay in 3D', target: '_blank', rel: 'noopener',
     });
-    li.append(download, ` — ${(r.bytes / 1e6).toFixed(2)} MB, last written ${when} — `, replay);
+    li.append(file, ` — ${(r.bytes / 1e6).toFixed(2)} MB, last written ${when} — `, replay);
     return li;
   }));
   if (!recordings.length) list.replaceChildren(Object.assign(document.createElement('li'), { textContent: 'No recordings yet.' }));

@@ -241,10 +241,14 @@ async function start() {
     }
   });
   // `#log=URL` (from the history page): replay that recording straight away.
-  const logUrl = new URLSearchParams(location.hash.slice(1)).get('log');
+  const fragment = new URLSearchParams(location.hash.slice(1));
+  const logUrl = fragment.get('log');
   if (logUrl && logUrl.startsWith('/history/recordings/')) {
     try {
-      const response = await fetch(logUrl);
+      // In LAN mode the recordings need the history page's token (from this page's fragment) or
+      // this browser's pairing, sent as a header.
+      const logToken = fragment.get('token') || localStorage.getItem('pawlink.pairing');
+      const response = await fetch(logUrl, logToken ? { headers: { Authorization: `Bearer ${logToken}` } } : {});
       if (!response.ok) throw new Error(`${response.status} ${await response.text()}`);
       const count = viewer.loadReplay(await response.text());
       handle.replaying = true;

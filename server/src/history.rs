@@ -12,9 +12,6 @@ use crate::event_log::{EventLog, Filter, to_csv};
 /// Query parameters of `/history/events.*`.
 #[derive(Debug, Default, Deserialize)]
 pub struct Params {
-    /// In LAN mode: a pairing token or the operator token (for the CSV link, which cannot carry
-    /// a header; the page's own requests send `Authorization: Bearer …`).
-    token: Option<String>,
     session: Option<i64>,
     category: Option<String>,
     kind: Option<String>,
@@ -41,13 +38,12 @@ impl Params {
 
 /// Let the request read the history, or answer 401: always on loopback; in LAN mode only a
 /// paired browser or the operator (the log says who did what). The token comes as
-/// `Authorization: Bearer …` or, for links that cannot carry a header, `?token=`.
-fn authorise(app: &AppState, headers: &axum::http::HeaderMap, params: &Params) -> Result<(), Response> {
+/// `Authorization: Bearer …` only, never in the request line (which ends up in logs and proxies).
+fn authorise(app: &AppState, headers: &axum::http::HeaderMap) -> Result<(), Response> {
     let Some(pairing) = app.pairing.as_ref() else { return Ok(()) };
     let bearer =
         headers.get(header::AUTHORIZATION).and_then(|v| v.to_str().ok()).and_then(|v| v.strip_prefix("Bearer "));
     let allowed = bearer
-        .or(params.token.as_deref())
         .is_some_and(|t| pairing.is_paired(t) || app.tokens.admit(pawlink_protocol::Role::Operator, Some(t)).is_ok());
     if allowed {
         return Ok(());
@@ -76,7 +72,7 @@ pub async fn events_json(
     headers: axum::http::HeaderMap,
     Query(params): Query<Params>,
 ) -> Result<Response, Response> {
-    authorise(&app, &headers, &params)?;
+    authorise(&app, &headers)?;
     let log = event_log(&app)?;
     let rows = log.query(params.filter()).await.map_err(internal)?;
     Ok(axum::Json(serde_json::json!({ "session": log.session(), "rows": rows })).into_response())
@@ -88,7 +84,7 @@ pub async fn events_csv(
     headers: axum::http::HeaderMap,
     Query(params): Query<Params>,
 ) -> Result<Response, Response> {
-    authorise(&app, &headers, &params)?;
+    authorise(&app, &headers)?;
     let rows = event_log(&app)?.query(params.filter()).await.map_err(internal)?;
     let disposition = "attachment; filename=\"pawlink-events.csv\"";
     Ok(([(header::CONTENT_TYPE, "text/csv; charset=utf-8"), (header::CONTENT_DISPOSITION, disposition)], to_csv(&rows))
@@ -99,9 +95,8 @@ pub async fn events_csv(
 pub async fn sessions(
     State(app): State<std::sync::Arc<AppState>>,
     headers: axum::http::HeaderMap,
-    Query(params): Query<Params>,
 ) -> Result<Response, Response> {
-    authorise(&app, &headers, &params)?;
+    authorise(&app, &headers)?;
     let log = event_log(&app)?;
     let sessions = log.sessions().await.map_err(internal)?;
     Ok(axum::Json(serde_json::json!({ "current": log.session(), "sessions": sessions })).into_response())
@@ -111,9 +106,8 @@ pub async fn sessions(
 pub async fn recordings(
     State(app): State<std::sync::Arc<AppState>>,
     headers: axum::http::HeaderMap,
-    Query(params): Query<Params>,
 ) -> Result<Response, Response> {
-    authorise(&app, &headers, &params)?;
+    authorise(&app, &headers)?;
     let Some(dir) = app.recordings.clone() else {
         return Err(
             (StatusCode::NOT_FOUND, "this server records nothing (started with --no-recordings)").into_response()
@@ -142,9 +136,8 @@ pub async fn recording(
     State(app): State<std::sync::Arc<AppState>>,
     headers: axum::http::HeaderMap,
     axum::extract::Path(name): axum::extract::Path<String>,
-    Query(params): Query<Params>,
 ) -> Result<Response, Response> {
-    authorise(&app, &headers, &params)?;
+    authorise(&app, &headers)?;
     let path = recording_path(&app, &name)?;
     let bytes = tokio::fs::read(&path).await.map_err(internal)?;
     let disposition = format!("attachment; filename=\"{name}\"");
@@ -161,9 +154,8 @@ pub async fn recording_states(
     State(app): State<std::sync::Arc<AppState>>,
     headers: axum::http::HeaderMap,
     axum::extract::Path(name): axum::extract::Path<String>,
-    Query(params): Query<Params>,
 ) -> Result<Response, Response> {
-    authorise(&app, &headers, &params)?;
+    authorise(&app, &headers)?;
     let path = recording_path(&app, &name)?;
     let read =
         tokio::task::spawn_blocking(move || crate::recorder::states_as_json_lines(&path)).await.map_err(internal)?;

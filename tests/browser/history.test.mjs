@@ -53,6 +53,7 @@ test('button presses are logged with their source, exported as CSV, and the run 
   const stand = await history.evaluate(standRow);
   assert.deepEqual([stand[2], stand[3], stand[5], stand[6]], ['command', 'STAND', 'button', 'accepted'], stand.join(' | '));
   const csvHref = await history.locator('#csv').getAttribute('href');
+  assert.doesNotMatch(csvHref, /token/, 'no token in a link');
   const csv = await history.evaluate(async (href) => (await fetch(href)).text(), csvHref);
   assert.match(csv.split('\n')[0], /^id,session,time_utc,robot_t,category,kind/);
   assert.ok(csv.includes(',command,STAND,'), csv.slice(0, 400));

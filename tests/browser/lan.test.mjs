@@ -133,6 +133,10 @@ test('a supervisor pairs with the code on the operator page, watches live, canno
   const seen = await history(sup);
   assert.equal(seen.status, 200);
   assert.ok(seen.body.rows.some((r) => r.kind === 'ESTOP' && r.role === 'viewer' && r.status === 'accepted'), 'the supervisor\'s E-stop is logged');
+  // A token is accepted in a header only, never in the request line (logs, proxies, history).
+  const inAddress = await sup.evaluate(async (t) => (await fetch(`/history/events.csv?token=${t}`)).status,
+    new URL(links.operator).hash.split('token=')[1]);
+  assert.equal(inAddress, 401, 'the operator token in a query string opens nothing');
 
   await op.getByRole('button', { name: /Reset/ }).click();
   assert.deepEqual([...opForeign, ...supForeign], []);
