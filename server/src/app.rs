@@ -103,6 +103,9 @@ pub struct ServerConfig {
     pub robot_description: Option<std::path::PathBuf>,
     /// The SQLite event log's file; `None`: no log.
     pub event_log: Option<std::path::PathBuf>,
+    /// The most the event log may grow to, bytes (`None`: the disk is the limit). Past it, as on a
+    /// full disk, motion commands are refused and only STOP and E-STOP are carried out.
+    pub event_log_max_bytes: Option<u64>,
     /// LAN mode: HTTPS with a kept self-signed certificate, and pairing for every viewer.
     pub lan: Option<LanConfig>,
     /// The folder each run's recording (MCAP) goes to; `None`: no recording.
@@ -130,6 +133,7 @@ impl Default for ServerConfig {
             policies: None,
             robot_description: None,
             event_log: None,
+            event_log_max_bytes: None,
             lan: None,
             recordings: None,
             recordings_keep: crate::retention::Budget::default(),
@@ -350,8 +354,11 @@ async fn healthz(
     axum::extract::State(app): axum::extract::State<std::sync::Arc<AppState>>,
 ) -> axum::Json<serde_json::Value> {
     let refused = app.event_log.as_ref().map(|log| log.refusal_counts()).unwrap_or_default();
+    let log_failure = app.event_log.as_ref().and_then(|log| log.failure());
     axum::Json(serde_json::json!({
-        "status": "ok",
+        // Degraded: the robot only stops (motion is refused while the log cannot be written).
+        "status": if log_failure.is_some() { "degraded" } else { "ok" },
+        "event_log_failure": log_failure,
         "robot": app.robot_name,
         "protocol": pawlink_protocol::PROTOCOL_VERSION,
         "event_log": app.event_log.is_some(),
@@ -466,7 +473,7 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
     let event_log = config
         .event_log
         .as_deref()
-        .map(|path| crate::event_log::EventLog::open(path, config.robot.name()))
+        .map(|path| crate::event_log::EventLog::open_within(path, config.robot.name(), config.event_log_max_bytes))
         .transpose()?
         .map(std::sync::Arc::new);
     let joint_mode = config.robot == RobotKind::Go1 && config.go1.level == Go1Level::Low;

@@ -9,8 +9,8 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 use std::sync::mpsc::{Receiver, Sender, channel};
+use std::sync::{Arc, Mutex};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use pawlink_protocol::CommandSource;
@@ -133,7 +133,7 @@ pub struct Session {
 }
 
 enum Job {
-    Write(Category, Entry, i64, Option<oneshot::Sender<()>>),
+    Write(Category, Entry, i64, Option<oneshot::Sender<Result<(), String>>>),
     Query(Filter, oneshot::Sender<Result<Vec<Row>, String>>),
     Sessions(oneshot::Sender<Result<Vec<Session>, String>>),
 }
@@ -152,6 +152,8 @@ pub struct EventLog {
     session: i64,
     path: PathBuf,
     refusals: Mutex<BTreeMap<String, u64>>,
+    /// Why the last write failed (a full disk, the size ceiling); `None` once one succeeds.
+    failure: Arc<Mutex<Option<String>>>,
 }
 
 fn now_ms() -> i64 {
@@ -187,6 +189,12 @@ CREATE INDEX IF NOT EXISTS events_by_session ON events(session, id);
 impl EventLog {
     /// Open (creating if needed) the log at `path` and start a session for `robot`.
     pub fn open(path: &Path, robot: &str) -> Result<EventLog, LogError> {
+        EventLog::open_within(path, robot, None)
+    }
+
+    /// [`EventLog::open`], the database growing to at most `max_bytes` (rounded down to whole
+    /// pages): past it every write fails as on a full disk.
+    pub fn open_within(path: &Path, robot: &str, max_bytes: Option<u64>) -> Result<EventLog, LogError> {
         let fail = |reason: String| LogError { path: path.to_owned(), reason };
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| fail(e.to_string()))?;
@@ -202,12 +210,19 @@ impl EventLog {
         )
         .map_err(|e| fail(e.to_string()))?;
         let session = db.last_insert_rowid();
+        if let Some(max) = max_bytes {
+            let page: i64 = db.pragma_query_value(None, "page_size", |r| r.get(0)).map_err(|e| fail(e.to_string()))?;
+            let pages = i64::try_from(max).unwrap_or(i64::MAX) / page.max(1);
+            db.pragma_update(None, "max_page_count", pages.max(1)).map_err(|e| fail(e.to_string()))?;
+        }
         let (jobs, queue) = channel();
+        let failure = Arc::new(Mutex::new(None));
+        let failing = failure.clone();
         std::thread::Builder::new()
             .name("event-log".into())
-            .spawn(move || writer(db, session, queue))
+            .spawn(move || writer(db, session, queue, &failing))
             .map_err(|e| fail(e.to_string()))?;
-        Ok(EventLog { jobs: Mutex::new(jobs), session, path: path.to_owned(), refusals: Mutex::default() })
+        Ok(EventLog { jobs: Mutex::new(jobs), session, path: path.to_owned(), refusals: Mutex::default(), failure })
     }
 
     /// This run's session id.
@@ -230,11 +245,16 @@ impl EventLog {
         self.submit(Job::Write(category, entry, now_ms(), None));
     }
 
-    /// Write `entry` and wait until it is committed.
-    pub async fn commit(&self, category: Category, entry: Entry) {
+    /// Write `entry` and wait until it is committed; `Err` with the reason when it could not be.
+    pub async fn commit(&self, category: Category, entry: Entry) -> Result<(), String> {
         let (done, committed) = oneshot::channel();
         self.submit(Job::Write(category, entry, now_ms(), Some(done)));
-        let _ = committed.await;
+        committed.await.map_err(|_| "the event log stopped".to_owned())?
+    }
+
+    /// Why the log cannot be written now (its last write failed), if so.
+    pub fn failure(&self) -> Option<String> {
+        self.failure.lock().unwrap_or_else(|e| e.into_inner()).clone()
     }
 
     /// Count a refused request without writing a row (a flood's later messages).
@@ -359,16 +379,23 @@ fn sessions(db: &Connection) -> rusqlite::Result<Vec<Session>> {
     rows.collect()
 }
 
-/// The writer thread: one job at a time, each write its own transaction.
-fn writer(db: Connection, session: i64, queue: Receiver<Job>) {
+/// The writer thread: one job at a time, each write its own transaction; `failure` says why
+/// the last write failed, until one succeeds.
+fn writer(db: Connection, session: i64, queue: Receiver<Job>, failure: &Mutex<Option<String>>) {
     for job in queue {
         match job {
             Job::Write(category, entry, at_ms, done) => {
-                if let Err(e) = insert(&db, session, category, &entry, at_ms) {
-                    tracing::error!("event log: cannot write: {e}");
+                let written = insert(&db, session, category, &entry, at_ms).map(drop).map_err(|e| e.to_string());
+                let mut failed = failure.lock().unwrap_or_else(|e| e.into_inner());
+                match &written {
+                    Err(e) if failed.is_none() => tracing::error!("event log: cannot write: {e}"),
+                    Ok(()) if failed.is_some() => tracing::info!("event log: writing again"),
+                    _ => {}
                 }
+                *failed = written.as_ref().err().cloned();
+                drop(failed);
                 if let Some(done) = done {
-                    let _ = done.send(());
+                    let _ = done.send(written);
                 }
             }
             Job::Query(filter, reply) => {

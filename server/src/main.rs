@@ -75,6 +75,10 @@ enum CliCommand {
         /// Keep no event log.
         #[arg(long)]
         no_event_log: bool,
+        /// The most the event log may grow to, in megabytes (default: no ceiling but the disk).
+        /// Past it, as on a full disk, motion commands are refused; STOP and E-STOP still work.
+        #[arg(long, conflicts_with = "no_event_log")]
+        event_log_max_mb: Option<u64>,
         /// Where each run's recording (MCAP: the state stream and events) goes. Default:
         /// ~/.local/state/pawlink/recordings.
         #[arg(long, conflicts_with = "no_recordings")]
@@ -185,6 +189,7 @@ fn main() -> ExitCode {
         gesture_seconds,
         robot_description,
         event_log,
+        event_log_max_mb,
         lan,
         recordings,
         recordings_keep,
@@ -203,6 +208,7 @@ fn main() -> ExitCode {
             robot_description,
             event_log,
             no_event_log,
+            event_log_max_mb,
             lan,
             tls_dir,
             recordings,
@@ -234,6 +240,7 @@ fn main() -> ExitCode {
                 gesture_seconds,
                 robot_description,
                 event_log,
+                event_log_max_mb,
                 lan,
                 recordings,
                 recordings_keep,
@@ -290,6 +297,7 @@ fn main() -> ExitCode {
         policies,
         robot_description,
         event_log,
+        event_log_max_bytes: event_log_max_mb.map(|mb| mb.saturating_mul(1_000_000)),
         lan,
         recordings,
         recordings_keep,

@@ -354,6 +354,12 @@ impl Session {
                 };
             }
         };
+        // The log cannot be written (a full disk): nothing moves that could not be recorded.
+        let stops = matches!(command, Command::Stop | Command::Estop);
+        if !stops && let Some(why) = self.app.event_log.as_ref().and_then(|log| log.failure()) {
+            let reason = format!("the event log cannot be written ({why}): only STOP and E-STOP are carried out");
+            return self.send_ack(id, AckStatus::Rejected, Some(clip(&reason, DETAIL_BYTES).into_owned()));
+        }
         let Ok(verdict) = self.app.control.command(command, self.role, received_at).await else { return false };
         if let Some(Rejection::NotAllowed(why)) = &verdict.rejection
             && !self.send_error(ErrorCode::NotAllowed, format!("{command}: {why}"))
@@ -377,7 +383,15 @@ impl Session {
                 detail: verdict.reason.clone(),
                 ..Entry::default()
             };
-            log.commit(Category::Command, entry).await;
+            if let Err(why) = log.commit(Category::Command, entry).await
+                && verdict.status == AckStatus::Accepted
+                && !stops
+            {
+                // What was carried out cannot be recorded: undo it, and say so.
+                let _ = self.app.control.command(Command::Stop, Role::Operator, Instant::now()).await;
+                let reason = format!("the event log cannot be written ({why}): the robot was stopped");
+                return self.send_ack(id, AckStatus::Rejected, Some(clip(&reason, DETAIL_BYTES).into_owned()));
+            }
         }
         self.send_ack(id, verdict.status, verdict.reason)
     }

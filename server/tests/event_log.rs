@@ -273,3 +273,39 @@ async fn a_flood_of_huge_refused_hellos_grows_the_log_by_little_and_every_one_is
     assert!(!rows.is_empty() && rows.len() < 200, "rows written for some, counted for all: {}", rows.len());
     assert!(rows.iter().all(|r| r.to_string().len() < 1000), "each row's detail is cut short");
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_log_that_cannot_be_written_refuses_motion_and_still_stops_the_robot() {
+    // A ceiling of five 4 KiB pages: the log is full after a few dozen rows, as on a full disk
+    // (SQLite answers both with SQLITE_FULL).
+    let path = temp_log("full");
+    let config = pawlink_server::ServerConfig {
+        event_log: Some(path.clone()),
+        event_log_max_bytes: Some(5 * 4096),
+        ..Default::default()
+    };
+    let server = server_with(config).await;
+    let addr = server.addr;
+    let mut op = Client::operator(&server).await;
+    let mut failed = None;
+    for i in 0..40 {
+        let (ack, _) = op.command(if i % 2 == 0 { "SPEED_UP" } else { "SPEED_DOWN" }).await;
+        if ack["status"] == "rejected" {
+            failed = Some(ack["reason"].as_str().unwrap_or("").to_owned());
+            break;
+        }
+    }
+    let failed = failed.expect("the log filled up within 40 commands");
+    assert!(failed.contains("event log cannot be written"), "{failed}");
+    let health = tokio::task::spawn_blocking(move || http_get(addr, "/healthz")).await.unwrap();
+    let health: Value = serde_json::from_str(body(&health)).unwrap();
+    assert_eq!(health["status"], "degraded", "{health}");
+    assert!(health["event_log_failure"].as_str().is_some_and(|f| !f.is_empty()), "{health}");
+    let (stand, _) = op.command("STAND").await;
+    assert_eq!(stand["status"], "rejected", "no motion that could not be recorded");
+    assert!(stand["reason"].as_str().unwrap().contains("only STOP and E-STOP"), "{stand}");
+    assert_eq!(op.state().await["mode"], "damped", "the robot did not move");
+    let (estop, _) = op.command("ESTOP").await;
+    assert_eq!(estop["status"], "accepted", "E-STOP still works");
+    assert!(op.until(1.0, |s| s["mode"] == "estop").await.1);
+}
