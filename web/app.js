@@ -161,7 +161,7 @@ function handle(msg) {
       showAck(msg);
       break;
     case 'pairing':
-      window.pawlinkPairing?.showCode(msg.code, msg.expires_in_s);
+      window.pawlinkPairing?.showCode(msg.code, msg.expires_in_s, msg.guessed);
       break;
     case 'handover_request':
       askToHandOver(msg.from, msg.peer);

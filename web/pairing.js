@@ -12,10 +12,20 @@
     return localStorage.getItem(KEY);
   }
 
-  /** Show the operator the code (and how long it is valid). */
-  function showCode(code, expiresInS) {
+  let guessedSeen = 0;
+
+  /** Show the operator the code (and how long it is valid); warn when codes were replaced
+   * because too many wrong ones were tried (`guessed`, counted by the server). */
+  function showCode(code, expiresInS, guessed = 0) {
     const pill = el('pairing-code');
     if (!pill) return;
+    if (guessed > guessedSeen) {
+      guessedSeen = guessed;
+      const notice = el('notice');
+      notice.hidden = false;
+      notice.textContent = 'Ten wrong pairing codes were tried, so the code was replaced. If no supervisor was '
+        + 'pairing just now, someone on the network may be guessing.';
+    }
     pill.hidden = false;
     pill.textContent = `Pairing code ${code.slice(0, 3)} ${code.slice(3)}`;
     pill.title = `A supervisor's browser enters this code once to watch. It changes after each use and in ${Math.round(expiresInS / 60)} min.`;

@@ -203,6 +203,10 @@ pub enum ServerMessage {
         code: String,
         /// Seconds until it is replaced.
         expires_in_s: f64,
+        /// Codes replaced so far in this run because ten wrong ones were tried in all (someone
+        /// may be guessing): the page warns when this grows.
+        #[serde(default)]
+        guessed: u32,
     },
     /// The client sent something the server cannot take; nothing changed.
     Error {

@@ -16,6 +16,10 @@ pub const CODE_LIFETIME: Duration = Duration::from_secs(300);
 pub const FREE_ATTEMPTS: u32 = 3;
 /// The longest wait after wrong codes.
 pub const MAX_BACKOFF: Duration = Duration::from_secs(300);
+/// Wrong codes from all addresses together after which the code is replaced at once: the
+/// per-address wait alone lets many addresses (IPv6 gives plenty) try the whole million within a
+/// code's life; ten guesses in all give one chance in 100,000.
+pub const WRONG_CODES_PER_CODE: u32 = 10;
 
 /// Why a pairing attempt failed.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -31,6 +35,14 @@ pub enum PairError {
 struct Code {
     digits: String,
     drawn: Instant,
+    /// Wrong codes tried against this one, from every address.
+    wrong: u32,
+}
+
+impl Code {
+    fn draw(now: Instant) -> Code {
+        Code { digits: draw_code(), drawn: now, wrong: 0 }
+    }
 }
 
 struct Failures {
@@ -43,6 +55,8 @@ pub struct Pairing {
     code: Mutex<Code>,
     paired: Mutex<HashSet<String>>,
     failures: Mutex<HashMap<IpAddr, Failures>>,
+    /// Codes replaced because [`WRONG_CODES_PER_CODE`] wrong ones were tried (someone guessing).
+    guessed: std::sync::atomic::AtomicU32,
 }
 
 fn draw_code() -> String {
@@ -54,9 +68,10 @@ fn draw_code() -> String {
 impl Default for Pairing {
     fn default() -> Self {
         Pairing {
-            code: Mutex::new(Code { digits: draw_code(), drawn: Instant::now() }),
+            code: Mutex::new(Code::draw(Instant::now())),
             paired: Mutex::default(),
             failures: Mutex::default(),
+            guessed: Default::default(),
         }
     }
 }
@@ -74,7 +89,7 @@ impl Pairing {
     pub fn current(&self, now: Instant) -> (String, Duration) {
         let mut code = self.code.lock().unwrap_or_else(|e| e.into_inner());
         if now.duration_since(code.drawn) >= CODE_LIFETIME {
-            *code = Code { digits: draw_code(), drawn: now };
+            *code = Code::draw(now);
         }
         (code.digits.clone(), CODE_LIFETIME.saturating_sub(now.duration_since(code.drawn)))
     }
@@ -94,13 +109,24 @@ impl Pairing {
             let entry = failures.entry(address).or_insert(Failures { count: 0, last: now });
             entry.count += 1;
             entry.last = now;
+            let mut code = self.code.lock().unwrap_or_else(|e| e.into_inner());
+            code.wrong += 1;
+            if code.wrong >= WRONG_CODES_PER_CODE {
+                *code = Code::draw(now);
+                self.guessed.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            }
             return Err(PairError::WrongCode);
         }
         failures.remove(&address);
-        *self.code.lock().unwrap_or_else(|e| e.into_inner()) = Code { digits: draw_code(), drawn: now };
+        *self.code.lock().unwrap_or_else(|e| e.into_inner()) = Code::draw(now);
         let token = generate_token();
         self.paired.lock().unwrap_or_else(|e| e.into_inner()).insert(token.clone());
         Ok(token)
+    }
+
+    /// How many codes were replaced because too many wrong ones were tried.
+    pub fn guessed(&self) -> u32 {
+        self.guessed.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     /// Whether `token` was issued by a pairing (compared in constant time with each).
@@ -192,6 +218,25 @@ mod tests {
         // (A new code may, by a one-in-a-million chance, be the old one again.)
         let (fresh, _) = pairing.current(later);
         assert!(fresh != code || pairing.pair(HOME, &code, later).is_ok());
+    }
+
+    #[test]
+    fn ten_wrong_codes_in_all_replace_the_code() {
+        let pairing = Pairing::default();
+        let now = Instant::now();
+        let (code, _) = pairing.current(now);
+        let wrong = if code == "000000" { "000001" } else { "000000" };
+        // Nine addresses, one guess each (none waits): the code stands.
+        for i in 0..9u8 {
+            assert_eq!(pairing.pair(IpAddr::from([10, 0, 0, i]), wrong, now), Err(PairError::WrongCode));
+        }
+        assert_eq!(pairing.current(now).0, code);
+        assert_eq!(pairing.guessed(), 0);
+        assert_eq!(pairing.pair(IpAddr::from([10, 0, 0, 9]), wrong, now), Err(PairError::WrongCode));
+        assert_eq!(pairing.guessed(), 1, "the tenth wrong code in all replaces it");
+        assert!(pairing.pair(IpAddr::from([10, 0, 1, 1]), &code, now).is_err(), "the old code pairs nobody");
+        let (new, _) = pairing.current(now);
+        assert!(pairing.pair(IpAddr::from([10, 0, 1, 1]), &new, now).is_ok(), "the new one does");
     }
 
     #[test]

@@ -289,7 +289,11 @@ impl Session {
                     if let Some(pairing) = &self.app.pairing {
                         let (code, left) = pairing.current(Instant::now());
                         if code != code_shown {
-                            let message = ServerMessage::Pairing { code: code.clone(), expires_in_s: left.as_secs_f64() };
+                            let message = ServerMessage::Pairing {
+                                code: code.clone(),
+                                expires_in_s: left.as_secs_f64(),
+                                guessed: pairing.guessed(),
+                            };
                             if !self.send(to_text(&message)) {
                                 return;
                             }
