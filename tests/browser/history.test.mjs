@@ -29,6 +29,32 @@ after(async () => {
   await stopServer(server);
 });
 
+/** Visible texts (links included) whose colour has under 4.5:1 contrast with the background
+ * they are drawn on (the nearest ancestor with an opaque background). */
+function lowContrast(page) {
+  return page.evaluate(() => {
+    const rgb = (c) => c.match(/[\d.]+/g).map(Number);
+    const lum = ([r, g, b]) => [r, g, b].map((v) => { const c = v / 255; return c <= 0.03928 ? c / 12.92 : ((c + 0.055) / 1.055) ** 2.4; })
+      .reduce((sum, c, i) => sum + c * [0.2126, 0.7152, 0.0722][i], 0);
+    const background = (el) => {
+      for (let e = el; e; e = e.parentElement) {
+        const c = rgb(getComputedStyle(e).backgroundColor);
+        if (c.length < 4 || c[3] > 0.9) return c.slice(0, 3);
+      }
+      return [255, 255, 255];
+    };
+    const low = [];
+    for (const el of document.querySelectorAll('a, p, li, td, th, dt, dd, label, span, h1, h2, h3, button:not([disabled])')) {
+      const text = [...el.childNodes].filter((n) => n.nodeType === 3).map((n) => n.textContent).join('').trim();
+      if (!text || !el.getClientRects().length) continue;
+      const [a, b] = [lum(rgb(getComputedStyle(el).color)), lum(background(el))];
+      const ratio = (Math.max(a, b) + 0.05) / (Math.min(a, b) + 0.05);
+      if (ratio < 4.5) low.push(`${el.tagName.toLowerCase()}#${el.id} "${text.slice(0, 30)}" ${ratio.toFixed(2)}`);
+    }
+    return low;
+  });
+}
+
 test('button presses are logged with their source, exported as CSV, and the run replays from its recording', async () => {
   const { context, foreign } = await originOnlyContext(browser, link);
   const page = await context.newPage();
@@ -59,6 +85,9 @@ test('button presses are logged with their source, exported as CSV, and the run 
   assert.ok(csv.includes(',command,STAND,'), csv.slice(0, 400));
 
   await history.locator('#recordings a', { hasText: 'session-1.mcap' }).waitFor({ timeout: 20000 });
+  for (const [name, shown] of [['history', history], ['operator', page]]) {
+    assert.deepEqual(await lowContrast(shown), [], `every text and link on the ${name} page reads at WCAG AA (4.5:1)`);
+  }
   const [replay] = await Promise.all([context.waitForEvent('page'), history.getByRole('link', { name: 'replay in 3D' }).first().click()]);
   await replay.waitForFunction(() => window.pawlinkViewer?.replaying && window.pawlinkViewer.ready && window.pawlinkViewer.frames > 3, null, { timeout: 60000 });
   assert.match(await replay.locator('#viewer-status').innerText(), /Replaying the recording: \d+ states/);
