@@ -423,9 +423,9 @@ async fn check_host(
     if crate::limits::host_allowed(host, check.port) {
         return next.run(request).await;
     }
-    let detail = format!("Host {}", host.unwrap_or("(none)"));
-    tracing::warn!(%peer, host = %clip(host.unwrap_or("(none)"), DETAIL_BYTES), "request for another host name refused");
-    check.app.refusal("bad_host", None, Some(peer), detail);
+    let host = host.unwrap_or("(none)");
+    tracing::warn!(%peer, host = %clip(host, DETAIL_BYTES), "request for another host name refused");
+    check.app.refusal("bad_host", None, Some(peer), format!("Host {host}"));
     use axum::response::IntoResponse;
     (
         axum::http::StatusCode::MISDIRECTED_REQUEST,

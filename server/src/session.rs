@@ -48,14 +48,9 @@ pub async fn upgrade(
     headers: HeaderMap,
 ) -> Response {
     if !origin_allowed(&headers) {
-        let origin = headers.get(axum::http::header::ORIGIN).and_then(|o| o.to_str().ok()).unwrap_or("?").to_owned();
-        tracing::warn!(%peer, origin, "websocket from a foreign origin refused");
-        app.refusal(
-            "foreign_origin",
-            None,
-            Some(peer),
-            format!("Origin {}", origin.chars().take(200).collect::<String>()),
-        );
+        let origin = headers.get(axum::http::header::ORIGIN).and_then(|o| o.to_str().ok()).unwrap_or("?");
+        tracing::warn!(%peer, origin = %clip(origin, DETAIL_BYTES), "websocket from a foreign origin refused");
+        app.refusal("foreign_origin", None, Some(peer), format!("Origin {origin}"));
         return (StatusCode::FORBIDDEN, "websocket connections are accepted from this server's own page only")
             .into_response();
     }
@@ -172,8 +167,7 @@ impl Session {
             self.app.refusal("invalid_utf8", Some(self.client), Some(self.peer), "a text frame that is not UTF-8");
             self.close(close_code::INVALID, "text frames must be UTF-8");
         } else if text.contains("protocol error") {
-            let detail: String = text.chars().take(200).collect();
-            self.app.refusal("protocol_violation", Some(self.client), Some(self.peer), detail);
+            self.app.refusal("protocol_violation", Some(self.client), Some(self.peer), text.as_str());
             self.close(close_code::PROTOCOL, "websocket protocol error");
         }
         tracing::info!(client = self.client, error = %e, "connection error");
@@ -359,7 +353,6 @@ impl Session {
             }
         };
         // The log cannot be written (a full disk): nothing moves that could not be recorded.
-        let stops = matches!(command, Command::Stop | Command::Estop);
         if !stops && let Some(why) = self.app.event_log.as_ref().and_then(|log| log.failure()) {
             let reason = format!("the event log cannot be written ({why}): only STOP and E-STOP are carried out");
             return self.send_ack(id, AckStatus::Rejected, Some(clip(&reason, DETAIL_BYTES).into_owned()));

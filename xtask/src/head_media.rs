@@ -8,10 +8,10 @@
 //! under `~/.cache/pawlink` (keyed by both) so that later checkouts and CI runs copy it instead
 //! of spending minutes rendering it again.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use crate::setup::{WHEEL_DIR, download_wheel};
-use crate::shell::{fingerprint, run};
+use crate::shell::{fingerprint, machine_cache, run};
 
 const TOOL: &str = "tests/browser/tools/make_head_media.py";
 const REQUIREMENTS: &str = "tests/browser/tools/requirements-media.txt";
@@ -30,8 +30,7 @@ pub fn ensure(root: &Path) -> Result<(), String> {
     if is_made(&out, &stamp) {
         return Ok(());
     }
-    let home = std::env::var_os("HOME").map(PathBuf::from).ok_or("HOME is not set")?;
-    let kept = home.join(".cache/pawlink").join(format!("head-media-{}", &stamp[..12]));
+    let kept = machine_cache(&format!("head-media-{}", &stamp[..12]))?;
     if !is_made(&kept, &stamp) {
         let python = venv(root)?;
         portrait(root)?;

@@ -38,3 +38,9 @@ pub fn fingerprint(text: &str) -> String {
     }
     format!("{h:016x}")
 }
+
+/// `~/.cache/pawlink/NAME`: what set-up keeps once per machine, across checkouts and CI runs.
+pub fn machine_cache(name: &str) -> Result<std::path::PathBuf, String> {
+    let home = std::env::var_os("HOME").map(std::path::PathBuf::from).ok_or("HOME is not set")?;
+    Ok(home.join(".cache/pawlink").join(name))
+}

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crate::shell::{fingerprint, run};
+use crate::shell::{fingerprint, machine_cache, run};
 
 /// The requirements file, relative to the repository root.
 const REQUIREMENTS: &str = "policies/train/requirements.txt";
@@ -13,8 +13,7 @@ const REQUIREMENTS: &str = "policies/train/requirements.txt";
 /// The cached training environment, created when missing.
 pub fn venv(root: &Path) -> Result<PathBuf, String> {
     let requirements = std::fs::read_to_string(root.join(REQUIREMENTS)).map_err(|e| format!("{REQUIREMENTS}: {e}"))?;
-    let home = std::env::var_os("HOME").map(PathBuf::from).ok_or("HOME is not set")?;
-    let dir = home.join(".cache/pawlink").join(format!("train-venv-{}", &fingerprint(&requirements)[..12]));
+    let dir = machine_cache(&format!("train-venv-{}", &fingerprint(&requirements)[..12]))?;
     let ready = dir.join("pawlink-ready");
     if ready.exists() {
         return Ok(dir);
