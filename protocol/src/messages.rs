@@ -161,6 +161,8 @@ pub enum ErrorCode {
     /// The client sends more messages than the server takes (20 a second, bursts of 40); the
     /// message was dropped.
     RateLimited,
+    /// The server holds as many viewer sessions as it takes (from this address, or in all).
+    TooManySessions,
 }
 
 /// A message from the server.

@@ -173,6 +173,8 @@ pub struct AppState {
     pub handovers: crate::handover::Handovers,
     /// The recordings folder, when runs are recorded.
     pub recordings: Option<std::path::PathBuf>,
+    /// The open connections and their caps.
+    pub connections: std::sync::Arc<crate::connections::Connections>,
     operator: Mutex<Option<OperatorSlot>>,
     next_client: AtomicU64,
     refusal_rows: Mutex<crate::limits::RefusalRows>,
@@ -363,6 +365,7 @@ async fn healthz(
         "protocol": pawlink_protocol::PROTOCOL_VERSION,
         "event_log": app.event_log.is_some(),
         "refused": refused,
+        "connections": { "open": app.connections.open(), "cap": app.connections.total_cap() },
     }))
 }
 
@@ -542,7 +545,9 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
     // printed at start.
     let viewer = (!config.bind.ip().is_loopback() && config.lan.is_none()).then(generate_token);
     let tokens = Tokens { operator: config.operator_token.clone().unwrap_or_else(generate_token), viewer };
+    let connections = crate::connections::Connections::new(crate::connections::raise_descriptor_limit());
     let state = std::sync::Arc::new(AppState {
+        connections: connections.clone(),
         control,
         tokens: tokens.clone(),
         robot_name: robot_name.to_owned(),
@@ -562,30 +567,17 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         .await
         .map_err(|source| StartError::Bind { addr: config.bind, source })?;
     let addr = listener.local_addr().map_err(|source| StartError::Bind { addr: config.bind, source })?;
-    let app = router(state, addr.port()).into_make_service_with_connect_info::<SocketAddr>();
-    let (task, tls) = match &config.lan {
-        None => {
-            use axum::serve::ListenerExt;
-            let task = tokio::spawn(async move {
-                if let Err(e) = axum::serve(listener.tap_io(tune_accepted), app).await {
-                    tracing::error!("server stopped: {e}");
-                }
-            });
-            (task, None)
-        }
+    let app = router(state, addr.port());
+    let (acceptor, tls) = match &config.lan {
+        None => (None, None),
         Some(lan) => {
             let names = vec!["localhost".to_owned(), addr.ip().to_string()];
             let identity = crate::tls::Identity::load_or_create(&lan.tls_dir, &names)?;
-            let listener = crate::tls::TlsListener::new(listener, &identity).map_err(StartError::Tls)?;
-            use axum::serve::ListenerExt;
-            let task = tokio::spawn(async move {
-                if let Err(e) = axum::serve(listener.tap_io(|_| {}), app).await {
-                    tracing::error!("server stopped: {e}");
-                }
-            });
-            (task, Some(TlsInfo { fingerprint: identity.fingerprint, spki_sha256: identity.spki_sha256 }))
+            let info = TlsInfo { fingerprint: identity.fingerprint.clone(), spki_sha256: identity.spki_sha256.clone() };
+            (Some(identity.acceptor().map_err(StartError::Tls)?), Some(info))
         }
     };
+    let task = tokio::spawn(crate::connections::serve(listener, app, acceptor, connections));
     Ok(RunningServer { addr, tokens, tls, task, recorder, _backend: backend })
 }
 

@@ -2,7 +2,8 @@
 //! control and drives a robot backend (the simulated Go1 by default).
 //!
 //! Modules, one job each:
-//! - [`app`] wires the parts into a running server (configuration, backend choice, listeners);
+//! - [`app`] wires the parts into a running server (configuration, backend choice, listeners),
+//!   and [`connections`] accepts and caps the connections;
 //! - [`arbiter`] decides (one motion at a time, E-stop latched), and [`control`] is the actor
 //!   that owns it and the robot link, streaming states and events;
 //! - [`session`] reads one websocket connection, [`outbox`] writes it;
@@ -17,6 +18,7 @@ pub mod app;
 pub mod arbiter;
 pub mod assets;
 pub mod auth;
+pub mod connections;
 pub mod control;
 pub mod eval;
 pub mod event_log;

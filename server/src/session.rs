@@ -10,7 +10,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use axum::extract::ws::{CloseFrame, Message, Utf8Bytes, WebSocket, WebSocketUpgrade, close_code};
-use axum::extract::{ConnectInfo, State};
+use axum::extract::{ConnectInfo, Extension, State};
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
 use futures_util::StreamExt;
@@ -22,6 +22,7 @@ use pawlink_protocol::{
 
 use crate::AppState;
 use crate::arbiter::{Rejection, SPEED_LEVELS};
+use crate::connections::Slot;
 use crate::event_log::{Category, Entry};
 use crate::handover::Directive;
 use crate::limits::{CLOSE_REASON_BYTES, DETAIL_BYTES, RateLimit, clip, origin_allowed};
@@ -45,6 +46,7 @@ pub async fn upgrade(
     ws: WebSocketUpgrade,
     State(app): State<Arc<AppState>>,
     ConnectInfo(peer): ConnectInfo<SocketAddr>,
+    Extension(slot): Extension<Slot>,
     headers: HeaderMap,
 ) -> Response {
     if !origin_allowed(&headers) {
@@ -62,6 +64,7 @@ pub async fn upgrade(
             out,
             app,
             peer,
+            slot,
             client: 0,
             role: Role::Viewer,
             rate: RateLimit::default(),
@@ -81,6 +84,8 @@ struct Session {
     out: Outbox,
     app: Arc<AppState>,
     peer: SocketAddr,
+    /// This connection's place among the server's connections.
+    slot: Slot,
     client: u64,
     role: Role,
     rate: RateLimit,
@@ -175,7 +180,13 @@ impl Session {
 
     /// Wait for `hello`, check it, claim the operator slot; `None` if the connection was refused.
     async fn handshake(&mut self) -> Option<Role> {
-        let first = match tokio::time::timeout(HELLO_TIMEOUT, self.stream.next()).await {
+        // Until its hello a connection may be replaced by a newer one (see `connections`).
+        let slot = self.slot.clone();
+        let first = tokio::select! {
+            first = tokio::time::timeout(HELLO_TIMEOUT, self.stream.next()) => first,
+            () = slot.replaced() => return None,
+        };
+        let first = match first {
             Err(_) => {
                 self.refuse(ErrorCode::HelloRequired, "no hello within 5 s");
                 return None;
@@ -217,6 +228,10 @@ impl Session {
                 _ => crate::auth::Refusal::BadToken(role).to_string(),
             };
             self.refuse(ErrorCode::Unauthorized, &reason);
+            return None;
+        }
+        if !self.slot.become_session(role == Role::Operator) {
+            self.refuse(ErrorCode::TooManySessions, "the server holds as many viewers as it takes");
             return None;
         }
         if role == Role::Operator

@@ -1,23 +1,16 @@
 //! HTTPS for `--lan`: a self-signed certificate made once (rcgen) and kept beside the event
-//! log, its fingerprints (printed, so that a supervisor can check what the browser shows), and a
-//! listener that runs the TLS handshakes off the accept path (rustls, ring).
+//! log, its fingerprints (printed, so that a supervisor can check what the browser shows), and
+//! the acceptor that runs each connection's handshake (rustls, ring) in
+//! [`crate::connections::serve`].
 
-use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::time::Duration;
 
 use base64::Engine;
 use rcgen::PublicKeyData;
 use sha2::Digest;
-use tokio::net::{TcpListener, TcpStream};
-use tokio::sync::mpsc;
 use tokio_rustls::rustls::pki_types::pem::PemObject;
 use tokio_rustls::rustls::pki_types::{CertificateDer, PrivateKeyDer};
-use tokio_rustls::server::TlsStream;
-
-/// A handshake that takes longer than this is dropped.
-const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(10);
 
 /// Why HTTPS cannot be set up.
 #[derive(Debug, thiserror::Error)]
@@ -69,6 +62,11 @@ impl Identity {
         })
     }
 
+    /// What runs the TLS handshake of each accepted connection.
+    pub fn acceptor(&self) -> Result<tokio_rustls::TlsAcceptor, String> {
+        Ok(tokio_rustls::TlsAcceptor::from(Arc::new(self.server_config()?)))
+    }
+
     fn server_config(&self) -> Result<tokio_rustls::rustls::ServerConfig, String> {
         // ring rather than aws-lc-rs: no C/CMake build of aws-lc in every CI run. rustls marks
         // it deprecated for want of post-quantum key exchange, which a home network's
@@ -92,62 +90,6 @@ fn write_private(path: &Path, text: &str) -> std::io::Result<()> {
     use std::os::unix::fs::OpenOptionsExt;
     let mut file = std::fs::OpenOptions::new().write(true).create_new(true).mode(0o600).open(path)?;
     file.write_all(text.as_bytes())
-}
-
-/// Accepts TCP connections and hands over those whose TLS handshake completed.
-pub struct TlsListener {
-    ready: mpsc::Receiver<(TlsStream<TcpStream>, SocketAddr)>,
-    local: SocketAddr,
-}
-
-impl TlsListener {
-    /// Serve TLS with `identity` on `listener`.
-    pub fn new(listener: TcpListener, identity: &Identity) -> Result<TlsListener, String> {
-        let local = listener.local_addr().map_err(|e| e.to_string())?;
-        let acceptor = tokio_rustls::TlsAcceptor::from(Arc::new(identity.server_config()?));
-        let (done, ready) = mpsc::channel(64);
-        tokio::spawn(async move {
-            loop {
-                let (mut tcp, peer) = match listener.accept().await {
-                    Ok(accepted) => accepted,
-                    Err(e) => {
-                        tracing::warn!("accept: {e}");
-                        tokio::time::sleep(Duration::from_millis(50)).await;
-                        continue;
-                    }
-                };
-                crate::app::tune_accepted(&mut tcp);
-                let (acceptor, done) = (acceptor.clone(), done.clone());
-                tokio::spawn(async move {
-                    match tokio::time::timeout(HANDSHAKE_TIMEOUT, acceptor.accept(tcp)).await {
-                        Ok(Ok(tls)) => {
-                            let _ = done.send((tls, peer)).await;
-                        }
-                        Ok(Err(e)) => tracing::info!(%peer, "TLS handshake failed: {e}"),
-                        Err(_) => tracing::info!(%peer, "TLS handshake timed out"),
-                    }
-                });
-            }
-        });
-        Ok(TlsListener { ready, local })
-    }
-}
-
-impl axum::serve::Listener for TlsListener {
-    type Io = TlsStream<TcpStream>;
-    type Addr = SocketAddr;
-
-    async fn accept(&mut self) -> (Self::Io, Self::Addr) {
-        match self.ready.recv().await {
-            Some(accepted) => accepted,
-            // The accept loop never ends while the listener lives.
-            None => std::future::pending().await,
-        }
-    }
-
-    fn local_addr(&self) -> std::io::Result<Self::Addr> {
-        Ok(self.local)
-    }
 }
 
 #[cfg(test)]
