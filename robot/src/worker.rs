@@ -22,6 +22,11 @@ impl Worker {
         Ok(Worker { stop, thread: Some(thread) })
     }
 
+    /// Whether the loop is still running.
+    pub fn is_running(&self) -> bool {
+        self.thread.as_ref().is_some_and(|thread| !thread.is_finished())
+    }
+
     /// Wait for the loop to end by itself (without asking it to).
     pub fn wait(mut self) {
         if let Some(thread) = self.thread.take() {

@@ -25,6 +25,15 @@ enum LevelArg {
     Low,
 }
 
+/// How the virtual Go1 is found at start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum StartArg {
+    /// Lying, motors damped.
+    Lying,
+    /// Standing and balancing in sport mode, as a booted Go1.
+    Standing,
+}
+
 // Parsed once at start: the size of the `serve` variant costs nothing worth boxing it for.
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Subcommand)]
@@ -154,6 +163,13 @@ enum CliCommand {
         /// scheduling, as a real Go1's loop has a computer of its own).
         #[arg(long)]
         no_realtime: bool,
+        /// How the dog is found at start (joint mode always starts damped).
+        #[arg(long, value_enum, default_value_t = StartArg::Lying)]
+        start: StartArg,
+        /// Print what the dog is doing (mode, position, body height, roll/pitch/yaw) and the
+        /// link's counters (commands in, states out, CRC errors) on standard error this often.
+        #[arg(long, value_name = "SECONDS")]
+        status_every: Option<f64>,
     },
 }
 
@@ -250,9 +266,24 @@ fn main() -> ExitCode {
             let options = EvalOptions { episodes, seconds, seed, json, randomise_physics, trace };
             return eval(&gesture, options, policies);
         }
-        CliCommand::VirtualGo1 { high, low, level, loss, delay_ms, corrupt, first_state_after, no_realtime } => {
+        CliCommand::VirtualGo1 {
+            high,
+            low,
+            level,
+            loss,
+            delay_ms,
+            corrupt,
+            first_state_after,
+            no_realtime,
+            start,
+            status_every,
+        } => {
             if !(0.0..=60.0).contains(&first_state_after) {
                 eprintln!("pawlink: --first-state-after must be between 0 and 60 seconds");
+                return ExitCode::FAILURE;
+            }
+            if status_every.is_some_and(|s| !(0.01..=3600.0).contains(&s)) {
+                eprintln!("pawlink: --status-every must be between 0.01 and 3600 seconds");
                 return ExitCode::FAILURE;
             }
             let level = match level {
@@ -272,9 +303,14 @@ fn main() -> ExitCode {
                 faults,
                 realtime: !no_realtime,
                 first_state_after: std::time::Duration::from_secs_f64(first_state_after),
+                start: match start {
+                    StartArg::Lying => pawlink_virtual_go1::Start::Lying,
+                    StartArg::Standing => pawlink_virtual_go1::Start::Standing,
+                },
                 ..Default::default()
             };
-            return virtual_go1(config, loss, corrupt);
+            let status_every = status_every.map(std::time::Duration::from_secs_f64);
+            return virtual_go1(config, loss, corrupt, status_every);
         }
     };
     if !(walk_timeout > 0.0 && walk_timeout.is_finite()) {
@@ -347,8 +383,13 @@ fn main() -> ExitCode {
     code
 }
 
-/// `pawlink virtual-go1`: serve until killed.
-fn virtual_go1(config: pawlink_virtual_go1::VirtualConfig, loss: f64, corrupt: f64) -> ExitCode {
+/// `pawlink virtual-go1`: serve until killed, printing its status every `status_every`.
+fn virtual_go1(
+    config: pawlink_virtual_go1::VirtualConfig,
+    loss: f64,
+    corrupt: f64,
+    status_every: Option<std::time::Duration>,
+) -> ExitCode {
     if !(0.0..=1.0).contains(&loss) || !(0.0..=1.0).contains(&corrupt) {
         eprintln!("pawlink: --loss and --corrupt are fractions between 0 and 1");
         return ExitCode::FAILURE;
@@ -364,6 +405,12 @@ fn virtual_go1(config: pawlink_virtual_go1::VirtualConfig, loss: f64, corrupt: f
             );
             let _ = writeln!(out, "control loop: 500 Hz, {}", robot.scheduling());
             let _ = out.flush();
+            if let Some(every) = status_every {
+                while robot.is_running() {
+                    std::thread::sleep(every);
+                    eprintln!("{}", robot.status());
+                }
+            }
             robot.wait();
             ExitCode::SUCCESS
         }

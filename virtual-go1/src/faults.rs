@@ -79,11 +79,13 @@ impl Outbox {
         self.queue.push_back((Instant::now() + faults.delay, bytes));
     }
 
-    /// Send every state that is due.
-    pub fn deliver(&mut self, socket: &UdpSocket, peer: SocketAddr) {
+    /// Send every state that is due; how many were sent.
+    pub fn deliver(&mut self, socket: &UdpSocket, peer: SocketAddr) -> u64 {
+        let mut sent = 0;
         while self.queue.front().is_some_and(|(due, _)| *due <= Instant::now()) {
             let (_, bytes) = self.queue.pop_front().expect("front exists");
-            let _ = socket.send_to(&bytes, peer);
+            sent += u64::from(socket.send_to(&bytes, peer).is_ok());
         }
+        sent
     }
 }

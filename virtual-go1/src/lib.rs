@@ -25,7 +25,7 @@ use std::time::{Duration, Instant};
 
 use pawlink_go1::low_driver::damping;
 use pawlink_go1::pace::Pacer;
-use pawlink_go1::{CrcForm, HIGH_CMD_LENGTH, HighCmd, LOW_CMD_LENGTH, LowCmd};
+use pawlink_go1::{CrcForm, DecodeError, HIGH_CMD_LENGTH, HighCmd, LOW_CMD_LENGTH, LowCmd};
 use pawlink_robot::Worker;
 use pawlink_sim::{PhysicsParams, SimulatedGo1};
 
@@ -53,6 +53,58 @@ pub enum Level {
     Low,
 }
 
+/// How the dog is found when the virtual Go1 starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Start {
+    /// Lying on the floor, motors damped (as after the remote's switch to a level).
+    #[default]
+    Lying,
+    /// Standing and balancing in sport mode, as a booted Go1 (joint mode still starts damped).
+    Standing,
+}
+
+/// Base height of the standing start, m.
+const STANDING_BASE_HEIGHT: f64 = 0.31;
+
+/// What the virtual dog is doing and what its link has carried so far (`--status-every`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Status {
+    /// Robot time, s.
+    pub t: f64,
+    /// The level it is in (`None` before the loop's first cycle).
+    pub level: Option<Level>,
+    /// The sport mode HighState reports.
+    pub mode: u8,
+    /// Base position in the world, m.
+    pub position: [f64; 3],
+    /// Roll, pitch and yaw, rad.
+    pub rpy: [f64; 3],
+    /// Commands of the current level decoded and obeyed.
+    pub commands_in: u64,
+    /// States sent.
+    pub states_out: u64,
+    /// Frames of a command's length refused for their CRC.
+    pub crc_errors: u64,
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let level = match self.level {
+            Some(Level::High) => "sport mode",
+            Some(Level::Low) => "joint mode",
+            None => "starting",
+        };
+        let [x, y, height] = self.position;
+        let [roll, pitch, yaw] = self.rpy;
+        write!(
+            f,
+            "virtual Go1 t {:.2} s, {level}, mode {}: at ({x:.2}, {y:.2}) m, body height {height:.3} m, \
+             roll {roll:.3} pitch {pitch:.3} yaw {yaw:.3} rad; {} commands in, {} states out, {} CRC errors",
+            self.t, self.mode, self.commands_in, self.states_out, self.crc_errors
+        )
+    }
+}
+
 /// How to start a virtual Go1.
 #[derive(Debug, Clone, Copy)]
 pub struct VirtualConfig {
@@ -66,6 +118,8 @@ pub struct VirtualConfig {
     pub faults: Faults,
     /// The level it starts in.
     pub level: Level,
+    /// How the dog is found at start.
+    pub start: Start,
     /// Ask for real-time scheduling of the control loop ([`pawlink_go1::realtime`]).
     pub realtime: bool,
     /// Answer the first state only this long after the first command arrives, as a robot
@@ -81,6 +135,7 @@ impl Default for VirtualConfig {
             physics: PhysicsParams::default(),
             faults: Faults::default(),
             level: Level::High,
+            start: Start::Lying,
             realtime: false,
             first_state_after: Duration::ZERO,
         }
@@ -99,6 +154,7 @@ pub struct VirtualGo1 {
     high: SocketAddr,
     low: SocketAddr,
     controls: Arc<Mutex<Controls>>,
+    status: Arc<Mutex<Status>>,
     scheduling: Scheduling,
     worker: Worker,
 }
@@ -114,13 +170,19 @@ impl VirtualGo1 {
     pub fn spawn(config: VirtualConfig) -> io::Result<VirtualGo1> {
         let sockets = [bind(config.high)?, bind(config.low)?];
         let (high, low) = (sockets[0].local_addr()?, sockets[1].local_addr()?);
-        let robot = SimulatedGo1::new(config.physics).map_err(io::Error::other)?;
+        let mut robot = SimulatedGo1::new(config.physics).map_err(io::Error::other)?;
+        if config.start == Start::Standing {
+            robot.place_standing(STANDING_BASE_HEIGHT, &pawlink_robot::poses::stand_pose());
+            robot.apply(pawlink_robot::RobotCommand::BalanceStand);
+        }
         let controls = Arc::new(Mutex::new(Controls { faults: config.faults, level: config.level }));
-        let thread_controls = controls.clone();
+        let status = Arc::new(Mutex::new(Status::default()));
+        let (thread_controls, thread_status) = (controls.clone(), status.clone());
         let (worker, scheduling) = realtime::spawn_loop("virtual-go1", config.realtime, move |stop| {
-            run(sockets, robot, &thread_controls, config.first_state_after, stop)
+            let shared = Shared { controls: &thread_controls, status: &thread_status };
+            run(sockets, robot, shared, config.first_state_after, stop)
         })?;
-        Ok(VirtualGo1 { high, low, controls, scheduling, worker })
+        Ok(VirtualGo1 { high, low, controls, status, scheduling, worker })
     }
 
     /// How its control loop is scheduled.
@@ -148,24 +210,51 @@ impl VirtualGo1 {
         self.controls.lock().unwrap_or_else(|e| e.into_inner()).level = level;
     }
 
+    /// What it is doing now, and its link's counters.
+    pub fn status(&self) -> Status {
+        *self.status.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Whether its loop is still running.
+    pub fn is_running(&self) -> bool {
+        self.worker.is_running()
+    }
+
     /// Serve until the thread ends.
     pub fn wait(self) {
         self.worker.wait();
     }
 }
 
-/// What arrived on one socket this cycle: the latest valid command and its sender.
-fn drain<T>(socket: &UdpSocket, length: usize, decode: impl Fn(&[u8]) -> Option<T>) -> Option<(T, SocketAddr)> {
+/// What arrived on one socket this cycle: the latest valid command and its sender. `decode`
+/// gives `Ok(None)` for a frame of the other level (dropped); a frame refused for its CRC is
+/// counted in `crc_errors`.
+fn drain<T>(
+    socket: &UdpSocket,
+    length: usize,
+    decode: impl Fn(&[u8]) -> Result<Option<T>, DecodeError>,
+    crc_errors: &mut u64,
+) -> Option<(T, SocketAddr)> {
     let mut buf = [0u8; 2048];
     let mut latest = None;
     while let Ok((n, from)) = socket.recv_from(&mut buf) {
-        if n == length
-            && let Some(cmd) = decode(&buf[..n])
-        {
-            latest = Some((cmd, from));
+        if n != length {
+            continue;
+        }
+        match decode(&buf[..n]) {
+            Ok(Some(cmd)) => latest = Some((cmd, from)),
+            Ok(None) => {}
+            Err(DecodeError::BadCrc { .. }) => *crc_errors += 1,
+            Err(_) => {}
         }
     }
     latest
+}
+
+/// What the loop shares with its owner.
+struct Shared<'a> {
+    controls: &'a Mutex<Controls>,
+    status: &'a Mutex<Status>,
 }
 
 /// Warns on standard error when a cycle reaches its state late, so that a link the driver
@@ -193,7 +282,7 @@ impl Punctuality {
 fn run(
     sockets: [UdpSocket; 2],
     mut robot: SimulatedGo1,
-    controls: &Mutex<Controls>,
+    shared: Shared<'_>,
     first_state_after: Duration,
     stop: &AtomicBool,
 ) {
@@ -211,8 +300,9 @@ fn run(
     let mut slipped = 0.0;
     let mut first_command_at: Option<Instant> = None;
     let mut level = Level::High;
+    let mut status = Status::default();
     while !stop.load(Ordering::Relaxed) {
-        let now = *controls.lock().unwrap_or_else(|e| e.into_inner());
+        let now = *shared.controls.lock().unwrap_or_else(|e| e.into_inner());
         if now.level != level {
             // Entering either level, the motors start out damped, as after the remote's switch.
             level = now.level;
@@ -221,15 +311,22 @@ fn run(
             robot.apply(pawlink_robot::RobotCommand::Damp);
         }
         // Frames for the other level are read and dropped, as the robot ignores them.
-        let high = drain(&high_socket, HIGH_CMD_LENGTH, |b| {
-            HighCmd::decode(b).ok().map(|(c, _)| c).filter(|c| c.header.level_flag != pawlink_go1::LOW_LEVEL)
-        });
-        let low = drain(&low_socket, LOW_CMD_LENGTH, |b| {
-            LowCmd::decode(b).ok().map(|(c, _)| c).filter(|c| c.header.level_flag == pawlink_go1::LOW_LEVEL)
-        });
+        let high = drain(
+            &high_socket,
+            HIGH_CMD_LENGTH,
+            |b| HighCmd::decode(b).map(|(c, _)| Some(c).filter(|c| c.header.level_flag != pawlink_go1::LOW_LEVEL)),
+            &mut status.crc_errors,
+        );
+        let low = drain(
+            &low_socket,
+            LOW_CMD_LENGTH,
+            |b| LowCmd::decode(b).map(|(c, _)| Some(c).filter(|c| c.header.level_flag == pawlink_go1::LOW_LEVEL)),
+            &mut status.crc_errors,
+        );
         match level {
             Level::High => {
                 if let Some((cmd, from)) = high {
+                    status.commands_in += 1;
                     high_peer = Some(from);
                     if let Some(command) = emulator.on_command(&cmd, &robot.snapshot()) {
                         robot.apply(command);
@@ -238,6 +335,7 @@ fn run(
             }
             Level::Low => {
                 if let Some((cmd, from)) = low {
+                    status.commands_in += 1;
                     low_peer = Some(from);
                     low_cmd = Some(cmd);
                 }
@@ -278,9 +376,16 @@ fn run(
         let answering = first_command_at.is_some_and(|at| at.elapsed() >= first_state_after);
         if let Some(peer) = peer.filter(|_| answering) {
             outbox.post(packet, &now.faults, &mut rng);
-            outbox.deliver(socket, peer);
+            status.states_out += outbox.deliver(socket, peer);
             punctuality.cycle_done(Instant::now(), slipped);
         }
+        let snapshot = robot.snapshot();
+        status.t = snapshot.t;
+        status.level = Some(level);
+        status.mode = if level == Level::High { emulator.mode() } else { 0 };
+        status.position = snapshot.base.pos;
+        status.rpy = snapshot.base.rpy;
+        *shared.status.lock().unwrap_or_else(|e| e.into_inner()) = status;
         pacer.wait();
     }
 }

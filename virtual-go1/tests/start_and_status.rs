@@ -1,0 +1,64 @@
+//! The standing start (a booted Go1) and the status the virtual Go1 reports: its mode, pose and
+//! link counters, driven as the vendor's library would (HighCmd with the plain CRC).
+
+use std::net::UdpSocket;
+use std::time::{Duration, Instant};
+
+use pawlink_go1::{CrcForm, HighCmd, HighState};
+use pawlink_virtual_go1::{Level, Start, Status, VirtualConfig, VirtualGo1};
+
+/// Send `cmd` every 2 ms for `seconds` of robot time (`corrupt_every`-th frame with a broken
+/// CRC); the last HighState and the status after it.
+fn drive(robot: &VirtualGo1, cmd: &HighCmd, seconds: f64, corrupt_every: Option<usize>) -> (HighState, Status) {
+    let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+    socket.set_read_timeout(Some(Duration::from_millis(50))).unwrap();
+    let start = robot.status().t;
+    let patience = Instant::now() + Duration::from_secs(60);
+    let mut last = None;
+    let mut buf = [0u8; 2048];
+    let mut sent = 0usize;
+    while robot.status().t < start + seconds && Instant::now() < patience {
+        let mut frame = cmd.encode(CrcForm::Plain);
+        sent += 1;
+        if corrupt_every.is_some_and(|n| sent.is_multiple_of(n)) {
+            let end = frame.len() - 1;
+            frame[end] ^= 0x5A;
+        }
+        socket.send_to(&frame, robot.high_addr()).unwrap();
+        while let Ok((n, _)) = socket.recv_from(&mut buf) {
+            if let Ok((state, _)) = HighState::decode(&buf[..n]) {
+                last = Some(state);
+            }
+            socket.set_nonblocking(true).unwrap();
+        }
+        socket.set_nonblocking(false).unwrap();
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    (last.expect("HighStates arrive"), robot.status())
+}
+
+#[test]
+fn a_standing_start_stands_like_a_booted_go1_and_a_lying_one_lies() {
+    let standing = VirtualGo1::spawn(VirtualConfig { start: Start::Standing, ..VirtualConfig::default() }).unwrap();
+    let (state, status) = drive(&standing, &HighCmd::default(), 1.0, None);
+    assert!((0.26..=0.33).contains(&state.body_height), "standing: {} m", state.body_height);
+    assert_eq!(status.level, Some(Level::High));
+    let lying = VirtualGo1::spawn(VirtualConfig::default()).unwrap();
+    let (state, _) = drive(&lying, &HighCmd::default(), 1.0, None);
+    assert!(state.body_height < 0.15, "lying: {} m", state.body_height);
+}
+
+#[test]
+fn the_status_counts_commands_states_and_crc_errors_and_follows_the_walk() {
+    let robot = VirtualGo1::spawn(VirtualConfig { start: Start::Standing, ..VirtualConfig::default() }).unwrap();
+    let walk = HighCmd { mode: pawlink_go1::high::mode::WALK, velocity: [0.4, 0.0], ..HighCmd::default() };
+    let (_, status) = drive(&robot, &walk, 3.0, Some(10));
+    assert_eq!(status.mode, pawlink_go1::high::mode::WALK);
+    assert!(status.position[0] > 0.3, "walked forward: {:?}", status.position);
+    assert!(status.commands_in > 300, "{status}");
+    assert!(status.crc_errors > 30, "one frame in ten broken: {status}");
+    assert!(status.crc_errors * 5 < status.commands_in, "{status}");
+    assert!(status.states_out >= status.commands_in / 2, "{status}");
+    let line = status.to_string();
+    assert!(line.contains("sport mode, mode 2") && line.contains("CRC errors"), "{line}");
+}
