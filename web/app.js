@@ -6,6 +6,12 @@ const params = new URLSearchParams(location.hash.slice(1));
 const operatorToken = params.get('token');
 const viewerToken = params.get('viewer');
 const STALE_MS = 1000;
+/** How often the page's script tells the server it runs, when the hello declares it. */
+const HEARTBEAT_MS = 100;
+/** The heartbeat is opt-in (`#…&heartbeat=1` in the link) for now: on a 2-core machine with the
+ * camera on, this page's script stalls past the server's 500 ms (measured in the browser tests:
+ * 30 such stalls in 9 minutes), which would stop gesture walks at random; see docs/security.md. */
+const heartbeat = params.get('heartbeat') === '1';
 
 const ui = {
   connection: document.getElementById('connection'),
@@ -92,7 +98,9 @@ function connect() {
   setConnection('connecting', 'Connecting…');
   updateButtons();
   ws.addEventListener('open', () => {
-    const hello = { type: 'hello', role: wantOperator ? 'operator' : 'viewer' };
+    // The heartbeat: the server stops a running motion when this script goes quiet (a frozen
+    // or hidden tab) even while the browser still answers its pings.
+    const hello = { type: 'hello', role: wantOperator ? 'operator' : 'viewer', heartbeat };
     if (wantOperator) hello.token = operatorToken;
     else if (viewerToken) hello.token = viewerToken;
     else if (window.pawlinkPairing?.token()) hello.token = window.pawlinkPairing.token();
@@ -301,6 +309,10 @@ document.addEventListener('keydown', (e) => {
     send(button.dataset.command, { kind: 'key' });
   }
 });
+
+setInterval(() => {
+  if (heartbeat && socket && socket.readyState === WebSocket.OPEN && role) socket.send('{"type":"beat"}');
+}, HEARTBEAT_MS);
 
 setInterval(() => {
   if (role && performance.now() - lastStateAt > STALE_MS) setConnection('stale', 'Connected, no robot state');

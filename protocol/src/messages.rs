@@ -27,7 +27,14 @@ pub enum ClientMessage {
         /// Operator (or, off loopback, viewer) token.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         token: Option<String>,
+        /// The client's script will send a [`ClientMessage::Beat`] every 100 ms: for such an
+        /// operator the server stops a running motion when its script goes silent for 500 ms
+        /// (a frozen or hidden tab), even while the connection still answers pings.
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        heartbeat: bool,
     },
+    /// The heartbeat of a client that declared one in its hello; nothing answers it.
+    Beat,
     /// A robot command; answered by an `ack` with the same id.
     Command {
         /// Client-chosen id echoed in the ack.
@@ -132,6 +139,9 @@ pub enum EventKind {
     OperatorConnected,
     /// The operator left; the robot stopped.
     OperatorDisconnected,
+    /// The operator's page declared a heartbeat and went silent for 500 ms: a running motion
+    /// was stopped (the page keeps control).
+    HeartbeatLost,
 }
 
 /// A machine-readable error code.
@@ -298,6 +308,7 @@ pub fn decode_client(text: &str) -> Result<ClientMessage, DecodeError> {
         "hello" => serde_json::from_value(value.clone())
             .map_err(|e| DecodeError::new(ErrorCode::BadMessage, format!("bad hello: {e}"))),
         "command" => decode_command(object),
+        "beat" => Ok(ClientMessage::Beat),
         "request_control" | "handover" => serde_json::from_value(value.clone())
             .map_err(|e| DecodeError::new(ErrorCode::BadMessage, format!("bad {kind}: {e}"))),
         other => Err(DecodeError::new(ErrorCode::UnknownType, format!("unknown message type {other:?}"))),
@@ -343,11 +354,11 @@ mod tests {
     fn decodes_hello_and_command() {
         assert_eq!(
             decode_client(r#"{"type":"hello","role":"operator","token":"abc"}"#).unwrap(),
-            ClientMessage::Hello { role: Role::Operator, token: Some("abc".into()) }
+            ClientMessage::Hello { role: Role::Operator, token: Some("abc".into()), heartbeat: false }
         );
         assert_eq!(
             decode_client(r#"{"type":"hello","role":"viewer"}"#).unwrap(),
-            ClientMessage::Hello { role: Role::Viewer, token: None }
+            ClientMessage::Hello { role: Role::Viewer, token: None, heartbeat: false }
         );
         assert_eq!(
             decode_client(r#"{"type":"command","id":7,"command":"STAND"}"#).unwrap(),

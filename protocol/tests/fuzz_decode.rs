@@ -73,7 +73,12 @@ fn check(text: &str) {
                 assert!(source.gesture.as_ref().is_none_or(|g| g.len() <= pawlink_protocol::MAX_GESTURE_NAME));
             }
         }
-        Ok(ClientMessage::Hello { .. } | ClientMessage::RequestControl { .. } | ClientMessage::Handover { .. }) => {}
+        Ok(
+            ClientMessage::Hello { .. }
+            | ClientMessage::Beat
+            | ClientMessage::RequestControl { .. }
+            | ClientMessage::Handover { .. },
+        ) => {}
         Err(e) => {
             assert!(!e.message.is_empty());
             // A command frame with a readable id gets an ack even when refused.

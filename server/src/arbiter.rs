@@ -540,6 +540,24 @@ impl Arbiter {
         self.robot(d, RobotCommand::LieDown)
     }
 
+    /// The operator's page stopped beating (its script is frozen or hidden) but still holds
+    /// control: stop a walk or a gesture, which would go on by themselves, and say why. A
+    /// posture transition finishes (frozen half-way, the dog would be worse off), and nothing
+    /// happens when nothing runs.
+    pub fn heartbeat_lost(&mut self) -> Decision {
+        if !self.running.is_some_and(|r| is_walk(r.motion) || r.motion == Motion::Gesture) {
+            return Decision::default();
+        }
+        let mut d = self.stop();
+        d.verdict = None;
+        d.happen(
+            EventKind::HeartbeatLost,
+            None,
+            Some("the operator's page stopped answering for 0.5 s: the robot was stopped".into()),
+        );
+        d
+    }
+
     /// The operator's connection is gone: stop whatever moves.
     pub fn operator_lost(&mut self) -> Decision {
         let mut d = self.stop();

@@ -337,6 +337,24 @@ fn losing_the_operator_stops_the_robot() {
 }
 
 #[test]
+fn a_lost_heartbeat_stops_a_walk_but_lets_a_stand_up_finish_and_leaves_an_idle_robot_alone() {
+    let mut a = Arbiter::new(ArbiterConfig::default());
+    let mut b = Backend::new();
+    assert_eq!(a.heartbeat_lost(), Decision::default(), "nothing runs: nothing happens");
+    send(&mut a, &mut b, Command::Stand, OP);
+    assert_eq!(a.heartbeat_lost(), Decision::default(), "a stand-up finishes");
+    wait(&mut a, &mut b, 3.0);
+    assert_eq!(a.mode(), Mode::Standing);
+    send(&mut a, &mut b, Command::MoveFwd, OP);
+    let d = a.heartbeat_lost();
+    assert_eq!(d.robot, Some(RobotCommand::BalanceStand));
+    assert_eq!(d.verdict, None, "no command to answer");
+    assert!(d.happenings.iter().any(|h| h.kind == EventKind::HeartbeatLost));
+    assert_eq!(a.mode(), Mode::Standing);
+    assert_eq!(a.heartbeat_lost(), Decision::default(), "stopped once");
+}
+
+#[test]
 fn a_low_battery_warns_once_and_a_critical_one_sits_the_robot_down() {
     let mut a = Arbiter::new(ArbiterConfig::default());
     let mut b = Backend::new();

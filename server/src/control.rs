@@ -33,9 +33,22 @@ pub struct Verdict {
 }
 
 enum Request {
-    Command { command: Command, role: Role, received_at: Instant, reply: oneshot::Sender<Verdict> },
-    OperatorConnected { client: u64 },
-    OperatorLost { client: u64 },
+    Command {
+        command: Command,
+        role: Role,
+        received_at: Instant,
+        reply: oneshot::Sender<Verdict>,
+    },
+    OperatorConnected {
+        client: u64,
+    },
+    OperatorLost {
+        client: u64,
+    },
+    /// The operator's page declared a heartbeat and it stopped.
+    HeartbeatLost {
+        client: u64,
+    },
 }
 
 /// Whether a text of the update stream is a state (the actor serialises `type` first); the
@@ -71,6 +84,11 @@ impl ControlHandle {
     /// The operator's connection is gone: the robot must stop.
     pub async fn operator_lost(&self, client: u64) {
         let _ = self.requests.send(Request::OperatorLost { client }).await;
+    }
+
+    /// The page of operator `client` stopped its heartbeat: stop any running motion.
+    pub async fn heartbeat_lost(&self, client: u64) {
+        let _ = self.requests.send(Request::HeartbeatLost { client }).await;
     }
 
     /// Subscribe to the serialised state and event stream.
@@ -158,6 +176,12 @@ impl Actor {
                 if self.operator == Some(client) {
                     self.operator = None;
                     let decision = self.arbiter.operator_lost();
+                    self.carry_out(decision, Instant::now());
+                }
+            }
+            Request::HeartbeatLost { client } => {
+                if self.operator == Some(client) {
+                    let decision = self.arbiter.heartbeat_lost();
                     self.carry_out(decision, Instant::now());
                 }
             }

@@ -67,8 +67,10 @@ pub async fn upgrade(
             slot,
             client: 0,
             role: Role::Viewer,
+            heartbeat: false,
             rate: RateLimit::default(),
             stop_rate: RateLimit::default(),
+            beat_rate: RateLimit::default(),
             last_flood_row: None,
         };
         session.run().await;
@@ -88,10 +90,14 @@ struct Session {
     slot: Slot,
     client: u64,
     role: Role,
+    /// The hello declared a heartbeat (the page's script beats every 100 ms).
+    heartbeat: bool,
     rate: RateLimit,
     /// STOP and E-STOP have a bucket of their own: no flood of other messages can crowd them out,
     /// and a flood of stops (the first of which already stopped the robot) is still bounded.
     stop_rate: RateLimit,
+    /// Heartbeats have theirs too (10 a second fit the common bucket's 20 poorly).
+    beat_rate: RateLimit,
     /// When this connection's last rate-limit refusal was written (a flood writes one a second).
     last_flood_row: Option<Instant>,
 }
@@ -203,9 +209,15 @@ impl Session {
             }
         };
         let (role, token) = match decode_client(first.as_str()) {
-            Ok(ClientMessage::Hello { role, token }) => (role, token),
+            Ok(ClientMessage::Hello { role, token, heartbeat }) => {
+                self.heartbeat = heartbeat;
+                (role, token)
+            }
             Ok(
-                ClientMessage::Command { .. } | ClientMessage::RequestControl { .. } | ClientMessage::Handover { .. },
+                ClientMessage::Command { .. }
+                | ClientMessage::Beat
+                | ClientMessage::RequestControl { .. }
+                | ClientMessage::Handover { .. },
             ) => {
                 self.refuse(ErrorCode::HelloRequired, "the first message must be hello");
                 return None;
@@ -263,6 +275,9 @@ impl Session {
     async fn serve(&mut self, directives: &mut tokio::sync::mpsc::UnboundedReceiver<Directive>) {
         let mut ping = tokio::time::interval(PING_INTERVAL);
         let mut last_heard = Instant::now();
+        // The page's script: its last message, and whether its silence already stopped the robot.
+        let mut script_heard = Instant::now();
+        let mut script_silence_handled = false;
         // LAN mode: the operator's page shows the pairing code, sent now and when it changes.
         let mut code_check = tokio::time::interval(Duration::from_secs(1));
         let mut code_shown = String::new();
@@ -277,6 +292,8 @@ impl Session {
                             return;
                         }
                         Some(Ok(Message::Text(text))) => {
+                            script_heard = last_heard;
+                            script_silence_handled = false;
                             if !self.on_text(text.as_str(), last_heard).await {
                                 return;
                             }
@@ -317,6 +334,13 @@ impl Session {
                         self.close(close_code::AWAY, "no answer to pings");
                         return;
                     }
+                    if self.heartbeat && self.role == Role::Operator && !script_silence_handled
+                        && script_heard.elapsed() > OPERATOR_LIVENESS
+                    {
+                        tracing::warn!(client = self.client, "the operator's page went quiet for 500 ms: a running walk or gesture stops");
+                        self.app.control.heartbeat_lost(self.client).await;
+                        script_silence_handled = true;
+                    }
                     if !self.send(Message::Ping(Default::default())) {
                         return;
                     }
@@ -330,7 +354,12 @@ impl Session {
         let decoded = decode_client(text);
         // "E-stop always wins": STOP and E-STOP are counted apart from everything else.
         let stops = matches!(&decoded, Ok(ClientMessage::Command { command: Command::Stop | Command::Estop, .. }));
-        let bucket = if stops { &mut self.stop_rate } else { &mut self.rate };
+        let beat = matches!(&decoded, Ok(ClientMessage::Beat));
+        let bucket = match (stops, beat) {
+            (true, _) => &mut self.stop_rate,
+            (_, true) => &mut self.beat_rate,
+            _ => &mut self.rate,
+        };
         if !bucket.allow(received_at) {
             tracing::warn!(client = self.client, "message dropped: over the rate limit");
             if self.last_flood_row.is_none_or(|at| received_at.duration_since(at) >= Duration::from_secs(1)) {
@@ -351,6 +380,7 @@ impl Session {
         }
         let (id, command, source) = match decoded {
             Ok(ClientMessage::Command { id, command, source }) => (id, command, source),
+            Ok(ClientMessage::Beat) => return true,
             Ok(ClientMessage::RequestControl { token }) => return self.request_control(&token).await,
             Ok(ClientMessage::Handover { to, accept }) => return self.answer_handover(to, accept, received_at).await,
             Ok(ClientMessage::Hello { .. }) => {

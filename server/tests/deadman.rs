@@ -75,3 +75,57 @@ async fn a_silent_operator_during_a_gesture_brings_the_paw_back_to_the_stand() {
         "four feet down: {settled}"
     );
 }
+
+/// An operator that declared a heartbeat, beating every 100 ms until the handle is dropped.
+async fn operator_with_heartbeat(server: &pawlink_server::RunningServer) -> (Client, tokio::task::JoinHandle<()>) {
+    let hello =
+        json!({"type": "hello", "role": "operator", "token": "operator-secret-of-the-server-tests", "heartbeat": true});
+    let (op, welcome) = Client::hello_with(server, &hello).await;
+    assert_eq!(welcome["type"], "welcome", "{welcome}");
+    let beating = beat(&op);
+    (op, beating)
+}
+
+fn beat(op: &Client) -> tokio::task::JoinHandle<()> {
+    let sender = op.sender();
+    tokio::spawn(async move {
+        while sender.send(Message::Text(r#"{"type":"beat"}"#.into())).is_ok() {
+            tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+        }
+    })
+}
+
+/// A frozen tab: its connection still answers pings, but its script stopped beating. The walk
+/// stops within half a second of robot time; the page keeps control, and nothing happens while
+/// nothing moves.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_operator_whose_heartbeat_stops_keeps_control_but_the_walk_stops_within_half_a_second() {
+    let server = server().await;
+    let (mut op, beating) = operator_with_heartbeat(&server).await;
+    op.accepted("STAND").await;
+    assert!(op.until(4.0, |s| s["mode"] == "standing" && s["motion"].is_null()).await.1);
+    // Beats alone keep a walk going well past the deadman's 500 ms.
+    op.accepted("MOVE_FWD").await;
+    let (walking, _) = op.until(1.5, |_| false).await;
+    assert_eq!(walking["mode"], "walking", "{walking}");
+    beating.abort();
+    let silent_at = op.state().await["t"].as_f64().unwrap();
+    let (stopped, seen) = op.until(3.0, |s| s["motion"].is_null()).await;
+    assert!(seen, "the walk stopped: {stopped}");
+    let after = stopped["t"].as_f64().unwrap() - silent_at;
+    // 500 ms of silence checked every 100 ms, the last beat up to 100 ms before, a state period.
+    assert!(after <= 0.75, "stopped {after:.3} s of robot time after the last beat");
+    assert!(after >= 0.35, "not before the deadman's 500 ms ({after:.3} s)");
+    println!("stopped {after:.3} s of robot time after the last beat");
+    assert_eq!(stopped["operator_connected"], true, "the page keeps control");
+    let (state, _) = op.until(1.5, |_| false).await;
+    assert_eq!(state["mode"], "standing", "{state}");
+    let lost = |op: &Client| op.events.iter().filter(|e| e["event"] == "heartbeat_lost").count();
+    assert_eq!(lost(&op), 1, "one heartbeat_lost event: {:?}", op.events);
+    // Silent while nothing moves: nothing more happens. Beating again, it drives again.
+    let _beating = beat(&op);
+    op.accepted("MOVE_FWD").await;
+    let (walking, _) = op.until(1.0, |_| false).await;
+    assert_eq!(walking["mode"], "walking", "{walking}");
+    assert_eq!(lost(&op), 1);
+}

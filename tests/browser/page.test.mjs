@@ -219,6 +219,37 @@ test('closing the operator\'s tab mid-walk stops the robot within half a second 
   await watcher.context().close();
 });
 
+test('a frozen operator tab mid-walk stops the robot within half a second of its heartbeat, and keeps control', async () => {
+  // The heartbeat is opt-in for now (web/app.js says why).
+  const operator = await openPage(`${operatorLink}&heartbeat=1`);
+  await operator.waitForFunction(() => window.pawlink.isOperator(), null, { timeout: 20000 });
+  const states = [];
+  const events = [];
+  operator.on('websocket', (ws) => ws.on('framereceived', ({ payload }) => {
+    const msg = JSON.parse(payload);
+    if (msg.type === 'state') states.push(msg);
+    if (msg.type === 'event') events.push(msg);
+  }));
+  await operator.reload();
+  await operator.waitForFunction(() => window.pawlink.isOperator(), null, { timeout: 20000 });
+  await standUp(operator);
+  await operator.getByRole('button', { name: /Forward/ }).click();
+  await operator.waitForFunction(() => document.getElementById('mode').dataset.mode === 'walking', null, { timeout: 10000 });
+  // The tab's script freezes for 1.5 s; the browser still answers the server's pings.
+  const frozenAt = states.at(-1).t;
+  await operator.evaluate(() => { const end = performance.now() + 1500; while (performance.now() < end) { /* frozen */ } });
+  // The frames that came during the freeze are reported once the page runs again.
+  await operator.waitForFunction(() => document.getElementById('mode').dataset.mode !== 'walking', null, { timeout: 10000 });
+  const stopped = states.find((s) => s.t >= frozenAt && s.motion !== 'walk_forward');
+  assert.ok(stopped, 'the walk stopped while the script was frozen');
+  // 500 ms of silence checked every 100 ms, and the last beat up to 100 ms before the freeze.
+  assert.ok(stopped.t - frozenAt <= 0.75, `stopped ${(stopped.t - frozenAt).toFixed(3)} s of robot time after the freeze`);
+  assert.equal(stopped.operator_connected, true, 'the page keeps control');
+  assert.ok(events.some((e) => e.event === 'heartbeat_lost'), 'the page is told why');
+  assert.equal(await operator.evaluate(() => window.pawlink.isOperator()), true);
+  await operator.context().close();
+});
+
 test('no request left the page\'s own origin', () => {
   assert.deepEqual(foreign, []);
 });

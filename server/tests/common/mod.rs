@@ -96,14 +96,24 @@ impl Client {
 
     /// Connect and say hello; returns the client and the server's first answer.
     pub async fn hello(server: &RunningServer, role: &str, token: Option<&str>) -> (Client, Value) {
-        let mut client = Client::raw(server).await;
         let mut hello = json!({"type": "hello", "role": role});
         if let Some(token) = token {
             hello["token"] = json!(token);
         }
-        client.send_json(&hello).await;
+        Client::hello_with(server, &hello).await
+    }
+
+    /// Connect and send `hello` as it is; returns the client and the server's first answer.
+    pub async fn hello_with(server: &RunningServer, hello: &Value) -> (Client, Value) {
+        let mut client = Client::raw(server).await;
+        client.send_json(hello).await;
         let answer = client.next_non_state().await.expect("an answer to hello");
         (client, answer)
+    }
+
+    /// A sender of frames on this connection, for a task of its own (a heartbeat).
+    pub fn sender(&self) -> mpsc::UnboundedSender<Message> {
+        self.outgoing.clone()
     }
 
     pub async fn operator(server: &RunningServer) -> Client {
