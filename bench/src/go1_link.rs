@@ -40,6 +40,35 @@ fn send_period() -> Result<Vec<f64>, String> {
     Ok(arrivals.windows(2).map(|w| (w[1] - w[0]).as_secs_f64() * 1e3).collect())
 }
 
+/// The virtual Go1's own period: the gaps between the HighStates it sends to one client that
+/// keeps commanding it (as the driver does, every 2 ms), real-time scheduled where the machine
+/// allows it, as `pawlink virtual-go1` runs.
+fn state_period() -> Result<Vec<f64>, String> {
+    let robot =
+        VirtualGo1::spawn(VirtualConfig { realtime: true, ..VirtualConfig::default() }).map_err(|e| e.to_string())?;
+    let socket = UdpSocket::bind("127.0.0.1:0").map_err(|e| e.to_string())?;
+    socket.connect(robot.high_addr()).map_err(|e| e.to_string())?;
+    socket.set_read_timeout(Some(Duration::from_millis(1))).map_err(|e| e.to_string())?;
+    let cmd = HighCmd::default().encode(CrcForm::Plain);
+    let mut buf = [0u8; 2048];
+    let mut arrivals = Vec::with_capacity(PERIODS + 1);
+    let mut next_command = Instant::now();
+    let patience = Instant::now() + Duration::from_secs(30);
+    while arrivals.len() <= PERIODS && Instant::now() < patience {
+        if Instant::now() >= next_command {
+            socket.send(&cmd).map_err(|e| e.to_string())?;
+            next_command += Duration::from_millis(2);
+        }
+        if socket.recv(&mut buf).is_ok() {
+            arrivals.push(Instant::now());
+        }
+    }
+    if arrivals.len() <= PERIODS {
+        return Err(format!("only {} states from the virtual Go1 in 30 s", arrivals.len()));
+    }
+    Ok(arrivals.windows(2).map(|w| (w[1] - w[0]).as_secs_f64() * 1e3).collect())
+}
+
 /// Send a command to the virtual Go1 and time the next state.
 fn round_trips() -> Result<Vec<f64>, String> {
     let robot = VirtualGo1::spawn(VirtualConfig::default()).map_err(|e| e.to_string())?;
@@ -71,6 +100,9 @@ pub fn measure() -> Result<Vec<Row>, String> {
     periods.sort_by(f64::total_cmp);
     let mut trips = round_trips()?;
     trips.sort_by(f64::total_cmp);
+    let mut states = state_period()?;
+    states.sort_by(f64::total_cmp);
+    let within = states.iter().filter(|p| (**p - 2.0).abs() <= 0.2).count();
     Ok(vec![
         Row {
             name: "Go1 driver send period (500 Hz loop)".into(),
@@ -86,6 +118,20 @@ pub fn measure() -> Result<Vec<Row>, String> {
             name: "HighCmd → next HighState, virtual Go1".into(),
             figure: format!("p50 {:.3} ms, p99 {:.3} ms", percentile(&trips, 50.0), percentile(&trips, 99.0)),
             notes: format!("{ROUND_TRIPS} samples over loopback UDP; the virtual robot sends a state every 2 ms"),
+        },
+        Row {
+            name: "virtual Go1 state period (500 Hz deadline)".into(),
+            figure: format!(
+                "p1 {:.3} ms, p50 {:.3} ms, p99 {:.3} ms, max {:.3} ms; {:.1} % within 2 ± 0.2 ms",
+                percentile(&states, 1.0),
+                percentile(&states, 50.0),
+                percentile(&states, 99.0),
+                states[states.len() - 1],
+                100.0 * within as f64 / states.len() as f64
+            ),
+            notes: format!(
+                "{PERIODS} HighState inter-arrival times at a client commanding it every 2 ms over loopback UDP (target 2 ms)"
+            ),
         },
     ])
 }

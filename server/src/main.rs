@@ -166,6 +166,10 @@ enum CliCommand {
         /// How the dog is found at start (joint mode always starts damped).
         #[arg(long, value_enum, default_value_t = StartArg::Lying)]
         start: StartArg,
+        /// Hang the dog in a stand: the trunk held in the air at 0.5 m, legs free (for the
+        /// vendor's low-level examples).
+        #[arg(long)]
+        hung: bool,
         /// Print what the dog is doing (mode, position, body height, roll/pitch/yaw) and the
         /// link's counters (commands in, states out, CRC errors) on standard error this often.
         #[arg(long, value_name = "SECONDS")]
@@ -276,6 +280,7 @@ fn main() -> ExitCode {
             first_state_after,
             no_realtime,
             start,
+            hung,
             status_every,
         } => {
             if !(0.0..=60.0).contains(&first_state_after) {
@@ -307,6 +312,7 @@ fn main() -> ExitCode {
                     StartArg::Lying => pawlink_virtual_go1::Start::Lying,
                     StartArg::Standing => pawlink_virtual_go1::Start::Standing,
                 },
+                hung,
                 ..Default::default()
             };
             let status_every = status_every.map(std::time::Duration::from_secs_f64);

@@ -117,6 +117,14 @@ impl Physics {
         self.data.forward();
     }
 
+    /// Hold the base still at `height` (level, at the origin), as a robot hung in a stand: the
+    /// legs move freely beneath it. Call after each step.
+    pub fn hold_base(&mut self, height: f64) {
+        self.data.qpos_mut()[..7].copy_from_slice(&[0.0, 0.0, height, 1.0, 0.0, 0.0, 0.0]);
+        self.data.qvel_mut()[..6].fill(0.0);
+        self.data.forward();
+    }
+
     /// Apply joint torques (clamped by the model's motor ranges) and advance one step.
     pub fn step(&mut self, torques: &[f64; NUM_JOINTS]) {
         self.applied = *torques;

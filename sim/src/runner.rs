@@ -59,6 +59,8 @@ pub struct SimulatedGo1 {
     gesture: Option<GestureRun>,
     /// A gesture waiting for the robot to reach the stand (it came while walking).
     queued_gesture: Option<Gesture>,
+    /// Hung in a stand: the base held at this height.
+    hung_at: Option<f64>,
 }
 
 impl SimulatedGo1 {
@@ -77,6 +79,7 @@ impl SimulatedGo1 {
             gesture_timing: GestureTiming::default(),
             gesture: None,
             queued_gesture: None,
+            hung_at: None,
         })
     }
 
@@ -95,6 +98,13 @@ impl SimulatedGo1 {
         self.fault = None;
         let m = self.measured();
         self.controller.apply(RobotCommand::HoldPose, &m);
+    }
+
+    /// Hang the robot in a stand: its base held level at `height` (legs free, feet off the
+    /// ground), as the vendor runs its low-level examples.
+    pub fn hang(&mut self, height: f64) {
+        self.hung_at = Some(height);
+        self.physics.hold_base(height);
     }
 
     /// The physics (read-only), for measurements.
@@ -191,6 +201,7 @@ impl SimulatedGo1 {
             None => self.controller.torques(&m, self.physics.timestep()),
         };
         self.physics.step(&tau);
+        self.hold_if_hung();
         self.battery.drain(&tau, &m.dq, self.physics.timestep());
         if self.controller.command() != Some(RobotCommand::Damp) || self.gesture.is_some() {
             let [roll, pitch, _] = self.physics.base().rpy;
@@ -205,7 +216,14 @@ impl SimulatedGo1 {
     pub fn step_with_torques(&mut self, tau: &[f64; NUM_JOINTS]) {
         let dq = self.physics.joint_velocities();
         self.physics.step(tau);
+        self.hold_if_hung();
         self.battery.drain(tau, &dq, self.physics.timestep());
+    }
+
+    fn hold_if_hung(&mut self) {
+        if let Some(height) = self.hung_at {
+            self.physics.hold_base(height);
+        }
     }
 
     /// Simulation time, s.

@@ -63,6 +63,9 @@ pub enum Start {
     Standing,
 }
 
+/// Height the trunk is held at when hung, m.
+pub const HUNG_HEIGHT: f64 = 0.5;
+
 /// Base height of the standing start, m.
 const STANDING_BASE_HEIGHT: f64 = 0.31;
 
@@ -120,6 +123,9 @@ pub struct VirtualConfig {
     pub level: Level,
     /// How the dog is found at start.
     pub start: Start,
+    /// Hung in a stand: the trunk held in the air at [`HUNG_HEIGHT`], legs free (the vendor
+    /// runs its low-level examples so).
+    pub hung: bool,
     /// Ask for real-time scheduling of the control loop ([`pawlink_go1::realtime`]).
     pub realtime: bool,
     /// Answer the first state only this long after the first command arrives, as a robot
@@ -136,6 +142,7 @@ impl Default for VirtualConfig {
             faults: Faults::default(),
             level: Level::High,
             start: Start::Lying,
+            hung: false,
             realtime: false,
             first_state_after: Duration::ZERO,
         }
@@ -174,6 +181,9 @@ impl VirtualGo1 {
         if config.start == Start::Standing {
             robot.place_standing(STANDING_BASE_HEIGHT, &pawlink_robot::poses::stand_pose());
             robot.apply(pawlink_robot::RobotCommand::BalanceStand);
+        }
+        if config.hung {
+            robot.hang(HUNG_HEIGHT);
         }
         let controls = Arc::new(Mutex::new(Controls { faults: config.faults, level: config.level }));
         let status = Arc::new(Mutex::new(Status::default()));

@@ -62,3 +62,12 @@ fn the_status_counts_commands_states_and_crc_errors_and_follows_the_walk() {
     let line = status.to_string();
     assert!(line.contains("sport mode, mode 2") && line.contains("CRC errors"), "{line}");
 }
+
+#[test]
+fn a_hung_dog_keeps_its_trunk_in_the_air_with_its_feet_off_the_ground() {
+    let hung = VirtualGo1::spawn(VirtualConfig { hung: true, ..VirtualConfig::default() }).unwrap();
+    let (state, status) = drive(&hung, &HighCmd::default(), 2.0, None);
+    assert!((status.position[2] - pawlink_virtual_go1::HUNG_HEIGHT).abs() < 1e-6, "{status}");
+    assert!(status.rpy.iter().all(|a| a.abs() < 1e-6), "level: {status}");
+    assert!(state.foot_force.iter().all(|f| *f == 0), "no foot touches the ground: {:?}", state.foot_force);
+}
