@@ -48,6 +48,7 @@ let lastStateAt = 0;
 let retryMs = 500;
 let reconnectTimer = null;
 let lastAutoAsk = 0;
+let recordingFailureShown = false; // the notice that this run's recording stopped, once
 
 /** Ask the operator's page for control (this page holds the operator link but watches). */
 function requestControl() {
@@ -232,6 +233,10 @@ function showRobotLink(s) {
   ui.robot.dataset.state = connecting ? 'connecting' : 'connected';
   ui.robot.title = connecting ? (s.robot_link_note || 'waiting for the robot') : '';
   if (connecting) ui.link.textContent = `connecting: ${s.robot_link_note || 'waiting for the robot'}`;
+  if (s.recording_failure && !recordingFailureShown) {
+    recordingFailureShown = true;
+    showNotice(`Recording stopped: ${s.recording_failure}. The dog can still be driven; the event log still records every command.`);
+  }
 }
 
 function showHealth(h) {

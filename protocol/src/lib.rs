@@ -45,6 +45,7 @@ mod tests {
             health: Health::default(),
             robot_link: LinkState::Connecting,
             robot_link_note: None,
+            recording_failure: None,
         };
         let json = serde_json::to_value(ServerMessage::State(Box::new(state))).unwrap();
         assert_eq!(json["type"], "state");

@@ -142,6 +142,9 @@ pub enum EventKind {
     /// The operator's page declared a heartbeat and went silent for 500 ms: a running motion
     /// was stopped (the page keeps control).
     HeartbeatLost,
+    /// This run's recording could not be written and stopped (`detail` says why); the robot
+    /// keeps being driven.
+    RecordingFailed,
 }
 
 /// A machine-readable error code.

@@ -168,4 +168,8 @@ pub struct StateMessage {
     /// While connecting: what the link is waiting for, for people.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot_link_note: Option<String>,
+    /// Set once this run's recording could not be written (a full disk): why. The robot keeps
+    /// being driven; only the recording stopped.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recording_failure: Option<String>,
 }

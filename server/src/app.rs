@@ -112,6 +112,9 @@ pub struct ServerConfig {
     pub recordings: Option<std::path::PathBuf>,
     /// How much of that folder the recordings may take.
     pub recordings_keep: crate::retention::Budget,
+    /// The most one run's recording may grow to, bytes (`None`: the disk is the limit). Past
+    /// it the recording stops, as on a full disk, and the pages are told.
+    pub recording_max_bytes: Option<u64>,
 }
 
 /// Settings of LAN mode.
@@ -137,6 +140,7 @@ impl Default for ServerConfig {
             lan: None,
             recordings: None,
             recordings_keep: crate::retention::Budget::default(),
+            recording_max_bytes: None,
         }
     }
 }
@@ -535,7 +539,10 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
                 |log| log.session().to_string(),
             );
             let name = format!("session-{id}.mcap");
-            let thread = crate::recorder::start(dir.join(&name), control.subscribe())?;
+            let reporter = control.clone();
+            let failed = move |why: String| reporter.recording_failed_blocking(why);
+            let thread =
+                crate::recorder::start(dir.join(&name), control.subscribe(), config.recording_max_bytes, failed)?;
             tokio::spawn(keep_within_budget(dir.clone(), name, config.recordings_keep));
             Some(thread)
         }

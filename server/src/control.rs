@@ -49,6 +49,10 @@ enum Request {
     HeartbeatLost {
         client: u64,
     },
+    /// The recording failed: tell everyone, and say so in every state from now on.
+    RecordingFailed {
+        why: String,
+    },
 }
 
 /// Whether a text of the update stream is a state (the actor serialises `type` first); the
@@ -91,6 +95,11 @@ impl ControlHandle {
         let _ = self.requests.send(Request::HeartbeatLost { client }).await;
     }
 
+    /// The recording failed (`why`); callable from a thread outside the runtime.
+    pub fn recording_failed_blocking(&self, why: String) {
+        let _ = self.requests.blocking_send(Request::RecordingFailed { why });
+    }
+
     /// Subscribe to the serialised state and event stream.
     pub fn subscribe(&self) -> broadcast::Receiver<Utf8Bytes> {
         self.updates.subscribe()
@@ -106,6 +115,8 @@ struct Actor {
     last_progress: Instant,
     operator: Option<u64>,
     log: Option<Arc<EventLog>>,
+    /// Why this run's recording stopped, once it has.
+    recording_failure: Option<String>,
 }
 
 /// Start the control actor for `robot`; its events also go to `log`.
@@ -121,6 +132,7 @@ pub fn spawn(arbiter: Arbiter, robot: RobotLink, robot_name: &str, log: Option<A
         last_progress: Instant::now(),
         operator: None,
         log,
+        recording_failure: None,
     };
     tokio::spawn(actor.run(inbox));
     ControlHandle { requests, updates }
@@ -179,6 +191,10 @@ impl Actor {
                     self.carry_out(decision, Instant::now());
                 }
             }
+            Request::RecordingFailed { why } => {
+                self.publish_event(EventKind::RecordingFailed, None, Some(why.clone()));
+                self.recording_failure = Some(why);
+            }
             Request::HeartbeatLost { client } => {
                 if self.operator == Some(client) {
                     let decision = self.arbiter.heartbeat_lost();
@@ -232,6 +248,7 @@ impl Actor {
             health: self.snapshot.health,
             robot_link: self.snapshot.link,
             robot_link_note: self.snapshot.link_note.clone(),
+            recording_failure: self.recording_failure.clone(),
         }));
         self.broadcast(&state);
     }

@@ -99,6 +99,11 @@ enum CliCommand {
         /// are removed, at start and every 10 minutes, until the rest fit; the current run's never.
         #[arg(long, value_name = "SIZE,AGE", default_value = "2GB,30d")]
         recordings_keep: pawlink_server::retention::Budget,
+        /// The most one run's recording may grow to, in megabytes (default: the folder's
+        /// budget and the disk are the limit). Past it the recording stops, as on a full disk,
+        /// and the page says so; the robot is driven on.
+        #[arg(long, conflicts_with = "no_recordings")]
+        recording_max_mb: Option<u64>,
         /// Supervision over the LAN: HTTPS with a self-signed certificate made once and kept
         /// (its fingerprint is printed), and every viewer pairs with the code shown on the
         /// operator's page. Use with `--bind ADDR:PORT` on the LAN's address.
@@ -213,6 +218,7 @@ fn main() -> ExitCode {
         lan,
         recordings,
         recordings_keep,
+        recording_max_mb,
     ) = match Cli::parse().command {
         CliCommand::Serve {
             robot,
@@ -234,6 +240,7 @@ fn main() -> ExitCode {
             recordings,
             no_recordings,
             recordings_keep,
+            recording_max_mb,
         } => {
             let go1 = pawlink_server::Go1Config { level: go1_level, high: go1_high, low: go1_low, local: go1_local };
             let event_log = if no_event_log { None } else { event_log.or_else(default_event_log) };
@@ -264,6 +271,7 @@ fn main() -> ExitCode {
                 lan,
                 recordings,
                 recordings_keep,
+                recording_max_mb,
             )
         }
         CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics, trace } => {
@@ -343,6 +351,7 @@ fn main() -> ExitCode {
         lan,
         recordings,
         recordings_keep,
+        recording_max_bytes: recording_max_mb.map(|mb| mb.saturating_mul(1_000_000)),
     };
     let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
     let (code, recorder) = runtime.block_on(async move {

@@ -9,6 +9,7 @@
 //! its summary, whose complete chunks still read (here, and with `mcap recover`).
 
 use std::collections::BTreeMap;
+use std::io::Seek;
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
@@ -43,8 +44,36 @@ struct Channels {
     event: u16,
 }
 
-fn open(path: &Path) -> Result<(mcap::Writer<std::fs::File>, Channels), String> {
+/// A file that refuses writes past a size, as a full disk does (`StorageFull`).
+struct Capped {
+    file: std::fs::File,
+    ceiling: u64,
+}
+
+impl std::io::Write for Capped {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        let at = self.file.stream_position()?;
+        if at + bytes.len() as u64 > self.ceiling {
+            let why = format!("the recording reached its size limit ({} bytes)", self.ceiling);
+            return Err(std::io::Error::new(std::io::ErrorKind::StorageFull, why));
+        }
+        self.file.write(bytes)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
+}
+
+impl std::io::Seek for Capped {
+    fn seek(&mut self, to: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.file.seek(to)
+    }
+}
+
+fn open(path: &Path, ceiling: Option<u64>) -> Result<(mcap::Writer<Capped>, Channels), String> {
     let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
+    let file = Capped { file, ceiling: ceiling.unwrap_or(u64::MAX) };
     let mut writer = mcap::WriteOptions::new()
         .compression(Some(mcap::Compression::Zstd))
         .chunk_size(Some(CHUNK_BYTES))
@@ -66,15 +95,19 @@ fn open(path: &Path) -> Result<(mcap::Writer<std::fs::File>, Channels), String> 
 /// Record everything `updates` carries (the control actor's state and event stream) into a new
 /// file at `path`, until the stream ends. The file is created before this returns; the thread
 /// returned finishes the file once the stream has ended (join it before the process exits).
+/// Should a write fail later (a full disk, or the file reaching `ceiling` bytes), the recording
+/// stops there and `failed` is told why, once; the robot is driven on.
 pub fn start(
     path: PathBuf,
     mut updates: broadcast::Receiver<Utf8Bytes>,
+    ceiling: Option<u64>,
+    failed: impl FnOnce(String) + Send + 'static,
 ) -> Result<std::thread::JoinHandle<()>, RecordingError> {
     let fail = |reason: String| RecordingError { path: path.clone(), reason };
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(|e| fail(e.to_string()))?;
     }
-    let (mut writer, channels) = open(&path).map_err(fail)?;
+    let (mut writer, channels) = open(&path, ceiling).map_err(fail)?;
     let (tx, rx) = std::sync::mpsc::channel::<Utf8Bytes>();
     // Reading the broadcast is async; writing the file is blocking: one task, one thread.
     tokio::spawn(async move {
@@ -115,7 +148,9 @@ pub fn start(
                     publish_time: robot_ns,
                 };
                 if let Err(e) = writer.write_to_known_channel(&header, text.as_bytes()) {
-                    tracing::error!("recording {name}: {e}");
+                    let why = with_sources(&e);
+                    tracing::error!("recording {name}: {why}");
+                    failed(format!("the recording {name} could not be written ({why}) and stopped"));
                     return;
                 }
             }
@@ -125,6 +160,18 @@ pub fn start(
         })
         .map_err(|e| fail(e.to_string()))?;
     Ok(thread)
+}
+
+/// An error with the errors that caused it (the MCAP writer's own says only "I/O error").
+fn with_sources(error: &dyn std::error::Error) -> String {
+    let mut text = error.to_string();
+    let mut source = error.source();
+    while let Some(cause) = source {
+        text.push_str(": ");
+        text.push_str(&cause.to_string());
+        source = cause.source();
+    }
+    text
 }
 
 /// The state messages of a recording, as JSON lines (what the viewer replays). A file cut short
@@ -191,7 +238,7 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("pawlink-rec-{}", std::process::id()));
         let path = dir.join("session-1.mcap");
         let (tx, rx) = broadcast::channel(4096);
-        let thread = start(path.clone(), rx).unwrap();
+        let thread = start(path.clone(), rx, None, |why| panic!("{why}")).unwrap();
         for i in 0..2000 {
             // About the size of a real state message.
             let state = format!(
