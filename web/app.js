@@ -48,6 +48,7 @@ let lastStateAt = 0;
 let retryMs = 500;
 let reconnectTimer = null;
 let lastAutoAsk = 0;
+let refusal = null;        // the error code of the latest `error` on this connection
 let recordingFailureShown = false; // the notice that this run's recording stopped, once
 
 /** Ask the operator's page for control (this page holds the operator link but watches). */
@@ -109,8 +110,10 @@ function connect() {
   });
   ws.addEventListener('message', (e) => {
     const msg = JSON.parse(e.data);
-    // The 3D view (viewer.js) takes the state as it came, to parse it in wasm.
-    if (msg.type === 'state') window.dispatchEvent(new CustomEvent('pawlink-state', { detail: e.data }));
+    // Parsed once, here: the plots take the object, the 3D view (viewer.js) the text as it
+    // came, which its wasm reads.
+    if (msg.type === 'state') window.dispatchEvent(new CustomEvent('pawlink-state', { detail: { state: msg, text: e.data } }));
+    if (msg.type === 'error') refusal = msg.code;
     handle(msg);
   });
   ws.addEventListener('close', (e) => {
@@ -120,13 +123,16 @@ function connect() {
     updateButtons();
     const reason = e.reason ? `: ${e.reason}` : '';
     setConnection('disconnected', `Disconnected${reason}`);
-    if (/control is held/.test(e.reason)) {
+    // What the server refused, by its error code (sent just before it closed).
+    const refused = refusal;
+    refusal = null;
+    if (refused === 'control_held') {
       // Someone else operates: watch instead. Control comes here when their page closes, or
       // when they hand it over (Ask for control).
       showNotice(`${e.reason}. Watching meanwhile; control returns here when their page closes.`);
       wantOperator = false;
       document.getElementById('ask-control').hidden = false;
-    } else if (/pairing required/.test(e.reason)) {
+    } else if (refused === 'pairing_required') {
       showNotice('This server is on the network: pair this browser with the code shown on the operator\'s page.');
       window.pawlinkPairing?.ask(() => {
         showNotice('');
@@ -134,7 +140,7 @@ function connect() {
         clearTimeout(reconnectTimer);
         connect();
       });
-    } else if (/token/.test(e.reason)) {
+    } else if (refused === 'unauthorized') {
       showNotice(`The server refused this link (${e.reason}). Ask for a new operator link.`);
       wantOperator = false;
     }
@@ -146,6 +152,7 @@ function connect() {
 function handle(msg) {
   switch (msg.type) {
     case 'welcome':
+      refusal = null; // only a refused hello decides what the close means
       role = msg.role;
       retryMs = 500;
       setConnection('connected', 'Connected');

@@ -53,10 +53,10 @@ function push(state) {
 let dirty = false;
 window.addEventListener('pawlink-state', (e) => {
   try {
-    push(JSON.parse(e.detail));
+    push(e.detail.state);
     dirty = true;
   } catch {
-    // A malformed state is the viewer's and app.js's business; the plots skip it.
+    // A state without the fields plotted is skipped.
   }
 });
 

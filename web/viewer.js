@@ -233,9 +233,8 @@ async function start() {
   window.addEventListener('pawlink-state', (e) => {
     if (handle.replaying) return;
     try {
-      viewer.pushState(e.detail, performance.now());
-      const t = JSON.parse(e.detail).t;
-      record(e.detail, t);
+      viewer.pushState(e.detail.text, performance.now());
+      record(e.detail.text, e.detail.state.t);
     } catch (err) {
       handle.error = String(err);
     }

@@ -174,6 +174,9 @@ pub enum ErrorCode {
     /// The client sends more messages than the server takes (20 a second, bursts of 40); the
     /// message was dropped.
     RateLimited,
+    /// In LAN mode a viewer needs a pairing of its own: enter the code shown on the operator's
+    /// page (`POST /pair`).
+    PairingRequired,
     /// The server holds as many viewer sessions as it takes (from this address, or in all).
     TooManySessions,
 }

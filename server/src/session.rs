@@ -235,11 +235,14 @@ impl Session {
             _ => self.app.tokens.admit(role, token.as_deref()).is_ok(),
         };
         if !admitted {
-            let reason = match (&self.app.pairing, role) {
-                (Some(_), Role::Viewer) => "pairing required: enter the code shown on the operator's page".to_owned(),
-                _ => crate::auth::Refusal::BadToken(role).to_string(),
+            let (code, reason) = match (&self.app.pairing, role) {
+                (Some(_), Role::Viewer) => (
+                    ErrorCode::PairingRequired,
+                    "pairing required: enter the code shown on the operator's page".to_owned(),
+                ),
+                _ => (ErrorCode::Unauthorized, crate::auth::Refusal::BadToken(role).to_string()),
             };
-            self.refuse(ErrorCode::Unauthorized, &reason);
+            self.refuse(code, &reason);
             return None;
         }
         if !self.slot.become_session(role == Role::Operator) {
