@@ -43,13 +43,10 @@ pub fn check_token_strength(token: &str) -> Result<(), String> {
     ))
 }
 
-/// Compare two strings in time that depends only on their lengths.
+/// Compare two strings in time that depends only on their lengths (`subtle`).
 pub fn tokens_match(given: &str, expected: &str) -> bool {
-    let (a, b) = (given.as_bytes(), expected.as_bytes());
-    if a.len() != b.len() {
-        return false;
-    }
-    a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
+    use subtle::ConstantTimeEq;
+    given.as_bytes().ct_eq(expected.as_bytes()).into()
 }
 
 /// The tokens a server accepts.
