@@ -207,7 +207,8 @@ pub async fn serve(listener: TcpListener, router: Router, tls: Option<TlsAccepto
             }
         };
         let Some(slot) = connections.admit(peer.ip()) else {
-            tracing::info!(%peer, "connection refused: every place is a session's");
+            // Debug only: a flood of these must not flood the log.
+            tracing::debug!(%peer, "connection refused: every place is a session's");
             continue;
         };
         crate::app::tune_accepted(&mut tcp);

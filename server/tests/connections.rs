@@ -113,6 +113,13 @@ async fn slow_idle_and_kept_alive_sockets_are_closed_after_the_request_timeout()
 #[tokio::test]
 async fn over_the_caps_the_quietest_are_replaced_and_the_operator_still_connects() {
     let server = server().await;
+    // The server raised this process's descriptor limit at start; the crowd below needs about
+    // 800 client and 512 server sockets.
+    let limit = pawlink_server::connections::raise_descriptor_limit();
+    if limit < 2048 {
+        eprintln!("skipped: the descriptor limit is {limit}, under the 2048 this test needs");
+        return;
+    }
     let start = Instant::now();
     let mut crowd = Vec::new();
     for _ in 0..PER_ADDRESS + 24 {
