@@ -322,9 +322,11 @@ document.addEventListener('keydown', (e) => {
   }
 });
 
-setInterval(() => {
-  if (heartbeat && socket && socket.readyState === WebSocket.OPEN && role) socket.send('{"type":"beat"}');
-}, HEARTBEAT_MS);
+if (heartbeat) {
+  setInterval(() => {
+    if (socket && socket.readyState === WebSocket.OPEN && role) socket.send('{"type":"beat"}');
+  }, HEARTBEAT_MS);
+}
 
 setInterval(() => {
   if (role && performance.now() - lastStateAt > STALE_MS) setConnection('stale', 'Connected, no robot state');

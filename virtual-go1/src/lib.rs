@@ -371,14 +371,16 @@ fn run(
             }
             steps += 1;
         }
+        // One snapshot a cycle serves the state sent and the status.
+        let snapshot = robot.snapshot();
         let (packet, peer, socket) = match level {
             Level::High => {
-                let mut state = state::high_state(&robot.snapshot(), emulator.mode());
+                let mut state = state::high_state(&snapshot, emulator.mode());
                 now.faults.distort_high(&mut state);
                 (state.encode(CrcForm::Encrypted), high_peer, &high_socket)
             }
             Level::Low => {
-                let mut state = state::low_state(&robot.snapshot());
+                let mut state = state::low_state(&snapshot);
                 now.faults.distort_low(&mut state);
                 (state.encode(CrcForm::Plain), low_peer, &low_socket)
             }
@@ -389,7 +391,6 @@ fn run(
             status.states_out += outbox.deliver(socket, peer);
             punctuality.cycle_done(Instant::now(), slipped);
         }
-        let snapshot = robot.snapshot();
         status.t = snapshot.t;
         status.level = Some(level);
         status.mode = if level == Level::High { emulator.mode() } else { 0 };
