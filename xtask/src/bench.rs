@@ -15,7 +15,7 @@ fn python(root: &Path) -> Result<String, String> {
     }
     let (_, ok) = capture(root, &python, &["-c", "import mujoco, numpy"])?;
     if !ok {
-        run(root, &python, &["-m", "pip", "install", "--quiet", "mujoco==3.17.0"])?;
+        run(root, &python, &["-m", "pip", "install", "--quiet", "--no-cache-dir", "mujoco==3.17.0"])?;
     }
     Ok(python)
 }

@@ -62,10 +62,10 @@ fn venv(root: &Path) -> Result<String, String> {
     let _ = std::fs::remove_dir_all(root.join(VENV));
     run(root, "python3", &["-m", "venv", VENV])?;
     let pip = format!("{VENV}/bin/pip");
-    run(root, &pip, &["install", "--quiet", "--requirement", REQUIREMENTS])?;
+    run(root, &pip, &["install", "--quiet", "--no-cache-dir", "--requirement", REQUIREMENTS])?;
     download_wheel(root, MEDIAPIPE)?;
     let wheel = find_wheel(root, "mediapipe-0.10.21-")?;
-    run(root, &pip, &["install", "--quiet", "--no-deps", &wheel])?;
+    run(root, &pip, &["install", "--quiet", "--no-cache-dir", "--no-deps", &wheel])?;
     std::fs::write(&ready, requirements).map_err(|e| e.to_string())?;
     Ok(python)
 }

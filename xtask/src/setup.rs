@@ -158,7 +158,7 @@ fn palm_camera(root: &Path) -> Result<(), String> {
     }
     let (_, has_pillow) = crate::shell::capture(root, "python3", &["-c", "import PIL"])?;
     if !has_pillow {
-        run(root, "python3", &["-m", "pip", "install", "--quiet", "pillow"])?;
+        run(root, "python3", &["-m", "pip", "install", "--quiet", "--no-cache-dir", "pillow"])?;
     }
     run(root, "python3", &["tests/browser/tools/make_camera.py", ".cache/media/handSrc.jpg", PALM_CAMERA, "3"])?;
     run(root, "python3", &["tests/browser/tools/make_camera.py", ".cache/media/handSrc.jpg", DARK_CAMERA, "1", "0.1"])

@@ -208,9 +208,17 @@ impl Drop for VirtualGo1Process {
     }
 }
 
+/// Print the free space where the build goes: a full disk fails a run far from its cause.
+fn report_free_disk(root: &Path) {
+    if let Err(e) = run(root, "df", &["-h", "--output=avail,target", "."]) {
+        eprintln!("cannot tell the free disk: {e}");
+    }
+}
+
 /// Run everything; `Err` when anything failed.
 pub fn test(root: &Path) -> Result<(), String> {
     let started = Instant::now();
+    report_free_disk(root);
     crate::setup::setup(root, crate::setup::Scope::Tests)?;
     run(root, "cargo", &["fmt", "--all", "--", "--check"])?;
     run(root, "cargo", &["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"])?;
@@ -222,6 +230,12 @@ pub fn test(root: &Path) -> Result<(), String> {
     )?;
     // --no-fail-fast: one failing test binary must not hide the results of the others.
     let mut total = run_counted(root, "cargo", &["test", "--workspace", "--no-fail-fast"], &[], count_cargo)?;
+    // What follows uses only release builds. On CI (a fresh clone that nobody develops in), the
+    // debug build's ≈ 3 GB make room for them and the ≈ 5 GB training environment.
+    if std::env::var_os("CI").is_some() {
+        run(root, "cargo", &["clean", "--profile", "dev"])?;
+    }
+    report_free_disk(root);
     run(root, "cargo", &["build", "--release", "-p", "pawlink-server"])?;
     let policies = policy_pipeline(root)?;
     total.passed += policies.passed;

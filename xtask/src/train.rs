@@ -22,7 +22,7 @@ pub fn venv(root: &Path) -> Result<PathBuf, String> {
     std::fs::create_dir_all(dir.parent().expect("a parent")).map_err(|e| e.to_string())?;
     run(root, "python3", &["-m", "venv", &dir.to_string_lossy()])?;
     let pip = dir.join("bin/pip");
-    run(root, &pip.to_string_lossy(), &["install", "--quiet", "--requirement", REQUIREMENTS])?;
+    run(root, &pip.to_string_lossy(), &["install", "--quiet", "--no-cache-dir", "--requirement", REQUIREMENTS])?;
     std::fs::write(&ready, requirements).map_err(|e| e.to_string())?;
     Ok(dir)
 }
