@@ -27,8 +27,14 @@ const FALSE_GOAL: f64 = 0.01;
 /// The target for the generated head sequences: right per kind.
 const HEAD_GOAL: f64 = 0.98;
 
-/// Write the report.
-pub fn report(root: &Path) -> Result<(), String> {
+/// Write the report; with `--why`, print only the leave-one-source-out table and what the
+/// rules read in the hands they got wrong (for working on the rules), and write nothing.
+pub fn report(root: &Path, args: &[String]) -> Result<(), String> {
+    let why = match args {
+        [] => false,
+        [flag] if flag == "--why" => true,
+        _ => return Err("usage: cargo xtask gesture-report [--why]".into()),
+    };
     let rows = fit_fingers::load(root)?;
     let sources: Vec<String> = rows.iter().fold(Vec::new(), |mut seen, r| {
         if !seen.contains(&r.source) {
@@ -36,6 +42,9 @@ pub fn report(root: &Path) -> Result<(), String> {
         }
         seen
     });
+    if why {
+        return print_why(&rows, &sources);
+    }
     println!("fitting the digit networks without each of {} sources (a few minutes)…", sources.len());
     let held_out = leave_one_source_out(&rows, &sources);
     let lone = lone_classes(&rows);
@@ -107,18 +116,62 @@ pub fn report(root: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// Run `fits` (each: the rows to fit on, the rows to judge) two at a time, and give every judged
-/// row the rules' answer with its fold's network.
-fn judge_folds(rows: &[Row], folds: Vec<(Vec<usize>, Vec<usize>)>) -> Vec<Option<&'static str>> {
+/// The leave-one-source-out table, then for every shape the commonest readings of the hands
+/// the rules got wrong: digit states (index, middle, ring, little, thumb: extended, flexed,
+/// unsure), where the thumb points, and the answer.
+fn print_why(rows: &[Row], sources: &[String]) -> Result<(), String> {
     let config = HandConfig::default();
-    let nets: Vec<FingerNet> = std::thread::scope(|scope| {
+    let mut folds = Vec::new();
+    for s in sources {
+        let (judged, fit): (Vec<usize>, Vec<usize>) = (0..rows.len()).partition(|&i| rows[i].source == *s);
+        folds.push((fit, judged));
+    }
+    let nets = fit_folds(rows, &folds);
+    let mut predicted = vec![None; rows.len()];
+    let mut misses: BTreeMap<String, BTreeMap<String, u32>> = BTreeMap::new();
+    for ((_, judged), net) in folds.iter().zip(&nets) {
+        for &i in judged {
+            let reading = rows[i].hand.read_with(&config, net);
+            let got = reading.gesture.map(|g| g.name());
+            predicted[i] = got;
+            let right = got == rows[i].label.as_deref();
+            if !right {
+                let digits: String = reading.digits.iter().map(|d| d.name().chars().next().unwrap_or('?')).collect();
+                let key = format!("{digits} thumb {:8} → {}", reading.thumb.name(), got.unwrap_or(NONE));
+                let shape = format!("{} ({})", rows[i].shape, rows[i].source);
+                *misses.entry(shape).or_default().entry(key).or_default() += 1;
+            }
+        }
+    }
+    print!("{}", table(rows, &predicted, sources));
+    for (shape, readings) in misses {
+        let mut readings: Vec<_> = readings.into_iter().collect();
+        readings.sort_by(|a, b| b.1.cmp(&a.1));
+        println!("\n{shape}: missed {}", readings.iter().map(|(_, n)| n).sum::<u32>());
+        for (reading, n) in readings.iter().take(6) {
+            println!("  {n:5}  {reading}");
+        }
+    }
+    Ok(())
+}
+
+/// Fit the networks of `folds` (each: the rows to fit on, the rows to judge), two at a time.
+fn fit_folds(rows: &[Row], folds: &[(Vec<usize>, Vec<usize>)]) -> Vec<FingerNet> {
+    std::thread::scope(|scope| {
         let half = folds.len().div_ceil(2);
         let (first, second) = folds.split_at(half);
         let other = scope.spawn(|| second.iter().map(|(fit, _)| fit_fingers::train(rows, fit)).collect::<Vec<_>>());
         let mut nets: Vec<FingerNet> = first.iter().map(|(fit, _)| fit_fingers::train(rows, fit)).collect();
         nets.extend(other.join().expect("a fit does not panic"));
         nets
-    });
+    })
+}
+
+/// Run `fits` (each: the rows to fit on, the rows to judge) two at a time, and give every judged
+/// row the rules' answer with its fold's network.
+fn judge_folds(rows: &[Row], folds: Vec<(Vec<usize>, Vec<usize>)>) -> Vec<Option<&'static str>> {
+    let config = HandConfig::default();
+    let nets = fit_folds(rows, &folds);
     let mut predicted = vec![None; rows.len()];
     for ((_, judged), net) in folds.iter().zip(&nets) {
         for &i in judged {

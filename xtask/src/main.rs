@@ -44,7 +44,7 @@ fn demo(root: &Path, args: &[String]) -> Result<(), String> {
     shell::run(root, &root.join("target/release/pawlink").to_string_lossy(), &serve)
 }
 
-const USAGE: &str = "usage: cargo xtask <demo [ARGS…] | test | bench | setup [--tests] | gen-models | gesture-report | fit-fingers [--cv] | train [ARGS…] | export-policy [ARGS…] | ablation | seeds [N]>";
+const USAGE: &str = "usage: cargo xtask <demo [ARGS…] | test | bench | setup [--tests] | gen-models | gesture-report [--why] | fit-fingers [--cv] | train [ARGS…] | export-policy [ARGS…] | ablation | seeds [N]>";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -53,7 +53,7 @@ fn main() -> ExitCode {
         Some("demo") => demo(&root, &args[1..]),
         Some("test") => test::test(&root),
         Some("bench") => bench::bench(&root),
-        Some("gesture-report") => gesture_report::report(&root),
+        Some("gesture-report") => gesture_report::report(&root, &args[1..]),
         Some("fit-fingers") => fit_fingers::fit(&root, &args[1..]),
         Some("setup") => {
             let scope = if args.iter().any(|a| a == "--tests") { setup::Scope::Tests } else { setup::Scope::Runtime };

@@ -8,7 +8,7 @@ const EPOCHS: usize = 30;
 /// Samples per Adam step.
 const BATCH: usize = 1024;
 const LEARNING_RATE: f64 = 0.003;
-const WEIGHT_DECAY: f64 = 1e-4;
+const WEIGHT_DECAY: f64 = 1e-3;
 
 /// A small deterministic generator (xorshift64).
 pub struct Rng(u64);

@@ -17,8 +17,8 @@ pub struct HandConfig {
     /// A digit counts as flexed below this extension score; between the two it is unsure, and
     /// no gesture that needs it is recognised.
     pub flexed_below: f64,
-    /// Open palm: the thumb tip at least this far from the ring finger's MCP (a thumb folded
-    /// across the palm, as in "four", is nearer).
+    /// Open palm: the thumb tip at least this far from the middle and ring fingers' MCPs (a
+    /// thumb folded across the palm, as in "four", is nearer).
     pub open_thumb_clear: f64,
     /// Open palm: neighbouring fingertips at least this far apart.
     pub open_spread: f64,
@@ -39,6 +39,14 @@ pub struct HandConfig {
     /// Fist: the thumb tip within this distance of the index's PIP (a fist's thumb lies over
     /// the curled fingers; a pinch's touches the index tip, a pointer's lies elsewhere).
     pub fist_thumb_over: f64,
+    /// Fist and pointing up: no ring of thumb and index — their tips within this distance of
+    /// each other while the index tip stands [`HandConfig::ring_reach`] from the palm centre.
+    /// That ring is a pinch or an OK sign; a fist's index tip is curled into the palm, under
+    /// the thumb, and a pointer's stands clear of it.
+    pub ring_touch: f64,
+    /// See [`HandConfig::ring_touch`]: how far from the palm centre the index tip of a ring
+    /// stands, palm sizes.
+    pub ring_reach: f64,
     /// Pointing up: the index's MCP → tip direction within this angle of straight up, degrees.
     pub pointing_cone_deg: f64,
     /// Pointing up: the thumb tip within this distance of a finger joint (a thumb held out
@@ -59,6 +67,8 @@ impl Default for HandConfig {
             thumb_beyond: 0.3,
             thumb_cone_deg: 50.0,
             fist_thumb_over: 0.85,
+            ring_touch: 0.35,
+            ring_reach: 0.8,
             pointing_cone_deg: 45.0,
             pointing_thumb_near: 0.8,
         }

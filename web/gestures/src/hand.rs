@@ -81,6 +81,14 @@ impl Hand {
         (5..HAND_POINTS).map(|i| self.dist(THUMB[3], i)).fold(f64::INFINITY, f64::min)
     }
 
+    /// Thumb and index tips together, the index tip away from the palm: a pinch or an OK
+    /// sign's ring (see [`HandConfig::ring_touch`]), never a fist or a pointer.
+    fn ring(&self, config: &HandConfig) -> bool {
+        let tip = FINGERS[0][3];
+        let reach = self.p(tip).dist(self.palm_centre()) / self.palm;
+        self.dist(THUMB[3], tip) < config.ring_touch && reach > config.ring_reach
+    }
+
     fn highest(&self, i: usize) -> bool {
         self.points.iter().all(|q| self.p(i).y <= q.y)
     }
@@ -144,7 +152,7 @@ impl Hand {
         let [index, middle, ring, little, thumb_digit] = *digits;
         let others_flexed = [middle, ring, little].iter().all(|&d| d == Flexed);
         if [index, middle, ring, little].iter().all(|&d| d == Extended) {
-            let thumb_clear = self.dist(THUMB[3], 13) > config.open_thumb_clear
+            let thumb_clear = self.dist(THUMB[3], 9).min(self.dist(THUMB[3], 13)) > config.open_thumb_clear
                 && self.dist(THUMB[3], FINGERS[0][3]) > config.open_thumb_index_apart;
             let tips = FINGERS.map(|f| f[3]);
             let spread = tips.windows(2).map(|w| self.dist(w[0], w[1])).fold(f64::INFINITY, f64::min);
@@ -157,7 +165,8 @@ impl Hand {
             let up = -dir.y / dir.norm().max(1e-12);
             let in_cone = up > config.pointing_cone_deg.to_radians().cos();
             let thumb_near = self.thumb_out() < config.pointing_thumb_near;
-            return (thumb_near && in_cone && self.highest(tip)).then_some(Gesture::PointingUp);
+            let pointing = thumb_near && in_cone && self.highest(tip) && !self.ring(config);
+            return pointing.then_some(Gesture::PointingUp);
         }
         if !(index == Flexed && others_flexed) {
             return None;
@@ -166,7 +175,10 @@ impl Hand {
             (Extended, ThumbPoints::Up) => self.highest(THUMB[3]).then_some(Gesture::ThumbUp),
             (Extended, ThumbPoints::Down) => self.lowest(THUMB[3]).then_some(Gesture::ThumbDown),
             (Extended, ThumbPoints::Sideways) => None,
-            _ => (self.dist(THUMB[3], FINGERS[0][1]) < config.fist_thumb_over).then_some(Gesture::Fist),
+            _ => {
+                let over = self.dist(THUMB[3], FINGERS[0][1]) < config.fist_thumb_over;
+                (over && !self.ring(config)).then_some(Gesture::Fist)
+            }
         }
     }
 }

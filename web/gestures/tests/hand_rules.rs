@@ -96,6 +96,14 @@ fn thresholds_decide_at_their_values() {
     let any_straight = HandConfig { thumb_beyond: -10.0, thumb_straight: 0.0, ..HandConfig::default() };
     assert_eq!(classify(&hand(FIST, 0.0)), Some(Gesture::Fist));
     assert_ne!(hand(FIST, 0.0).classify(&any_straight), Some(Gesture::Fist), "the thumb then counts as extended");
+    // A ring of thumb and index (a pinch, an OK) is never a fist or a pointer: with a ring
+    // "touch" as wide as the hand and no reach asked of the index tip, every fist and pointer
+    // has one.
+    let everything_a_ring = HandConfig { ring_touch: 10.0, ring_reach: 0.0, ..HandConfig::default() };
+    assert_eq!(hand(FIST, 0.0).classify(&everything_a_ring), None, "a fist makes no ring");
+    assert_eq!(h.classify(&everything_a_ring), None, "a pointer makes no ring");
+    let ring_far_out = HandConfig { ring_touch: 10.0, ring_reach: 10.0, ..HandConfig::default() };
+    assert_eq!(hand(FIST, 0.0).classify(&ring_far_out), Some(Gesture::Fist), "a ring's index tip stands out");
     let never_flexed = HandConfig { flexed_below: -1e9, ..HandConfig::default() };
     assert_eq!(hand(FIST, 0.0).classify(&never_flexed), None, "a fist needs flexed fingers");
 }

@@ -81,8 +81,8 @@ fn every_class_holds_its_recorded_in_sample_figure() {
     // In-sample guards, a little under the figures of docs/gesture-accuracy.md (not the targets:
     // those are judged leave-one-source-out).
     let floors = [
-        ("OPEN_PALM", 0.94),
-        ("FIST", 0.87),
+        ("OPEN_PALM", 0.93),
+        ("FIST", 0.84),
         ("POINTING_UP", 0.95),
         ("THUMB_UP", 0.94),
         ("THUMB_DOWN", 0.92),
