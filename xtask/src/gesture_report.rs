@@ -146,7 +146,7 @@ fn print_why(rows: &[Row], sources: &[String]) -> Result<(), String> {
     print!("{}", table(rows, &predicted, sources));
     for (shape, readings) in misses {
         let mut readings: Vec<_> = readings.into_iter().collect();
-        readings.sort_by(|a, b| b.1.cmp(&a.1));
+        readings.sort_by_key(|r| std::cmp::Reverse(r.1));
         println!("\n{shape}: missed {}", readings.iter().map(|(_, n)| n).sum::<u32>());
         for (reading, n) in readings.iter().take(6) {
             println!("  {n:5}  {reading}");
