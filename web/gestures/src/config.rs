@@ -33,6 +33,10 @@ pub struct HandConfig {
     /// See [`HandConfig::thumb_straight`]: how far beyond every finger joint, along the thumb,
     /// its tip must lie, palm sizes.
     pub thumb_beyond: f64,
+    /// The thumb counts as extended, whatever its network says, when it points up and its tip
+    /// stands this far above every other landmark, palm sizes: a thumb raised above a fist held
+    /// sideways, even bent at its joints, is a thumb up, never a fist.
+    pub thumb_on_top: f64,
     /// Thumb up/down: the thumb's MCP → tip direction within this angle of straight up/down,
     /// degrees.
     pub thumb_cone_deg: f64,
@@ -65,6 +69,7 @@ impl Default for HandConfig {
             open_thumb_index_apart: 0.5,
             thumb_straight: 0.85,
             thumb_beyond: 0.3,
+            thumb_on_top: 0.15,
             thumb_cone_deg: 50.0,
             fist_thumb_over: 0.85,
             ring_touch: 0.35,

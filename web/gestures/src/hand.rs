@@ -89,6 +89,16 @@ impl Hand {
         self.dist(THUMB[3], tip) < config.ring_touch && reach > config.ring_reach
     }
 
+    /// The thumb pointing up with its tip [`HandConfig::thumb_on_top`] above every other
+    /// landmark: the shape of a thumb up. (Not mirrored downwards: a fist hanging from the
+    /// wrist can curl its thumb lowest of all.)
+    fn thumb_on_top(&self, thumb: ThumbPoints, config: &HandConfig) -> bool {
+        let tip = self.p(THUMB[3]);
+        let others = self.points.iter().enumerate().filter(|&(i, _)| i != THUMB[3]).map(|(_, q)| q.y);
+        let clearance = others.fold(f64::INFINITY, f64::min) - tip.y;
+        thumb == ThumbPoints::Up && clearance / self.palm > config.thumb_on_top
+    }
+
     fn highest(&self, i: usize) -> bool {
         self.points.iter().all(|q| self.p(i).y <= q.y)
     }
@@ -123,10 +133,10 @@ impl Hand {
         let scores = net.scores(self);
         let mut digits = scores.map(|s| Digit::from_score(s, config));
         let held_out = thumb_straightness(self) > config.thumb_straight && thumb_beyond(self) > config.thumb_beyond;
-        if held_out {
+        let thumb = self.thumb_direction(config);
+        if held_out || self.thumb_on_top(thumb, config) {
             digits[4] = Digit::Extended;
         }
-        let thumb = self.thumb_direction(config);
         Reading { digits, thumb, gesture: self.gesture(&digits, thumb, config) }
     }
 

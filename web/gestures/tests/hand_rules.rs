@@ -104,6 +104,12 @@ fn thresholds_decide_at_their_values() {
     assert_eq!(h.classify(&everything_a_ring), None, "a pointer makes no ring");
     let ring_far_out = HandConfig { ring_touch: 10.0, ring_reach: 10.0, ..HandConfig::default() };
     assert_eq!(hand(FIST, 0.0).classify(&ring_far_out), Some(Gesture::Fist), "a ring's index tip stands out");
+    // A thumb raised above everything else counts as extended even where neither the network
+    // nor the straightness rule says so.
+    let only_on_top = HandConfig { extended_above: 1e9, thumb_straight: 10.0, ..HandConfig::default() };
+    assert_eq!(hand(THUMB, -38.0).classify(&only_on_top), Some(Gesture::ThumbUp), "its tip stands on top");
+    let not_even_on_top = HandConfig { thumb_on_top: 10.0, ..only_on_top };
+    assert_ne!(hand(THUMB, -38.0).classify(&not_even_on_top), Some(Gesture::ThumbUp), "nothing reads the thumb");
     let never_flexed = HandConfig { flexed_below: -1e9, ..HandConfig::default() };
     assert_eq!(hand(FIST, 0.0).classify(&never_flexed), None, "a fist needs flexed fingers");
 }
