@@ -22,6 +22,17 @@ pub const SWING_HEIGHT: f64 = 0.07;
 const ACCELERATION: f64 = 0.5;
 /// Angular acceleration of the commanded yaw rate, rad/s².
 const YAW_ACCELERATION: f64 = 1.0;
+/// Deceleration of a stop, m/s² and rad/s²: the Go1 stops a walk within 0.3 s.
+const STOP_DECELERATION: f64 = 4.0;
+const STOP_YAW_DECELERATION: f64 = 8.0;
+/// How fast a stop draws the stance feet in under the hips, 1/s.
+const STOP_DRAW_IN: f64 = 5.0;
+/// A stop keeps stepping until the trunk moves slower than this, m/s (planted feet would rock
+/// a faster one to a halt).
+const STOPPED_SPEED: f64 = 0.15;
+/// A stop sets the swinging feet down once their swing is this little under way, or this far
+/// through: they are then within 2.5 cm of the ground (the swing's apex is 7 cm).
+const LOW_SWING: (f64, f64) = (0.2, 0.7);
 /// Gain of the integral of the forward velocity error, 1/s, and its bound, m/s.
 const VELOCITY_INTEGRAL_GAIN: f64 = 1.0;
 const VELOCITY_INTEGRAL_LIMIT: f64 = 0.15;
@@ -116,7 +127,8 @@ impl Trot {
         self.stopping = false;
     }
 
-    /// Ramp down and end with all four feet on the ground at the next half cycle.
+    /// Ramp down quickly and end with all four feet on the ground as soon as the swinging feet
+    /// are near it.
     pub fn stop(&mut self) {
         self.target = (0.0, 0.0);
         self.stopping = true;
@@ -134,8 +146,10 @@ impl Trot {
 
     /// Advance by `dt` and return the joint targets.
     pub fn step(&mut self, dt: f64, m: &Measured) -> GaitTargets {
-        self.command.0 = approach(self.command.0, self.target.0, ACCELERATION * dt);
-        self.command.1 = approach(self.command.1, self.target.1, YAW_ACCELERATION * dt);
+        let (acceleration, yaw_acceleration) =
+            if self.stopping { (STOP_DECELERATION, STOP_YAW_DECELERATION) } else { (ACCELERATION, YAW_ACCELERATION) };
+        self.command.0 = approach(self.command.0, self.target.0, acceleration * dt);
+        self.command.1 = approach(self.command.1, self.target.1, yaw_acceleration * dt);
         let rot = |v: [f64; 3]| crate::geometry::rotate([m.quat[0], -m.quat[1], -m.quat[2], -m.quat[3]], v);
         let v_body = rot(m.vel);
         let yaw = crate::geometry::quat_to_rpy(m.quat)[2];
@@ -144,15 +158,23 @@ impl Trot {
         let yaw_rate = self.command.1 + HEADING_GAIN * wrap_angle(*heading - yaw);
 
         let error = self.command.0 - v_body[0];
-        self.velocity_integral = (self.velocity_integral + VELOCITY_INTEGRAL_GAIN * error * dt)
-            .clamp(-VELOCITY_INTEGRAL_LIMIT, VELOCITY_INTEGRAL_LIMIT);
+        // A stop drops the integral: wound up against the braking trunk, it would walk the dog
+        // backwards once the command is zero.
+        self.velocity_integral = if self.stopping {
+            0.0
+        } else {
+            (self.velocity_integral + VELOCITY_INTEGRAL_GAIN * error * dt)
+                .clamp(-VELOCITY_INTEGRAL_LIMIT, VELOCITY_INTEGRAL_LIMIT)
+        };
         let stance_speed = self.command.0 + self.velocity_integral;
 
-        let previous_phase = self.phase;
         self.phase = (self.phase + STEP_FREQUENCY * dt).rem_euclid(1.0);
-        let crossed_half = (previous_phase < 0.5) != (self.phase < 0.5);
+        // How far the swinging pair is through its swing (the pairs swap every half cycle).
+        let swing_progress = 2.0 * self.phase.rem_euclid(0.5);
+        let feet_low = swing_progress <= LOW_SWING.0 || swing_progress >= LOW_SWING.1;
         let still = self.command.0.abs() < 1e-6 && self.command.1.abs() < 1e-6;
-        if self.stopping && still && crossed_half {
+        let slow = v_body[0].hypot(v_body[1]) < STOPPED_SPEED;
+        if self.stopping && still && feet_low && slow {
             self.finished = true;
         }
 
@@ -182,7 +204,10 @@ impl Trot {
                 p[1] = self.liftoff[i][1] + k * (touchdown[1] - self.liftoff[i][1]);
                 p[2] = -STAND_LEG_HEIGHT + SWING_HEIGHT * 0.5 * (1.0 - (2.0 * std::f64::consts::PI * s).cos());
             } else {
-                p[0] = (p[0] - ground[0] * dt).clamp(-MAX_FOOT_X, MAX_FOOT_X);
+                // Stopping, the stance feet also draw in under the hips, bringing the trunk over
+                // its feet instead of leaving it to fall back from feet placed ahead.
+                let draw_in = if self.stopping { STOP_DRAW_IN * (p[0] - nominal(leg)[0]) } else { 0.0 };
+                p[0] = (p[0] - (ground[0] + draw_in) * dt).clamp(-MAX_FOOT_X, MAX_FOOT_X);
                 p[1] -= ground[1] * dt;
                 p[2] = -STAND_LEG_HEIGHT;
             }

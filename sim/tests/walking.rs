@@ -108,3 +108,36 @@ fn walking_is_physical_the_feet_push_the_body() {
     let end = robot.snapshot().base.pos;
     assert!((end[0] - start[0]).abs() < 0.3, "slid {} m on ice", end[0] - start[0]);
 }
+
+/// Robot time from a stop command until the trunk moves at under 0.15 m/s and the gait has
+/// ended (no foot in the air), after walking at `vx` and `yaw_rate` for `walked` seconds.
+fn time_to_stop(vx: f64, yaw_rate: f64, walked: f64) -> f64 {
+    let mut robot = standing(PhysicsParams::default());
+    robot.apply(RobotCommand::Walk { vx, yaw_rate });
+    run_for(&mut robot, walked, |_| {});
+    robot.apply(RobotCommand::BalanceStand);
+    let start = robot.time();
+    loop {
+        robot.step();
+        let s = robot.snapshot();
+        let speed = s.base.vel[0].hypot(s.base.vel[1]);
+        if speed < 0.15 && s.activity != Activity::Walking {
+            return robot.time() - start;
+        }
+        assert!(robot.time() - start < 3.0, "no stop within 3 s");
+    }
+}
+
+#[test]
+fn a_stop_from_any_walk_ends_within_a_third_of_a_second() {
+    // The Go1's sport mode stops a walk when mode 0 or 1 comes (docs/real-robot.md: within
+    // 0.3 s of robot time), and so does the page's STOP.
+    // Stopped at four points of the step cycle (0.4 s at 2.5 Hz).
+    for (vx, yaw_rate) in [(0.5, 0.0), (-0.5, 0.0), (0.3, 0.5), (0.1, 0.0), (0.0, 0.8)] {
+        for walked in [3.0, 3.1, 3.2, 3.3] {
+            let took = time_to_stop(vx, yaw_rate, walked);
+            println!("stop from {vx} m/s, {yaw_rate} rad/s after {walked} s: {took:.3} s");
+            assert!(took <= 0.3, "from {vx} m/s and {yaw_rate} rad/s after {walked} s the stop took {took:.3} s");
+        }
+    }
+}

@@ -71,3 +71,18 @@ fn a_hung_dog_keeps_its_trunk_in_the_air_with_its_feet_off_the_ground() {
     assert!(status.rpy.iter().all(|a| a.abs() < 1e-6), "level: {status}");
     assert!(state.foot_force.iter().all(|f| *f == 0), "no foot touches the ground: {:?}", state.foot_force);
 }
+
+#[test]
+fn mode_1_after_a_walk_stops_the_dog_within_a_third_of_a_second() {
+    let robot = VirtualGo1::spawn(VirtualConfig { start: Start::Standing, ..VirtualConfig::default() }).unwrap();
+    let walk = HighCmd { mode: pawlink_go1::high::mode::WALK, velocity: [0.5, 0.0], ..HighCmd::default() };
+    let (state, _) = drive(&robot, &walk, 3.0, None);
+    assert!(state.velocity[0] > 0.35, "walking: {:?}", state.velocity);
+    let stand = HighCmd { mode: pawlink_go1::high::mode::FORCE_STAND, ..HighCmd::default() };
+    // The stop is judged in robot time; the drive loop overshoots by at most a few frames.
+    let (state, status) = drive(&robot, &stand, 0.3, None);
+    let speed = state.velocity[0].hypot(state.velocity[1]);
+    assert!(speed < 0.15, "still moving at {speed} m/s 0.3 s after mode 1 ({status})");
+    assert!(state.foot_force.iter().all(|&f| f > 0), "a foot still in the air: {:?}", state.foot_force);
+    assert_eq!(state.mode, pawlink_go1::high::mode::FORCE_STAND);
+}
