@@ -86,3 +86,22 @@ fn mode_1_after_a_walk_stops_the_dog_within_a_third_of_a_second() {
     assert!(state.foot_force.iter().all(|&f| f > 0), "a foot still in the air: {:?}", state.foot_force);
     assert_eq!(state.mode, pawlink_go1::high::mode::FORCE_STAND);
 }
+
+#[test]
+fn high_state_gives_the_feet_in_the_body_frame_and_their_speeds() {
+    let robot = VirtualGo1::spawn(VirtualConfig { start: Start::Standing, ..VirtualConfig::default() }).unwrap();
+    let (state, _) = drive(&robot, &HighCmd::default(), 1.0, None);
+    // SDK order FR, FL, RR, RL: front feet ahead of the trunk's centre, right feet to its right,
+    // every foot a standing leg's length below it.
+    let (fore, side) = ([1.0, 1.0, -1.0, -1.0], [-1.0, 1.0, -1.0, 1.0]);
+    for (i, p) in state.foot_position.iter().enumerate() {
+        assert!(fore[i] * p[0] > 0.1 && side[i] * p[1] > 0.05, "foot {i} at {p:?}");
+        assert!((-0.33..=-0.25).contains(&p[2]), "foot {i} at {p:?}");
+        let speed = state.foot_speed[i].iter().map(|v| v * v).sum::<f32>().sqrt();
+        assert!(speed < 0.05, "foot {i} moves at {speed} m/s in a still stand");
+    }
+    let walk = HighCmd { mode: pawlink_go1::high::mode::WALK, velocity: [0.4, 0.0], ..HighCmd::default() };
+    let (state, _) = drive(&robot, &walk, 2.0, None);
+    let fastest = state.foot_speed.iter().map(|v| v.iter().map(|x| x * x).sum::<f32>().sqrt()).fold(0.0, f32::max);
+    assert!(fastest > 0.2, "walking, the feet move relative to the body: {:?}", state.foot_speed);
+}
