@@ -122,9 +122,14 @@ fn a_gesture_asked_for_while_walking_starts_once_the_robot_stands() {
     robot.apply(RobotCommand::Gesture(Gesture::G1));
     let asked = robot.time();
     let mut started = None;
+    let mut ended = false;
     let mut ever_lifted = false;
     run_for(&mut robot, 4.0, |s| {
-        assert_eq!(s.activity, Activity::Gesturing, "walking stops and the gesture follows: one command throughout");
+        ended |= started.is_some() && s.gesture.is_none();
+        if !ended {
+            let why = "walking stops and the gesture follows: one command from the ask to the gesture's end";
+            assert_eq!(s.activity, Activity::Gesturing, "{why}");
+        }
         if started.is_none() && s.gesture.is_some() {
             started = Some(s.t - asked);
         }
