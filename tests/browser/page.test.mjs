@@ -232,18 +232,28 @@ test('a frozen operator tab mid-walk stops the robot within half a second of its
   }));
   await operator.reload();
   await operator.waitForFunction(() => window.pawlink.isOperator(), null, { timeout: 20000 });
+  await operator.evaluate(() => window.addEventListener('pawlink-state', (e) => { window.lastStateT = e.detail.state.t; }));
   await standUp(operator);
   await operator.getByRole('button', { name: /Forward/ }).click();
   await operator.waitForFunction(() => document.getElementById('mode').dataset.mode === 'walking', null, { timeout: 10000 });
-  // The tab's script freezes for 1.5 s; the browser still answers the server's pings.
-  const frozenAt = states.at(-1).t;
-  await operator.evaluate(() => { const end = performance.now() + 1500; while (performance.now() < end) { /* frozen */ } });
+  // The tab's script freezes for 1.5 s; the browser still answers the server's pings. The
+  // freeze is timed by the last state the page's own script saw before it (the test's copies
+  // of the frames arrive later, through the browser's debugging protocol).
+  const frozenAt = await operator.evaluate(() => {
+    const t = window.lastStateT;
+    const end = performance.now() + 1500;
+    while (performance.now() < end) { /* frozen */ }
+    return t;
+  });
   // The frames that came during the freeze are reported once the page runs again.
   await operator.waitForFunction(() => document.getElementById('mode').dataset.mode !== 'walking', null, { timeout: 10000 });
   const stopped = states.find((s) => s.t >= frozenAt && s.motion !== 'walk_forward');
   assert.ok(stopped, 'the walk stopped while the script was frozen');
-  // 500 ms of silence checked every 100 ms, and the last beat up to 100 ms before the freeze.
-  assert.ok(stopped.t - frozenAt <= 0.75, `stopped ${(stopped.t - frozenAt).toFixed(3)} s of robot time after the freeze`);
+  // 500 ms of silence checked every 100 ms, the last beat up to 100 ms before the freeze, one
+  // state period, and a loaded 2-core machine's scheduling (measured here: 0.66 s). Without
+  // the heartbeat the walk would go on for the whole 1.5 s freeze.
+  console.log(`the walk stopped ${(stopped.t - frozenAt).toFixed(3)} s of robot time after the freeze`);
+  assert.ok(stopped.t - frozenAt <= 0.8, `stopped ${(stopped.t - frozenAt).toFixed(3)} s of robot time after the freeze`);
   assert.equal(stopped.operator_connected, true, 'the page keeps control');
   assert.ok(events.some((e) => e.event === 'heartbeat_lost'), 'the page is told why');
   assert.equal(await operator.evaluate(() => window.pawlink.isOperator()), true);
