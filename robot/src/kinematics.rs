@@ -37,6 +37,12 @@ pub fn torques_for_foot_force(leg: Leg, q: [f64; 3], force: [f64; 3]) -> [f64; 3
     [0, 1, 2].map(|c| j[0][c] * force[0] + j[1][c] * force[1] + j[2][c] * force[2])
 }
 
+/// The foot's velocity in the hip frame for joint angles `q` and joint speeds `dq`: J·dq.
+pub fn foot_velocity(leg: Leg, q: [f64; 3], dq: [f64; 3]) -> [f64; 3] {
+    let j = foot_jacobian(leg, q);
+    j.map(|row| row[0] * dq[0] + row[1] * dq[1] + row[2] * dq[2])
+}
+
 /// The foot target is out of the leg's reach.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Unreachable;
@@ -112,6 +118,17 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn foot_velocity_is_the_foot_positions_rate_of_change() {
+        let (q, dq, dt) = ([0.1, 0.8, -1.6], [0.5, -1.0, 2.0], 1e-6);
+        let later: [f64; 3] = std::array::from_fn(|k| q[k] + dq[k] * dt);
+        let (a, b) = (foot_position(Leg::FrontLeft, later), foot_position(Leg::FrontLeft, q));
+        let v = foot_velocity(Leg::FrontLeft, q, dq);
+        for r in 0..3 {
+            assert!(((a[r] - b[r]) / dt - v[r]).abs() < 1e-4, "axis {r}: {v:?}");
         }
     }
 

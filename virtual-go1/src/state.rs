@@ -2,7 +2,7 @@
 
 use pawlink_go1::{HighState, LowState};
 use pawlink_robot::geometry::rotate;
-use pawlink_robot::kinematics::{feet_in_body, foot_jacobian};
+use pawlink_robot::kinematics::{feet_in_body, foot_velocity};
 use pawlink_robot::{Leg, RobotSnapshot};
 
 /// Gravity as the IMU's accelerometer reads it at rest, m/s².
@@ -35,13 +35,11 @@ pub fn high_state(s: &RobotSnapshot, mode: u8) -> HighState {
     state.velocity = f(to_body(s.base.vel));
     state.yaw_speed = s.base.gyro[2] as f32;
     state.range_obstacle = [2.0; 4];
-    let (q_legs, dq_legs) = (&s.joints.q, &s.joints.dq);
-    state.foot_position = feet_in_body(q_legs).map(f);
+    let (angles, speeds) = (&s.joints.q, &s.joints.dq);
+    state.foot_position = feet_in_body(angles).map(f);
     state.foot_speed = Leg::ALL.map(|leg| {
         let i = 3 * leg.index();
-        let j = foot_jacobian(leg, [q_legs[i], q_legs[i + 1], q_legs[i + 2]]);
-        let dq = [dq_legs[i], dq_legs[i + 1], dq_legs[i + 2]];
-        f(std::array::from_fn(|row| (0..3).map(|col| j[row][col] * dq[col]).sum()))
+        f(foot_velocity(leg, [angles[i], angles[i + 1], angles[i + 2]], [speeds[i], speeds[i + 1], speeds[i + 2]]))
     });
     let percent = s.health.battery_percent.unwrap_or(100.0);
     let cell_mv = s.health.battery_voltage.map_or(4000.0, |v| v / 6.0 * 1000.0);

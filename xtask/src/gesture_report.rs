@@ -121,11 +121,7 @@ pub fn report(root: &Path, args: &[String]) -> Result<(), String> {
 /// unsure), where the thumb points, and the answer.
 fn print_why(rows: &[Row], sources: &[String]) -> Result<(), String> {
     let config = HandConfig::default();
-    let mut folds = Vec::new();
-    for s in sources {
-        let (judged, fit): (Vec<usize>, Vec<usize>) = (0..rows.len()).partition(|&i| rows[i].source == *s);
-        folds.push((fit, judged));
-    }
+    let folds = source_folds(rows, sources);
     let nets = fit_folds(rows, &folds);
     let mut predicted = vec![None; rows.len()];
     let mut misses: BTreeMap<String, BTreeMap<String, u32>> = BTreeMap::new();
@@ -183,14 +179,18 @@ fn judge_folds(rows: &[Row], folds: Vec<(Vec<usize>, Vec<usize>)>) -> Vec<Option
 
 /// Every row's answer from a network fitted without its source.
 fn leave_one_source_out(rows: &[Row], sources: &[String]) -> Vec<Option<&'static str>> {
-    let folds = sources
+    judge_folds(rows, source_folds(rows, sources))
+}
+
+/// One fold per source: fit on every other source's rows, judge that source's.
+fn source_folds(rows: &[Row], sources: &[String]) -> Vec<(Vec<usize>, Vec<usize>)> {
+    sources
         .iter()
         .map(|s| {
             let (judged, fit): (Vec<usize>, Vec<usize>) = (0..rows.len()).partition(|&i| rows[i].source == *s);
             (fit, judged)
         })
-        .collect();
-    judge_folds(rows, folds)
+        .collect()
 }
 
 /// The answer for each row of `class` from a network fitted without that row's session.

@@ -231,7 +231,7 @@ pub fn test(root: &Path) -> Result<(), String> {
     // --no-fail-fast: one failing test binary must not hide the results of the others.
     let mut total = run_counted(root, "cargo", &["test", "--workspace", "--no-fail-fast"], &[], count_cargo)?;
     // What follows uses only release builds. On CI (a fresh clone that nobody develops in), the
-    // debug build's ≈ 3 GB make room for them and the ≈ 5 GB training environment.
+    // debug build (≈ 1.5 GB) makes room for them and the ≈ 5 GB training environment.
     if std::env::var_os("CI").is_some() {
         run(root, "cargo", &["clean", "--profile", "dev"])?;
     }

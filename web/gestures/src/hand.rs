@@ -93,10 +93,13 @@ impl Hand {
     /// landmark: the shape of a thumb up. (Not mirrored downwards: a fist hanging from the
     /// wrist can curl its thumb lowest of all.)
     fn thumb_on_top(&self, thumb: ThumbPoints, config: &HandConfig) -> bool {
+        if thumb != ThumbPoints::Up {
+            return false;
+        }
         let tip = self.p(THUMB[3]);
         let others = self.points.iter().enumerate().filter(|&(i, _)| i != THUMB[3]).map(|(_, q)| q.y);
         let clearance = others.fold(f64::INFINITY, f64::min) - tip.y;
-        thumb == ThumbPoints::Up && clearance / self.palm > config.thumb_on_top
+        clearance / self.palm > config.thumb_on_top
     }
 
     fn highest(&self, i: usize) -> bool {
