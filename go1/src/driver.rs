@@ -14,6 +14,14 @@
 //! | walk | mode 2, trot gait, forward velocity and yaw speed |
 //! | damp | mode 7 (damping) |
 //!
+//! A consumer Go1 (Air, Pro) ignores those commands: with [`DriverConfig::app_broker`] the
+//! driver sends idle HighCmds (mode 0) only to keep the HighStates coming, and carries every
+//! motion over the dog's MQTT broker as the phone app does ([`crate::app_client`]): stand up
+//! `standUp` then `stand`, lie down `standDown` then `damping` once down, walk `walk` and the
+//! stick, stop a centred stick then `stand`, damp `damping`. Until the first command it sends
+//! no action at all (a booted dog is left as it is). A broker that was up and fails is a fault
+//! like a lost link.
+//!
 //! While the link is connecting ([`crate::link`]: no states yet, or for less than a second) it
 //! sends what a lost link gets and reports no fault; the snapshot says `connecting`. On its
 //! own it stops the robot when the link is lost (up, then no valid state for 100 ms: mode 1),
@@ -30,6 +38,7 @@ use pawlink_protocol::{BaseState, Health, JointState, LinkState};
 use pawlink_robot::{Activity, BackendEnd, RobotCommand, RobotLink, RobotSnapshot, Worker};
 
 use crate::CrcForm;
+use crate::app_client::{AppClient, BrokerState};
 use crate::high::{HIGH_STATE_LENGTH, HighCmd, HighState, gait, mode};
 use crate::link::LinkWatch;
 pub use crate::link::{LinkStats, STATE_TIMEOUT};
@@ -78,6 +87,9 @@ pub struct DriverConfig {
     pub level_flag: u8,
     /// Ask for real-time scheduling of the 500 Hz loop ([`crate::realtime`]).
     pub realtime: bool,
+    /// A consumer Go1's MQTT broker (the dog's 192.168.12.1:1883): motions go there, not in
+    /// the HighCmds. `None`: an EDU dog, driven by HighCmd.
+    pub app_broker: Option<SocketAddr>,
 }
 
 /// A running driver thread; dropping it stops the thread (after one damping command).
@@ -89,7 +101,8 @@ pub fn spawn(config: DriverConfig) -> io::Result<(RobotLink, DriverHandle, Sched
     socket.connect(config.robot)?;
     socket.set_nonblocking(true)?;
     let (link, end) = pawlink_robot::link();
-    let driver = Driver::new(config, socket, end);
+    let app = config.app_broker.map(|broker| AppClient::connect(broker, PERIOD)).transpose()?;
+    let driver = Driver::new(config, socket, end, app);
     let (worker, scheduling) = crate::realtime::spawn_loop("go1-high", config.realtime, move |stop| driver.run(stop))?;
     Ok((link, worker, scheduling))
 }
@@ -109,10 +122,12 @@ struct Driver {
     safety_stop: Option<SafetyStop>,
     /// For each of the last cycles, whether a valid state came in.
     answered: std::collections::VecDeque<bool>,
+    /// A consumer Go1's MQTT link, which carries the motions.
+    app: Option<AppClient>,
 }
 
 impl Driver {
-    fn new(config: DriverConfig, socket: UdpSocket, end: BackendEnd) -> Self {
+    fn new(config: DriverConfig, socket: UdpSocket, end: BackendEnd, app: Option<AppClient>) -> Self {
         Driver {
             config,
             socket,
@@ -127,6 +142,7 @@ impl Driver {
             counters: LinkStats::default(),
             safety_stop: None,
             answered: std::collections::VecDeque::with_capacity(LOSS_WINDOW),
+            app,
         }
     }
 
@@ -152,7 +168,15 @@ impl Driver {
                     Err(std::sync::mpsc::TryRecvError::Disconnected) => return self.shut_down(),
                 }
             }
-            let cmd = self.high_cmd();
+            let mut cmd = self.high_cmd();
+            if self.app.is_some() {
+                let motion = self.app_motion(&cmd);
+                if let Some(app) = self.app.as_mut() {
+                    app.carry(&motion);
+                }
+                // The dog ignores the motion fields; idle frames keep its HighStates coming.
+                cmd = HighCmd { header: cmd.header, ..HighCmd::default() };
+            }
             if self.socket.send(&cmd.encode(CrcForm::Plain)).is_ok() {
                 self.counters.sent += 1;
             }
@@ -162,8 +186,28 @@ impl Driver {
         self.shut_down();
     }
 
+    /// What a consumer Go1 is to do this cycle: as an EDU dog, but nothing before the first
+    /// command, and a laid-down dog goes limp (`standDown` leaves its motors stiff).
+    fn app_motion(&self, cmd: &HighCmd) -> HighCmd {
+        match self.command {
+            None => HighCmd { mode: mode::IDLE, ..*cmd },
+            Some(RobotCommand::LieDown) if cmd.mode == mode::STAND_DOWN && self.activity() == Activity::Holding => {
+                HighCmd { mode: mode::DAMPING, ..*cmd }
+            }
+            Some(_) => *cmd,
+        }
+    }
+
+    /// The MQTT broker of a consumer Go1, unless it is up (always `Up` for an EDU dog).
+    fn broker_state(&self) -> BrokerState {
+        self.app.as_ref().map_or(BrokerState::Up, AppClient::state)
+    }
+
     /// Leave the robot damped when the driver stops.
-    fn shut_down(&self) {
+    fn shut_down(&mut self) {
+        if let Some(app) = self.app.as_mut() {
+            app.carry(&HighCmd { mode: mode::DAMPING, ..HighCmd::default() });
+        }
         let damp = HighCmd {
             mode: mode::DAMPING,
             header: crate::Header::with_level(self.config.level_flag),
@@ -214,13 +258,14 @@ impl Driver {
         }
     }
 
-    /// No steady states yet (the robot may still be starting).
+    /// No steady states yet (the robot may still be starting), or no broker yet.
     fn connecting(&self) -> bool {
-        self.link.state() == LinkState::Connecting
+        self.link.state() == LinkState::Connecting || matches!(self.broker_state(), BrokerState::Connecting(_))
     }
 
+    /// The HighStates stopped, or a consumer Go1's broker failed.
     fn link_lost(&self) -> bool {
-        self.link.lost(Instant::now())
+        self.link.lost(Instant::now()) || matches!(self.broker_state(), BrokerState::Lost(_))
     }
 
     fn body_height(&self) -> f32 {
@@ -295,14 +340,20 @@ impl Driver {
         });
         let now = Instant::now();
         let c = self.counters;
-        let link = self.link_lost().then(|| {
-            format!(
+        let broker = self.broker_state();
+        let link = if self.link.lost(now) {
+            Some(format!(
                 "no valid state from the Go1 for {} ms (received {}, refused {})",
                 self.link.silence(now).unwrap_or_default().as_millis(),
                 c.received,
                 c.refused
-            )
-        });
+            ))
+        } else if let BrokerState::Lost(why) = &broker {
+            let at = self.config.app_broker.map_or_else(String::new, |a| format!(" at {a}"));
+            Some(format!("the Go1's MQTT broker{at} is lost ({why}): motions cannot reach the dog"))
+        } else {
+            None
+        };
         let mut snapshot = RobotSnapshot {
             t: self.now(),
             command: self.command,
@@ -310,15 +361,25 @@ impl Driver {
             fault: stop.or(link),
             commands_applied: self.commands_applied,
             last_command_latency: self.latency,
-            link: self.link.state(),
+            link: if self.connecting() { LinkState::Connecting } else { self.link.state() },
             link_note: self.link.note(now, self.config.robot, c),
             ..RobotSnapshot::default()
         };
+        if let (BrokerState::Connecting(why), Some(at)) = (&broker, self.config.app_broker) {
+            let why = why.as_deref().map_or_else(String::new, |w| format!(" ({w})"));
+            snapshot.link_note = Some(format!("waiting for the Go1's MQTT broker at {at}{why}"));
+        }
         if let Some(state) = &self.state {
             snapshot.base = base_state(state);
             snapshot.joints = joint_state(state);
             snapshot.foot_force = state.foot_force.map(f64::from);
             snapshot.health = health(state);
+        }
+        // A consumer Go1's battery frame is the fuller account.
+        if let Some(bms) = self.app.as_ref().and_then(AppClient::bms) {
+            snapshot.health.battery_percent = Some(f64::from(bms.charge_percent));
+            snapshot.health.battery_voltage = Some(bms.pack_voltage());
+            snapshot.health.battery_temperature_c = bms.bq_ntc_c.iter().max().map(|&t| f64::from(t));
         }
         if !self.answered.is_empty() {
             let lost = self.answered.iter().filter(|&&a| !a).count();

@@ -35,6 +35,10 @@ pub mod gait {
     pub const IDLE: u8 = 0;
     /// Trot.
     pub const TROT: u8 = 1;
+    /// Trot running.
+    pub const TROT_RUNNING: u8 = 2;
+    /// Stair climbing.
+    pub const CLIMB_STAIR: u8 = 3;
 }
 
 /// A high-level command.

@@ -6,6 +6,7 @@
 //! Everything on the wire is little-endian and packed. Decoders check length, head bytes and
 //! CRC, and never panic on any input.
 
+pub mod app_client;
 pub mod common;
 pub mod crc;
 pub mod driver;
@@ -15,6 +16,7 @@ pub mod link;
 pub mod low;
 pub mod low_backend;
 pub mod low_driver;
+pub mod mqtt;
 pub mod pace;
 pub mod realtime;
 pub mod safety;
@@ -28,5 +30,7 @@ pub use low::{LOW_CMD_LENGTH, LOW_STATE_LENGTH, LowCmd, LowState, MotorCmd};
 
 /// Default address of the high-level controller on the robot's wired network.
 pub const DEFAULT_HIGH_ADDR: &str = "192.168.123.161:8082";
+/// Default address of a consumer Go1's (Air, Pro) MQTT broker, on the dog's Wi-Fi hotspot.
+pub const DEFAULT_MQTT_ADDR: &str = "192.168.12.1:1883";
 /// Default address of the low-level motor controller.
 pub const DEFAULT_LOW_ADDR: &str = "192.168.123.10:8007";

@@ -47,11 +47,52 @@ pub enum Go1Level {
     Low,
 }
 
+/// Which Go1 it is: the EDU obeys sport-mode UDP, the consumer models MQTT.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Go1Model {
+    /// Go1 EDU: sport mode and joint mode over UDP.
+    #[default]
+    Edu,
+    /// Go1 Air: motions over the dog's MQTT broker, state over UDP; no joint mode.
+    Air,
+    /// Go1 Pro: as the Air.
+    Pro,
+}
+
+impl Go1Model {
+    /// The model byte a consumer dog's firmware frame carries; `None` for the EDU, which pawlink
+    /// drives without MQTT.
+    pub fn mqtt_model(self) -> Option<pawlink_go1::mqtt::Model> {
+        match self {
+            Go1Model::Edu => None,
+            Go1Model::Air => Some(pawlink_go1::mqtt::Model::Air),
+            Go1Model::Pro => Some(pawlink_go1::mqtt::Model::Pro),
+        }
+    }
+
+    /// What the page shows for the robot.
+    pub fn label(self) -> &'static str {
+        match self {
+            Go1Model::Edu => "go1",
+            Go1Model::Air => "Go1 Air (MQTT)",
+            Go1Model::Pro => "Go1 Pro (MQTT)",
+        }
+    }
+}
+
+/// Why a consumer Go1 performs no social gestures (the page shows it with the refusal).
+const NO_GESTURES_ON_CONSUMER_GO1: &str = "the Go1 Air and Pro have no joint mode, which the social gestures need: \
+     they run on a Go1 EDU (--go1-model edu --go1-level low)";
+
 /// How to reach a Go1.
 #[derive(Debug, Clone, Copy)]
 pub struct Go1Config {
     /// The level to drive.
     pub level: Go1Level,
+    /// The model.
+    pub model: Go1Model,
+    /// A consumer model's MQTT broker.
+    pub mqtt: SocketAddr,
     /// The robot's high-level controller.
     pub high: SocketAddr,
     /// The robot's motor controller (low level).
@@ -64,6 +105,8 @@ impl Default for Go1Config {
     fn default() -> Self {
         Go1Config {
             level: Go1Level::High,
+            model: Go1Model::Edu,
+            mqtt: pawlink_go1::DEFAULT_MQTT_ADDR.parse().expect("a valid default address"),
             high: pawlink_go1::DEFAULT_HIGH_ADDR.parse().expect("a valid default address"),
             low: pawlink_go1::DEFAULT_LOW_ADDR.parse().expect("a valid default address"),
             local: SocketAddr::from(([0, 0, 0, 0], 8090)),
@@ -337,6 +380,9 @@ pub enum StartError {
     /// The operator token given is too weak to guard the robot.
     #[error("{0}")]
     WeakToken(String),
+    /// Joint mode was asked of a Go1 that has none.
+    #[error("the {0} has no joint mode (--go1-level low needs a Go1 EDU)")]
+    NoJointMode(&'static str),
     /// The LAN mode's certificate cannot be made or read.
     #[error(transparent)]
     Certificate(#[from] crate::tls::TlsError),
@@ -484,6 +530,10 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         .transpose()?
         .map(std::sync::Arc::new);
     let joint_mode = config.robot == RobotKind::Go1 && config.go1.level == Go1Level::Low;
+    let consumer = (config.robot == RobotKind::Go1).then(|| config.go1.model.mqtt_model()).flatten();
+    if joint_mode && consumer.is_some() {
+        return Err(StartError::NoJointMode(config.go1.model.label()));
+    }
     let mut gestures = Vec::new();
     let (robot, backend): (_, Box<dyn std::any::Any + Send>) =
         match config.robot {
@@ -518,6 +568,7 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
                     local: config.go1.local,
                     level_flag: 0x00,
                     realtime: true,
+                    app_broker: consumer.map(|_| config.go1.mqtt),
                 };
                 let (link, handle, scheduling) = pawlink_go1::driver::spawn(driver)
                     .map_err(|source| StartError::Go1 { local: config.go1.local, robot: config.go1.high, source })?;
@@ -525,10 +576,13 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
                 (link, Box::new(handle))
             }
         };
-    let robot_name = config.robot.name();
+    let robot_name = if config.robot == RobotKind::Go1 { config.go1.model.label() } else { config.robot.name() };
     let mut arbiter = Arbiter::new(config.arbiter).with_gestures(gestures.clone());
     if joint_mode {
         arbiter = arbiter.without_walking(NO_WALKING_IN_JOINT_MODE);
+    }
+    if consumer.is_some() {
+        arbiter = arbiter.without_gestures(NO_GESTURES_ON_CONSUMER_GO1);
     }
     let control = control::spawn(arbiter, robot, robot_name, event_log.clone());
     let recorder = match &config.recordings {

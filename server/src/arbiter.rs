@@ -140,6 +140,8 @@ pub struct Arbiter {
     gestures: Vec<Gesture>,
     /// Why the robot cannot walk, when it cannot (a Go1 in joint mode).
     no_walking: Option<String>,
+    /// Why the robot performs no gestures at all (a Go1 without joint mode), if so.
+    no_gestures: Option<String>,
     /// While the robot's link is connecting: what it waits for.
     connecting: Option<String>,
 }
@@ -180,6 +182,7 @@ impl Arbiter {
             battery: BatteryLevel::Normal,
             gestures: Vec::new(),
             no_walking: None,
+            no_gestures: None,
             connecting: None,
         }
     }
@@ -187,6 +190,14 @@ impl Arbiter {
     /// The same arbiter, for a robot that cannot walk now, and why.
     pub fn without_walking(mut self, why: &str) -> Self {
         self.no_walking = Some(why.to_owned());
+        self
+    }
+
+    /// The same arbiter, for a robot that can perform no gestures at all: each is refused with
+    /// `why`.
+    pub fn without_gestures(mut self, why: &str) -> Self {
+        self.gestures.clear();
+        self.no_gestures = Some(why.to_owned());
         self
     }
 
@@ -400,6 +411,9 @@ impl Arbiter {
     }
 
     fn gesture(&mut self, gesture: Gesture, now: f64) -> Decision {
+        if let Some(why) = &self.no_gestures {
+            return Decision::reject(Rejection::Unsupported(format!("{gesture}: {why}")));
+        }
         if !self.gestures.contains(&gesture) {
             return Decision::reject(Rejection::Unsupported(format!(
                 "{gesture}: this robot has no policy for that gesture"

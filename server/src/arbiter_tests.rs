@@ -504,6 +504,26 @@ fn a_robot_that_cannot_walk_refuses_every_walk_with_its_reason_and_changes_nothi
 }
 
 #[test]
+fn a_robot_without_gestures_refuses_each_with_its_reason_and_still_walks() {
+    let mut a = Arbiter::new(ArbiterConfig::default())
+        .with_gestures(vec![Gesture::G1])
+        .without_gestures("the Go1 Air and Pro have no joint mode");
+    let mut b = Backend::new();
+    send(&mut a, &mut b, Command::Stand, OP);
+    wait(&mut a, &mut b, 3.0);
+    for gesture in [Command::G1, Command::G2, Command::G5] {
+        let d = send(&mut a, &mut b, gesture, OP);
+        assert!(
+            matches!(&d.verdict, Some(Err(Rejection::Unsupported(why))) if why.contains("no joint mode")),
+            "{gesture:?}"
+        );
+        assert_eq!(d.robot, None, "{gesture:?} sends nothing to the robot");
+        assert_eq!(a.mode(), Mode::Standing);
+    }
+    assert!(accepted(&send(&mut a, &mut b, Command::MoveFwd, OP)), "walking still runs");
+}
+
+#[test]
 fn a_connecting_robot_takes_no_motion_but_an_estop_and_is_no_fault() {
     let mut a = Arbiter::new(ArbiterConfig::default());
     let mut b = Backend::new();

@@ -33,4 +33,4 @@ pub mod robot_files;
 pub mod session;
 pub mod tls;
 
-pub use app::{AppState, Go1Config, Go1Level, RobotKind, RunningServer, ServerConfig, start};
+pub use app::{AppState, Go1Config, Go1Level, Go1Model, RobotKind, RunningServer, ServerConfig, start};

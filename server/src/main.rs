@@ -59,6 +59,13 @@ enum CliCommand {
         /// mode, for the learned social gestures; the remote control switches it).
         #[arg(long, value_enum, default_value_t = pawlink_server::Go1Level::High)]
         go1_level: pawlink_server::Go1Level,
+        /// With `--robot go1`: the model. The EDU obeys sport-mode UDP; the consumer Air and Pro
+        /// take their motions over MQTT (`--go1-mqtt`) and have no joint mode.
+        #[arg(long, value_enum, default_value_t = pawlink_server::Go1Model::Edu)]
+        go1_model: pawlink_server::Go1Model,
+        /// With `--go1-model air|pro`: the dog's MQTT broker.
+        #[arg(long, default_value = pawlink_go1::DEFAULT_MQTT_ADDR)]
+        go1_mqtt: SocketAddr,
         /// With `--robot go1 --go1-level low`: the robot's motor controller.
         #[arg(long, default_value = pawlink_go1::DEFAULT_LOW_ADDR)]
         go1_low: SocketAddr,
@@ -175,6 +182,17 @@ enum CliCommand {
         /// vendor's low-level examples).
         #[arg(long)]
         hung: bool,
+        /// Play a consumer model (air, pro): motions over MQTT from a broker inside the virtual
+        /// dog (`--mqtt`); HighCmds are answered but their motion fields ignored. Default: edu.
+        #[arg(long, value_enum, default_value_t = pawlink_server::Go1Model::Edu)]
+        model: pawlink_server::Go1Model,
+        /// With `--model air|pro`: where the MQTT broker listens (port 0 picks a free port).
+        #[arg(long, default_value = "127.0.0.1:1883")]
+        mqtt: SocketAddr,
+        /// With `--model air|pro`: seconds after which a stick without a new message counts as
+        /// centred.
+        #[arg(long, default_value_t = 0.5)]
+        stick_timeout: f64,
         /// Print what the dog is doing (mode, position, body height, roll/pitch/yaw) and the
         /// link's counters (commands in, states out, CRC errors) on standard error this often.
         #[arg(long, value_name = "SECONDS")]
@@ -227,6 +245,8 @@ fn main() -> ExitCode {
             walk_timeout,
             go1_high,
             go1_level,
+            go1_model,
+            go1_mqtt,
             go1_low,
             go1_local,
             policies,
@@ -242,7 +262,14 @@ fn main() -> ExitCode {
             recordings_keep,
             recording_max_mb,
         } => {
-            let go1 = pawlink_server::Go1Config { level: go1_level, high: go1_high, low: go1_low, local: go1_local };
+            let go1 = pawlink_server::Go1Config {
+                level: go1_level,
+                model: go1_model,
+                mqtt: go1_mqtt,
+                high: go1_high,
+                low: go1_low,
+                local: go1_local,
+            };
             let event_log = if no_event_log { None } else { event_log.or_else(default_event_log) };
             let recordings = if no_recordings {
                 None
@@ -289,8 +316,20 @@ fn main() -> ExitCode {
             no_realtime,
             start,
             hung,
+            model,
+            mqtt,
+            stick_timeout,
             status_every,
         } => {
+            if !(0.01..=60.0).contains(&stick_timeout) {
+                eprintln!("pawlink: --stick-timeout must be between 0.01 and 60 seconds");
+                return ExitCode::FAILURE;
+            }
+            let app_link = model.mqtt_model().map(|model| pawlink_virtual_go1::app_link::AppLinkConfig {
+                listen: mqtt,
+                model,
+                stick_timeout: std::time::Duration::from_secs_f64(stick_timeout),
+            });
             if !(0.0..=60.0).contains(&first_state_after) {
                 eprintln!("pawlink: --first-state-after must be between 0 and 60 seconds");
                 return ExitCode::FAILURE;
@@ -321,6 +360,7 @@ fn main() -> ExitCode {
                     StartArg::Standing => pawlink_virtual_go1::Start::Standing,
                 },
                 hung,
+                app_link,
                 ..Default::default()
             };
             let status_every = status_every.map(std::time::Duration::from_secs_f64);
@@ -419,6 +459,9 @@ fn virtual_go1(
                 robot.low_addr()
             );
             let _ = writeln!(out, "control loop: 500 Hz, {}", robot.scheduling());
+            if let (Some(mqtt), Some(app)) = (robot.mqtt_addr(), config.app_link) {
+                let _ = writeln!(out, "Go1 {}: the phone app's MQTT broker on tcp://{mqtt}", app.model);
+            }
             let _ = out.flush();
             if let Some(every) = status_every {
                 while robot.is_running() {

@@ -2,7 +2,9 @@
 //! HighCmd with a HighState from the MuJoCo simulation at 500 Hz, and emulates the high-level
 //! modes with the simulated Go1's own behaviours (stand up, stand down, balance, trot,
 //! damping). Low-level frames (levelFlag 0xFF) are ignored, as the real robot in high-level
-//! mode ignores them. Faults can be injected to test the driver: packet loss, delay, corrupted
+//! mode ignores them. As a consumer Go1 (Air, Pro: [`VirtualConfig::app_link`]) it runs an MQTT
+//! broker and obeys the phone app's actions and sticks instead ([`app_link`]), still answering
+//! HighCmds with HighStates but ignoring their motion fields. Faults can be injected to test the driver: packet loss, delay, corrupted
 //! CRCs and silence.
 //!
 //! The loop keeps a 2 ms deadline (not a sleep after its work) and sends one state every
@@ -12,6 +14,7 @@
 //! standard error. It can run under real-time scheduling ([`realtime`]), as a real Go1's loop
 //! has a computer of its own.
 
+pub mod app_link;
 mod faults;
 mod modes;
 mod motors;
@@ -88,6 +91,9 @@ pub struct Status {
     pub states_out: u64,
     /// Frames of a command's length refused for their CRC.
     pub crc_errors: u64,
+    /// A consumer Go1's MQTT messages refused or ignored (bad sticks, unknown actions, code to
+    /// execute).
+    pub app_ignored: u64,
 }
 
 impl std::fmt::Display for Status {
@@ -131,6 +137,8 @@ pub struct VirtualConfig {
     /// Answer the first state only this long after the first command arrives, as a robot
     /// that is still starting (zero: at once).
     pub first_state_after: Duration,
+    /// Play a consumer Go1 (Air, Pro): motions come over MQTT from this broker, not HighCmd.
+    pub app_link: Option<app_link::AppLinkConfig>,
 }
 
 impl Default for VirtualConfig {
@@ -145,6 +153,7 @@ impl Default for VirtualConfig {
             hung: false,
             realtime: false,
             first_state_after: Duration::ZERO,
+            app_link: None,
         }
     }
 }
@@ -160,6 +169,7 @@ struct Controls {
 pub struct VirtualGo1 {
     high: SocketAddr,
     low: SocketAddr,
+    mqtt: Option<SocketAddr>,
     controls: Arc<Mutex<Controls>>,
     status: Arc<Mutex<Status>>,
     scheduling: Scheduling,
@@ -185,14 +195,16 @@ impl VirtualGo1 {
         if config.hung {
             robot.hang(HUNG_HEIGHT);
         }
+        let app = config.app_link.map(app_link::AppLink::start).transpose()?;
+        let mqtt = app.as_ref().map(app_link::AppLink::addr);
         let controls = Arc::new(Mutex::new(Controls { faults: config.faults, level: config.level }));
         let status = Arc::new(Mutex::new(Status::default()));
         let (thread_controls, thread_status) = (controls.clone(), status.clone());
         let (worker, scheduling) = realtime::spawn_loop("virtual-go1", config.realtime, move |stop| {
             let shared = Shared { controls: &thread_controls, status: &thread_status };
-            run(sockets, robot, shared, config.first_state_after, stop)
+            run(sockets, robot, app, shared, config.first_state_after, stop)
         })?;
-        Ok(VirtualGo1 { high, low, controls, status, scheduling, worker })
+        Ok(VirtualGo1 { high, low, mqtt, controls, status, scheduling, worker })
     }
 
     /// How its control loop is scheduled.
@@ -208,6 +220,11 @@ impl VirtualGo1 {
     /// The motor-controller (low-level) address.
     pub fn low_addr(&self) -> SocketAddr {
         self.low
+    }
+
+    /// Where its MQTT broker listens (a consumer Go1 only).
+    pub fn mqtt_addr(&self) -> Option<SocketAddr> {
+        self.mqtt
     }
 
     /// Change the injected faults.
@@ -289,9 +306,13 @@ impl Punctuality {
     }
 }
 
+/// Cycles between two firmware and battery frames of a consumer Go1 (one second).
+const APP_STATE_EVERY: u64 = 500;
+
 fn run(
     sockets: [UdpSocket; 2],
     mut robot: SimulatedGo1,
+    mut app: Option<app_link::AppLink>,
     shared: Shared<'_>,
     first_state_after: Duration,
     stop: &AtomicBool,
@@ -311,6 +332,7 @@ fn run(
     let mut first_command_at: Option<Instant> = None;
     let mut level = Level::High;
     let mut status = Status::default();
+    let mut cycle: u64 = 0;
     while !stop.load(Ordering::Relaxed) {
         let now = *shared.controls.lock().unwrap_or_else(|e| e.into_inner());
         if now.level != level {
@@ -334,6 +356,17 @@ fn run(
             &mut status.crc_errors,
         );
         match level {
+            // A consumer Go1 answers HighCmds but takes its motions from the app's MQTT link.
+            Level::High if app.is_some() => {
+                if let Some((_, from)) = high {
+                    status.commands_in += 1;
+                    high_peer = Some(from);
+                }
+                let cmd = app.as_ref().map(|a| a.command(Instant::now())).unwrap_or_default();
+                if let Some(command) = emulator.on_command(&cmd, &robot.snapshot()) {
+                    robot.apply(command);
+                }
+            }
             Level::High => {
                 if let Some((cmd, from)) = high {
                     status.commands_in += 1;
@@ -390,6 +423,13 @@ fn run(
             outbox.post(packet, &now.faults, &mut rng);
             status.states_out += outbox.deliver(socket, peer);
             punctuality.cycle_done(Instant::now(), slipped);
+        }
+        cycle += 1;
+        if let Some(app) = app.as_mut() {
+            if cycle % APP_STATE_EVERY == 1 {
+                app.publish_state(&snapshot, emulator.mode());
+            }
+            status.app_ignored = app.refused();
         }
         status.t = snapshot.t;
         status.level = Some(level);
