@@ -27,6 +27,7 @@ fn send_period() -> Result<Vec<f64>, String> {
         level_flag: 0,
         // As the server runs it (real-time where the machine allows it).
         realtime: true,
+        app_broker: None,
     };
     let (_link, _driver, _) = spawn(config).map_err(|e| e.to_string())?;
     let state = HighState::default().encode(CrcForm::Plain);

@@ -252,7 +252,12 @@ impl Driver {
 
     fn check_obstacle(&mut self, state: &HighState) {
         let forward = matches!(self.command, Some(RobotCommand::Walk { vx, .. }) if vx > 0.0);
-        let front = state.range_obstacle[0];
+        // A consumer Go1 also reports its obstacles in the firmware frame (once a second, in
+        // cm, 255 for none): the nearer of the two readings counts.
+        let app_front = self.app.as_ref().and_then(AppClient::firmware).and_then(|f| f.obstacles).map(|o| o[0]);
+        let app_front =
+            app_front.filter(|&cm| cm != crate::mqtt::NO_OBSTACLE).map_or(f32::INFINITY, |cm| f32::from(cm) / 100.0);
+        let front = state.range_obstacle[0].min(app_front);
         if forward && self.safety_stop.is_none() && front.is_finite() && front < OBSTACLE_STOP {
             self.safety_stop = Some(SafetyStop::Obstacle(front));
         }
@@ -375,11 +380,22 @@ impl Driver {
             snapshot.foot_force = state.foot_force.map(f64::from);
             snapshot.health = health(state);
         }
-        // A consumer Go1's battery frame is the fuller account.
+        // A consumer Go1's battery frame is the fuller account; its firmware frame's first
+        // twelve temperatures are the leg motors'.
         if let Some(bms) = self.app.as_ref().and_then(AppClient::bms) {
             snapshot.health.battery_percent = Some(f64::from(bms.charge_percent));
             snapshot.health.battery_voltage = Some(bms.pack_voltage());
             snapshot.health.battery_temperature_c = bms.bq_ntc_c.iter().max().map(|&t| f64::from(t));
+        }
+        if let Some(hottest) = self
+            .app
+            .as_ref()
+            .and_then(AppClient::firmware)
+            .and_then(|f| f.temperatures_c)
+            .and_then(|t| t.iter().take(12).max().copied())
+        {
+            let reported = snapshot.health.motor_temperature_max_c.unwrap_or(f64::NEG_INFINITY);
+            snapshot.health.motor_temperature_max_c = Some(reported.max(f64::from(hottest)));
         }
         if !self.answered.is_empty() {
             let lost = self.answered.iter().filter(|&&a| !a).count();

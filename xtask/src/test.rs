@@ -168,23 +168,35 @@ fn release_binary_runs_bare(root: &Path) -> Result<(), String> {
     result
 }
 
-/// `pawlink virtual-go1` on a free loopback port, killed on drop.
+/// `pawlink virtual-go1` on free loopback ports, killed on drop.
 struct VirtualGo1Process {
     child: std::process::Child,
     addr: String,
     low: String,
+    /// A consumer model's MQTT broker.
+    mqtt: Option<String>,
 }
 
 impl VirtualGo1Process {
-    /// A virtual Go1 in `level` ("high" or "low").
-    fn start(binary: &Path, level: &str) -> Result<Self, String> {
+    /// A virtual Go1 in `level` ("high" or "low"), with `extra` arguments (`--model pro`).
+    fn start(binary: &Path, level: &str, extra: &[&str]) -> Result<Self, String> {
+        let consumer = extra.contains(&"--model");
         let mut child = Command::new(binary)
             .args(["virtual-go1", "--high", "127.0.0.1:0", "--low", "127.0.0.1:0", "--level", level])
+            .args(if consumer { &["--mqtt", "127.0.0.1:0"][..] } else { &[] })
+            .args(extra)
             .stdout(Stdio::piped())
             .spawn()
             .map_err(|e| format!("cannot start the virtual Go1: {e}"))?;
         let mut lines = BufReader::new(child.stdout.take().expect("piped")).lines();
-        let line = lines.next().ok_or("the virtual Go1 printed nothing")?.map_err(|e| e.to_string())?;
+        let mut next_line = || -> Result<String, String> {
+            lines.next().ok_or("the virtual Go1 stopped printing")?.map_err(|e| e.to_string())
+        };
+        let line = next_line()?;
+        let mut mqtt = None;
+        while consumer && mqtt.is_none() {
+            mqtt = next_line()?.split("tcp://").nth(1).map(str::to_owned);
+        }
         std::thread::spawn(move || lines.for_each(drop));
         let addr = line
             .strip_prefix("virtual Go1 listening on udp://")
@@ -197,7 +209,7 @@ impl VirtualGo1Process {
             .and_then(|rest| rest.split_whitespace().next())
             .ok_or(format!("unexpected: {line}"))?
             .to_owned();
-        Ok(VirtualGo1Process { child, addr, low })
+        Ok(VirtualGo1Process { child, addr, low, mqtt })
     }
 }
 
@@ -283,17 +295,28 @@ pub fn test(root: &Path) -> Result<(), String> {
     println!("browser tests against the simulated Go1:");
     let sim = browser("", &[])?;
     println!("browser tests against a virtual Go1 over UDP:");
-    let robot = VirtualGo1Process::start(&binary, "high")?;
+    let robot = VirtualGo1Process::start(&binary, "high", &[])?;
     let go1 = browser(&format!("--robot go1 --go1-high {} --go1-local 127.0.0.1:0", robot.addr), &[])?;
     drop(robot);
+    println!("the operator page against a virtual Go1 Pro (motions over MQTT, state over UDP):");
+    let robot = VirtualGo1Process::start(&binary, "high", &["--model", "pro"])?;
+    let go1_pro = browser(
+        &format!(
+            "--robot go1 --go1-model pro --go1-mqtt {} --go1-high {} --go1-local 127.0.0.1:0",
+            robot.mqtt.as_deref().unwrap_or_default(),
+            robot.addr
+        ),
+        &["page.test.mjs"],
+    )?;
+    drop(robot);
     println!("the social gestures against a virtual Go1 in joint mode (LowCmd over UDP):");
-    let robot = VirtualGo1Process::start(&binary, "low")?;
+    let robot = VirtualGo1Process::start(&binary, "low", &[])?;
     let go1_low = browser(
         &format!("--robot go1 --go1-level low --go1-low {} --go1-local 127.0.0.1:0", robot.low),
         &["social.test.mjs"],
     )?;
     drop(robot);
-    for tally in [sim, go1, go1_low] {
+    for tally in [sim, go1, go1_pro, go1_low] {
         total.passed += tally.passed;
         total.failed += tally.failed;
     }
