@@ -11,6 +11,7 @@
 //! | stand up | mode 6 (stand up) until the body is up, then mode 1 (balanced stand) |
 //! | lie down | mode 5 (stand down) |
 //! | balance stand, hold pose | mode 1 (high level cannot freeze a transition midway) |
+//! | body pose | mode 1 with `bodyHeight` and `euler` |
 //! | walk | mode 2, trot gait, forward velocity and yaw speed |
 //! | damp | mode 7 (damping) |
 //!
@@ -327,6 +328,11 @@ impl Driver {
                 RobotCommand::StandUp | RobotCommand::BalanceStand | RobotCommand::HoldPose | RobotCommand::Gesture(_),
             ) => {
                 cmd.mode = mode::FORCE_STAND;
+            }
+            Some(RobotCommand::BodyPose { height, rpy }) => {
+                cmd.mode = mode::FORCE_STAND;
+                cmd.body_height = height as f32;
+                cmd.euler = rpy.map(|a| a as f32);
             }
             Some(RobotCommand::Walk { vx, yaw_rate }) => {
                 cmd.mode = mode::WALK;

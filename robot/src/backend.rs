@@ -21,6 +21,15 @@ pub enum RobotCommand {
     BalanceStand,
     /// Freeze the joints where they are now (stops a posture transition midway).
     HoldPose,
+    /// Stand with the trunk raised or lowered and turned, the feet staying where they are (the
+    /// Go1's sport mode 1 with `bodyHeight` and `euler`; [`crate::poses::body_pose`]). From a
+    /// walk it first stops, as [`RobotCommand::BalanceStand`]: ask again once standing.
+    BodyPose {
+        /// Trunk height above the stand's, m (negative: lower; −0.13…0.03).
+        height: f64,
+        /// Roll, pitch, yaw of the trunk, rad (±0.75, ±0.75, ±0.6).
+        rpy: [f64; 3],
+    },
     /// Walk with a body-frame velocity command.
     Walk {
         /// Forward speed, m/s (negative: backwards).

@@ -21,6 +21,8 @@ pub const KD_DAMP: f64 = 3.0;
 pub const LYING_LEG_POSE: [f64; 3] = [0.0, 1.2, -2.7];
 /// Fastest joint speed a posture transition asks for, rad/s.
 const TRANSITION_SPEED: f64 = 1.5;
+/// Shortest move to a new body pose, s: a pose asked for anew every cycle is followed smoothly.
+const BODY_POSE_TIME: f64 = 0.3;
 const GRAVITY: f64 = 9.81;
 /// Every foot in stance.
 const ALL_FEET: [bool; 4] = [true; 4];
@@ -146,7 +148,7 @@ impl Controller {
         if let Behaviour::Walk(trot) = &mut self.behaviour {
             match command {
                 RobotCommand::Walk { vx, yaw_rate } => return trot.set_command(vx, yaw_rate),
-                RobotCommand::BalanceStand => return trot.stop(),
+                RobotCommand::BalanceStand | RobotCommand::BodyPose { .. } => return trot.stop(),
                 _ => {}
             }
         }
@@ -186,6 +188,16 @@ impl Controller {
                 }
             }
             RobotCommand::BalanceStand => Self::settle_to_stand(m, q_now, support_now),
+            RobotCommand::BodyPose { height, rpy } => {
+                let (to, _) = crate::poses::body_pose(height, rpy);
+                let duration = (max_distance(&q_now, &to) / TRANSITION_SPEED).max(BODY_POSE_TIME);
+                Behaviour::Posture {
+                    start_t: m.t,
+                    from: q_now,
+                    support_from: support_now,
+                    segments: vec![Segment { to, duration, support_to: 1.0 }],
+                }
+            }
             RobotCommand::Walk { vx, yaw_rate } => Behaviour::Walk(Box::new(Trot::new(&q_now, vx, yaw_rate))),
         };
     }

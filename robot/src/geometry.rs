@@ -19,6 +19,13 @@ pub fn quat_to_rpy(q: [f64; 4]) -> [f64; 3] {
     [roll, pitch, yaw]
 }
 
+/// The unit quaternion of roll, pitch, yaw (R = Rz(yaw)·Ry(pitch)·Rx(roll)); the inverse of
+/// [`quat_to_rpy`].
+pub fn rpy_to_quat(rpy: [f64; 3]) -> [f64; 4] {
+    let [(sr, cr), (sp, cp), (sy, cy)] = rpy.map(|a| (a / 2.0).sin_cos());
+    [cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy]
+}
+
 /// The shortest rotation that turns the z axis onto the direction `d` (need not be unit).
 pub fn quat_z_to(d: [f64; 3]) -> [f64; 4] {
     let n = norm(d);
@@ -58,6 +65,21 @@ mod tests {
             let n = norm(d);
             assert!(close(rotate(q, [0.0, 0.0, 1.0]), [d[0] / n, d[1] / n, d[2] / n]), "{d:?}");
         }
+    }
+
+    #[test]
+    fn rpy_and_quaternions_convert_both_ways() {
+        for rpy in [[0.3, -0.2, 0.5], [-0.7, 0.4, -0.6], [0.0, 0.0, 0.0]] {
+            let q = rpy_to_quat(rpy);
+            assert!((q.iter().map(|x| x * x).sum::<f64>() - 1.0).abs() < 1e-12);
+            assert!(close(quat_to_rpy(q), rpy), "{rpy:?}");
+        }
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        assert!(close4(rpy_to_quat([0.0, 0.0, std::f64::consts::FRAC_PI_2]), [h, 0.0, 0.0, h]));
+    }
+
+    fn close4(a: [f64; 4], b: [f64; 4]) -> bool {
+        a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-9)
     }
 
     #[test]

@@ -105,3 +105,44 @@ fn high_state_gives_the_feet_in_the_body_frame_and_their_speeds() {
     let fastest = state.foot_speed.iter().map(|v| v.iter().map(|x| x * x).sum::<f32>().sqrt()).fold(0.0, f32::max);
     assert!(fastest > 0.2, "walking, the feet move relative to the body: {:?}", state.foot_speed);
 }
+
+#[test]
+fn mode_1_raises_lowers_and_tilts_the_body_over_still_feet() {
+    use pawlink_go1::high::mode::{FORCE_STAND, IDLE};
+    let robot = VirtualGo1::spawn(VirtualConfig { start: Start::Standing, ..VirtualConfig::default() }).unwrap();
+    // As the vendor's library sends them: levelFlag 0xEE.
+    let header = pawlink_go1::Header::with_level(pawlink_go1::HIGH_LEVEL);
+    let pose = |height: f32, euler: [f32; 3]| HighCmd {
+        header,
+        mode: FORCE_STAND,
+        body_height: height,
+        euler,
+        ..HighCmd::default()
+    };
+    let (stand, _) = drive(&robot, &pose(0.0, [0.0; 3]), 1.0, None);
+    let h0 = stand.body_height;
+    assert!((0.26..=0.33).contains(&h0), "the plain stand: {h0} m");
+    let feet = |s: &HighState| s.foot_force.iter().all(|&f| f > 0);
+
+    for height in [-0.08f32, 0.03, -0.13] {
+        let (state, status) = drive(&robot, &pose(height, [0.0; 3]), 1.5, None);
+        let err = state.body_height - (h0 + height);
+        assert!(err.abs() < 0.02, "bodyHeight {height}: {} m against {} m ({status})", state.body_height, h0 + height);
+        assert!(feet(&state), "every foot stays down: {:?}", state.foot_force);
+        println!("bodyHeight {height:+.2}: {:.3} m (asked {:.3})", state.body_height, h0 + height);
+    }
+    for euler in [[0.0f32, 0.3, 0.0], [-0.25, 0.0, 0.0], [0.2, -0.2, 0.3]] {
+        let (state, status) = drive(&robot, &pose(0.0, euler), 1.5, None);
+        for (axis, (&asked, &got)) in euler.iter().zip(&state.imu.rpy).enumerate() {
+            let yaw_from_start = if axis == 2 { got - stand.imu.rpy[2] } else { got };
+            assert!(
+                (yaw_from_start - asked).abs() <= 0.2 * asked.abs() + 0.02,
+                "euler {euler:?}, axis {axis}: {yaw_from_start} rad ({status})"
+            );
+        }
+        assert!(feet(&state), "every foot stays down at {euler:?}: {:?}", state.foot_force);
+        println!("euler {euler:?}: rpy {:.3?} (yaw from {:.3})", state.imu.rpy, stand.imu.rpy[2]);
+    }
+    let (back, _) = drive(&robot, &HighCmd { header, mode: IDLE, ..HighCmd::default() }, 1.0, None);
+    assert!((back.body_height - h0).abs() < 0.02 && back.imu.rpy[0].abs() < 0.03, "mode 0 returns to the stand");
+}
