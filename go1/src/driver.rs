@@ -12,7 +12,7 @@
 //! | lie down | mode 5 (stand down) |
 //! | balance stand, hold pose | mode 1 (high level cannot freeze a transition midway) |
 //! | body pose | mode 1 with `bodyHeight` and `euler` |
-//! | walk | mode 2, trot gait, forward velocity and yaw speed |
+//! | walk | mode 2, trot gait, forward and side velocity and yaw speed |
 //! | damp | mode 7 (damping) |
 //!
 //! A consumer Go1 (Air, Pro) ignores those commands: with [`DriverConfig::app_broker`] the
@@ -334,10 +334,10 @@ impl Driver {
                 cmd.body_height = height as f32;
                 cmd.euler = rpy.map(|a| a as f32);
             }
-            Some(RobotCommand::Walk { vx, yaw_rate }) => {
+            Some(RobotCommand::Walk { vx, vy, yaw_rate }) => {
                 cmd.mode = mode::WALK;
                 cmd.gait_type = gait::TROT;
-                cmd.velocity = [vx as f32, 0.0];
+                cmd.velocity = [vx as f32, vy as f32];
                 cmd.yaw_speed = yaw_rate as f32;
             }
         }

@@ -34,6 +34,8 @@ pub enum RobotCommand {
     Walk {
         /// Forward speed, m/s (negative: backwards).
         vx: f64,
+        /// Sideways speed, m/s (positive: left; a side step).
+        vy: f64,
         /// Yaw rate, rad/s (positive: left).
         yaw_rate: f64,
     },

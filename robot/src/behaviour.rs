@@ -147,7 +147,7 @@ impl Controller {
         self.command = Some(command);
         if let Behaviour::Walk(trot) = &mut self.behaviour {
             match command {
-                RobotCommand::Walk { vx, yaw_rate } => return trot.set_command(vx, yaw_rate),
+                RobotCommand::Walk { vx, vy, yaw_rate } => return trot.set_command(vx, vy, yaw_rate),
                 RobotCommand::BalanceStand | RobotCommand::BodyPose { .. } => return trot.stop(),
                 _ => {}
             }
@@ -198,7 +198,7 @@ impl Controller {
                     segments: vec![Segment { to, duration, support_to: 1.0 }],
                 }
             }
-            RobotCommand::Walk { vx, yaw_rate } => Behaviour::Walk(Box::new(Trot::new(&q_now, vx, yaw_rate))),
+            RobotCommand::Walk { vx, vy, yaw_rate } => Behaviour::Walk(Box::new(Trot::new(&q_now, vx, vy, yaw_rate))),
         };
     }
 

@@ -1,6 +1,6 @@
 //! A model-based trot for the simulated Go1's high-level walking, as the real Go1's firmware
 //! walks on a velocity command. Diagonal legs move together on a phase clock (FR+RL, then
-//! FL+RR); stance feet sweep backwards in the body frame at the commanded speed (plus an
+//! FL+RR); stance feet sweep backwards (and sideways, for a side step) in the body frame at the commanded speed (plus an
 //! integral of the velocity error, since stance feet slip a little), swing feet land where a
 //! Raibert rule places them; joint targets come from the leg inverse kinematics with their
 //! velocities fed forward. The controller turns the targets into torques.
@@ -42,6 +42,8 @@ const TOUCHDOWN_FEEDBACK: f64 = 0.08;
 const HEADING_GAIN: f64 = 1.0;
 /// Largest fore-aft foot excursion from under the hip, m.
 const MAX_FOOT_X: f64 = 0.16;
+/// Largest sideways foot excursion from its place under the thigh, m.
+const MAX_FOOT_Y: f64 = 0.08;
 
 /// Phase offset of each leg (SDK order): FR and RL together, FL and RR half a cycle later.
 const PHASE_OFFSET: [f64; 4] = [0.0, 0.5, 0.5, 0.0];
@@ -85,8 +87,9 @@ pub struct GaitTargets {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trot {
     phase: f64,
-    target: (f64, f64),
-    command: (f64, f64),
+    /// Forward and leftward speed (m/s) and yaw rate (rad/s) asked for, and as ramped.
+    target: [f64; 3],
+    command: [f64; 3],
     velocity_integral: f64,
     heading: Option<f64>,
     feet: [[f64; 3]; 4],
@@ -98,8 +101,9 @@ pub struct Trot {
 }
 
 impl Trot {
-    /// Start trotting from the measured joint pose with a velocity command.
-    pub fn new(q: &[f64; NUM_JOINTS], vx: f64, yaw_rate: f64) -> Self {
+    /// Start trotting from the measured joint pose with a velocity command: forward `vx` and
+    /// leftward `vy` (m/s), `yaw_rate` (rad/s, + left).
+    pub fn new(q: &[f64; NUM_JOINTS], vx: f64, vy: f64, yaw_rate: f64) -> Self {
         let feet = std::array::from_fn(|i| {
             let leg = Leg::ALL[i];
             let mut p = foot_position(leg, [q[3 * i], q[3 * i + 1], q[3 * i + 2]]);
@@ -108,8 +112,8 @@ impl Trot {
         });
         Trot {
             phase: 0.0,
-            target: (vx, yaw_rate),
-            command: (0.0, 0.0),
+            target: [vx, vy, yaw_rate],
+            command: [0.0; 3],
             velocity_integral: 0.0,
             heading: None,
             feet,
@@ -122,15 +126,15 @@ impl Trot {
     }
 
     /// Change the velocity command (ramped).
-    pub fn set_command(&mut self, vx: f64, yaw_rate: f64) {
-        self.target = (vx, yaw_rate);
+    pub fn set_command(&mut self, vx: f64, vy: f64, yaw_rate: f64) {
+        self.target = [vx, vy, yaw_rate];
         self.stopping = false;
     }
 
     /// Ramp down quickly and end with all four feet on the ground as soon as the swinging feet
     /// are near it.
     pub fn stop(&mut self) {
-        self.target = (0.0, 0.0);
+        self.target = [0.0; 3];
         self.stopping = true;
     }
 
@@ -148,16 +152,17 @@ impl Trot {
     pub fn step(&mut self, dt: f64, m: &Measured) -> GaitTargets {
         let (acceleration, yaw_acceleration) =
             if self.stopping { (STOP_DECELERATION, STOP_YAW_DECELERATION) } else { (ACCELERATION, YAW_ACCELERATION) };
-        self.command.0 = approach(self.command.0, self.target.0, acceleration * dt);
-        self.command.1 = approach(self.command.1, self.target.1, yaw_acceleration * dt);
+        self.command[0] = approach(self.command[0], self.target[0], acceleration * dt);
+        self.command[1] = approach(self.command[1], self.target[1], acceleration * dt);
+        self.command[2] = approach(self.command[2], self.target[2], yaw_acceleration * dt);
         let rot = |v: [f64; 3]| crate::geometry::rotate([m.quat[0], -m.quat[1], -m.quat[2], -m.quat[3]], v);
         let v_body = rot(m.vel);
         let yaw = crate::geometry::quat_to_rpy(m.quat)[2];
         let heading = self.heading.get_or_insert(yaw);
-        *heading = wrap_angle(*heading + self.command.1 * dt);
-        let yaw_rate = self.command.1 + HEADING_GAIN * wrap_angle(*heading - yaw);
+        *heading = wrap_angle(*heading + self.command[2] * dt);
+        let yaw_rate = self.command[2] + HEADING_GAIN * wrap_angle(*heading - yaw);
 
-        let error = self.command.0 - v_body[0];
+        let error = self.command[0] - v_body[0];
         // A stop drops the integral: wound up against the braking trunk, it would walk the dog
         // backwards once the command is zero.
         self.velocity_integral = if self.stopping {
@@ -166,13 +171,14 @@ impl Trot {
             (self.velocity_integral + VELOCITY_INTEGRAL_GAIN * error * dt)
                 .clamp(-VELOCITY_INTEGRAL_LIMIT, VELOCITY_INTEGRAL_LIMIT)
         };
-        let stance_speed = self.command.0 + self.velocity_integral;
+        let stance_speed = self.command[0] + self.velocity_integral;
+        let side_speed = self.command[1];
 
         self.phase = (self.phase + STEP_FREQUENCY * dt).rem_euclid(1.0);
         // How far the swinging pair is through its swing (the pairs swap every half cycle).
         let swing_progress = 2.0 * self.phase.rem_euclid(0.5);
         let feet_low = swing_progress <= LOW_SWING.0 || swing_progress >= LOW_SWING.1;
-        let still = self.command.0.abs() < 1e-6 && self.command.1.abs() < 1e-6;
+        let still = self.command.iter().all(|c| c.abs() < 1e-6);
         let slow = v_body[0].hypot(v_body[1]) < STOPPED_SPEED;
         if self.stopping && still && feet_low && slow {
             self.finished = true;
@@ -188,7 +194,7 @@ impl Trot {
             let p = &mut self.feet[i];
             // Velocity of the ground under this foot, seen from the body.
             let (rx, ry) = (hx + p[0], hy + p[1]);
-            let ground = [stance_speed - yaw_rate * ry, yaw_rate * rx];
+            let ground = [stance_speed - yaw_rate * ry, side_speed + yaw_rate * rx];
             if swing {
                 if !self.swinging[i] {
                     self.liftoff[i] = *p;
@@ -196,19 +202,22 @@ impl Trot {
                 let s = (leg_phase - 0.5) / 0.5;
                 let n = nominal(leg);
                 let touchdown = [
-                    n[0] + ground[0] * stance_time / 2.0 + TOUCHDOWN_FEEDBACK * (v_body[0] - self.command.0),
-                    n[1] + ground[1] * stance_time / 2.0 + TOUCHDOWN_FEEDBACK * v_body[1],
+                    n[0] + ground[0] * stance_time / 2.0 + TOUCHDOWN_FEEDBACK * (v_body[0] - self.command[0]),
+                    n[1] + ground[1] * stance_time / 2.0 + TOUCHDOWN_FEEDBACK * (v_body[1] - self.command[1]),
                 ];
                 let k = smoothstep(s);
                 p[0] = (self.liftoff[i][0] + k * (touchdown[0] - self.liftoff[i][0])).clamp(-MAX_FOOT_X, MAX_FOOT_X);
-                p[1] = self.liftoff[i][1] + k * (touchdown[1] - self.liftoff[i][1]);
+                p[1] = (self.liftoff[i][1] + k * (touchdown[1] - self.liftoff[i][1]))
+                    .clamp(n[1] - MAX_FOOT_Y, n[1] + MAX_FOOT_Y);
                 p[2] = -STAND_LEG_HEIGHT + SWING_HEIGHT * 0.5 * (1.0 - (2.0 * std::f64::consts::PI * s).cos());
             } else {
                 // Stopping, the stance feet also draw in under the hips, bringing the trunk over
                 // its feet instead of leaving it to fall back from feet placed ahead.
-                let draw_in = if self.stopping { STOP_DRAW_IN * (p[0] - nominal(leg)[0]) } else { 0.0 };
-                p[0] = (p[0] - (ground[0] + draw_in) * dt).clamp(-MAX_FOOT_X, MAX_FOOT_X);
-                p[1] -= ground[1] * dt;
+                let n = nominal(leg);
+                let draw_in =
+                    if self.stopping { [STOP_DRAW_IN * (p[0] - n[0]), STOP_DRAW_IN * (p[1] - n[1])] } else { [0.0; 2] };
+                p[0] = (p[0] - (ground[0] + draw_in[0]) * dt).clamp(-MAX_FOOT_X, MAX_FOOT_X);
+                p[1] = (p[1] - (ground[1] + draw_in[1]) * dt).clamp(n[1] - MAX_FOOT_Y, n[1] + MAX_FOOT_Y);
                 p[2] = -STAND_LEG_HEIGHT;
             }
             self.swinging[i] = swing;
@@ -240,7 +249,7 @@ mod tests {
 
     #[test]
     fn diagonal_pairs_alternate() {
-        let mut trot = Trot::new(&stand_pose(), 0.2, 0.0);
+        let mut trot = Trot::new(&stand_pose(), 0.2, 0.0, 0.0);
         let mut seen = std::collections::HashSet::new();
         for k in 0..400 {
             let targets = trot.step(0.002, &standing(k as f64 * 0.002));
@@ -254,7 +263,7 @@ mod tests {
 
     #[test]
     fn stance_feet_sweep_backwards_when_walking_forward() {
-        let mut trot = Trot::new(&stand_pose(), 0.3, 0.0);
+        let mut trot = Trot::new(&stand_pose(), 0.3, 0.0, 0.0);
         for k in 0..100 {
             trot.step(0.002, &standing(k as f64 * 0.002));
         }
@@ -269,7 +278,7 @@ mod tests {
 
     #[test]
     fn a_stop_ends_with_all_feet_down() {
-        let mut trot = Trot::new(&stand_pose(), 0.2, 0.0);
+        let mut trot = Trot::new(&stand_pose(), 0.2, 0.0, 0.0);
         for k in 0..200 {
             trot.step(0.002, &standing(k as f64 * 0.002));
         }

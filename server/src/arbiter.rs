@@ -249,10 +249,10 @@ impl Arbiter {
         let v = self.speed();
         let w = self.config.turn_rate;
         match motion {
-            Motion::WalkForward => RobotCommand::Walk { vx: v, yaw_rate: 0.0 },
-            Motion::WalkBackward => RobotCommand::Walk { vx: -v, yaw_rate: 0.0 },
-            Motion::TurnLeft => RobotCommand::Walk { vx: 0.0, yaw_rate: w },
-            _ => RobotCommand::Walk { vx: 0.0, yaw_rate: -w },
+            Motion::WalkForward => RobotCommand::Walk { vx: v, vy: 0.0, yaw_rate: 0.0 },
+            Motion::WalkBackward => RobotCommand::Walk { vx: -v, vy: 0.0, yaw_rate: 0.0 },
+            Motion::TurnLeft => RobotCommand::Walk { vx: 0.0, vy: 0.0, yaw_rate: w },
+            _ => RobotCommand::Walk { vx: 0.0, vy: 0.0, yaw_rate: -w },
         }
     }
 

@@ -221,7 +221,7 @@ fn a_new_motion_stops_the_previous_one_at_once() {
     wait(&mut a, &mut b, 3.0);
     send(&mut a, &mut b, Command::MoveFwd, OP);
     let d = send(&mut a, &mut b, Command::TurnLeft, OP);
-    assert_eq!(d.robot, Some(RobotCommand::Walk { vx: 0.0, yaw_rate: 0.5 }));
+    assert_eq!(d.robot, Some(RobotCommand::Walk { vx: 0.0, vy: 0.0, yaw_rate: 0.5 }));
     let kinds: Vec<_> = d.happenings.iter().map(|h| (h.kind, h.motion)).collect();
     assert_eq!(
         kinds,
@@ -243,9 +243,16 @@ fn walking_needs_a_stand_and_uses_the_selected_speed() {
     send(&mut a, &mut b, Command::Stand, OP);
     wait(&mut a, &mut b, 3.0);
     assert!((a.speed() - 0.2).abs() < 1e-12, "starts at 0.2 m/s");
-    assert_eq!(send(&mut a, &mut b, Command::MoveBwd, OP).robot, Some(RobotCommand::Walk { vx: -0.2, yaw_rate: 0.0 }));
+    assert_eq!(
+        send(&mut a, &mut b, Command::MoveBwd, OP).robot,
+        Some(RobotCommand::Walk { vx: -0.2, vy: 0.0, yaw_rate: 0.0 })
+    );
     let d = send(&mut a, &mut b, Command::SpeedUp, OP);
-    assert_eq!(d.robot, Some(RobotCommand::Walk { vx: -0.3, yaw_rate: 0.0 }), "speed applies to the running walk");
+    assert_eq!(
+        d.robot,
+        Some(RobotCommand::Walk { vx: -0.3, vy: 0.0, yaw_rate: 0.0 }),
+        "speed applies to the running walk"
+    );
     for _ in 0..2 {
         assert!(accepted(&send(&mut a, &mut b, Command::SpeedUp, OP)));
     }
@@ -475,7 +482,7 @@ fn stop_or_a_lost_operator_returns_a_gesture_to_the_stand_and_estop_damps_it() {
         };
         let expected = match how {
             "estop" => RobotCommand::Damp,
-            "walk" => RobotCommand::Walk { vx: 0.2, yaw_rate: 0.0 },
+            "walk" => RobotCommand::Walk { vx: 0.2, vy: 0.0, yaw_rate: 0.0 },
             _ => RobotCommand::BalanceStand,
         };
         assert_eq!(d.robot, Some(expected), "{how}");

@@ -117,7 +117,7 @@ fn damping_drops_the_gesture_immediately() {
 fn a_gesture_asked_for_while_walking_starts_once_the_robot_stands() {
     let timing = GestureTiming { settle: 0.5, active: Some(2.0), ret: 1.0 };
     let mut robot = standing_robot(timing);
-    robot.apply(RobotCommand::Walk { vx: 0.2, yaw_rate: 0.0 });
+    robot.apply(RobotCommand::Walk { vx: 0.2, vy: 0.0, yaw_rate: 0.0 });
     run_for(&mut robot, 2.0, |_| {});
     robot.apply(RobotCommand::Gesture(Gesture::G1));
     let asked = robot.time();

@@ -24,7 +24,7 @@ fn standing(params: PhysicsParams) -> SimulatedGo1 {
 /// largest roll or pitch seen.
 fn walk_speed(params: PhysicsParams, vx: f64) -> (f64, f64) {
     let mut robot = standing(params);
-    robot.apply(RobotCommand::Walk { vx, yaw_rate: 0.0 });
+    robot.apply(RobotCommand::Walk { vx, vy: 0.0, yaw_rate: 0.0 });
     let mut tilt: f64 = 0.0;
     let mut track = |r: &SimulatedGo1| {
         let s = r.snapshot();
@@ -71,7 +71,7 @@ fn turning_in_place_changes_the_heading_without_travelling() {
     for (rate, sign) in [(0.5, 1.0), (-0.5, -1.0)] {
         let mut robot = standing(PhysicsParams::default());
         let start = robot.snapshot().base;
-        robot.apply(RobotCommand::Walk { vx: 0.0, yaw_rate: rate });
+        robot.apply(RobotCommand::Walk { vx: 0.0, vy: 0.0, yaw_rate: rate });
         run_for(&mut robot, 5.0, |_| {});
         let end = robot.snapshot().base;
         let turned = end.rpy[2] - start.rpy[2];
@@ -84,7 +84,7 @@ fn turning_in_place_changes_the_heading_without_travelling() {
 #[test]
 fn a_stop_ends_in_a_still_four_leg_stand_within_a_second() {
     let mut robot = standing(PhysicsParams::default());
-    robot.apply(RobotCommand::Walk { vx: 0.3, yaw_rate: 0.0 });
+    robot.apply(RobotCommand::Walk { vx: 0.3, vy: 0.0, yaw_rate: 0.0 });
     run_for(&mut robot, 3.0, |_| {});
     robot.apply(RobotCommand::BalanceStand);
     run_for(&mut robot, 1.0, |_| {});
@@ -103,7 +103,7 @@ fn walking_is_physical_the_feet_push_the_body() {
     // With frictionless feet the same gait goes nowhere: the motion comes from contact forces.
     let mut robot = standing(PhysicsParams { foot_friction: 0.0, ..PhysicsParams::default() });
     let start = robot.snapshot().base.pos;
-    robot.apply(RobotCommand::Walk { vx: 0.3, yaw_rate: 0.0 });
+    robot.apply(RobotCommand::Walk { vx: 0.3, vy: 0.0, yaw_rate: 0.0 });
     run_for(&mut robot, 3.0, |_| {});
     let end = robot.snapshot().base.pos;
     assert!((end[0] - start[0]).abs() < 0.3, "slid {} m on ice", end[0] - start[0]);
@@ -113,7 +113,7 @@ fn walking_is_physical_the_feet_push_the_body() {
 /// ended (no foot in the air), after walking at `vx` and `yaw_rate` for `walked` seconds.
 fn time_to_stop(vx: f64, yaw_rate: f64, walked: f64) -> f64 {
     let mut robot = standing(PhysicsParams::default());
-    robot.apply(RobotCommand::Walk { vx, yaw_rate });
+    robot.apply(RobotCommand::Walk { vx, vy: 0.0, yaw_rate });
     run_for(&mut robot, walked, |_| {});
     robot.apply(RobotCommand::BalanceStand);
     let start = robot.time();
@@ -140,4 +140,26 @@ fn a_stop_from_any_walk_ends_within_a_third_of_a_second() {
             assert!(took <= 0.3, "from {vx} m/s and {yaw_rate} rad/s after {walked} s the stop took {took:.3} s");
         }
     }
+}
+
+#[test]
+fn side_steps_track_the_sideways_command_and_hold_the_heading() {
+    let mut report = Vec::new();
+    for (vx, vy) in [(0.0, 0.2), (0.0, -0.2), (0.0, 0.3), (0.2, 0.15)] {
+        let mut robot = standing(PhysicsParams::default());
+        robot.apply(RobotCommand::Walk { vx, vy, yaw_rate: 0.0 });
+        let check = |r: &SimulatedGo1| assert!(r.snapshot().fault.is_none(), "no fall: {:?}", r.snapshot().fault);
+        run_for(&mut robot, 2.0, check);
+        let start = robot.snapshot().base;
+        run_for(&mut robot, 3.0, check);
+        let end = robot.snapshot().base;
+        // The heading is held, so world x and y are the body's forward and left.
+        let (mx, my) = ((end.pos[0] - start.pos[0]) / 3.0, (end.pos[1] - start.pos[1]) / 3.0);
+        let turned = (end.rpy[2] - start.rpy[2]).abs();
+        report.push(format!("({vx:+.2}, {vy:+.2}) m/s -> ({mx:+.3}, {my:+.3}) m/s, turned {turned:.3} rad"));
+        assert!((my - vy).abs() <= 0.2 * vy.abs(), "sideways {vy} m/s, walked {my:.3} m/s");
+        assert!((mx - vx).abs() <= 0.2 * vx.abs().max(0.1), "forward {vx} m/s, walked {mx:.3} m/s");
+        assert!(turned < 0.1, "the heading holds: turned {turned:.3} rad");
+    }
+    println!("{}", report.join("\n"));
 }

@@ -1,7 +1,7 @@
 //! The Go1's high-level modes, emulated with the simulated Go1's behaviours.
 
 use pawlink_go1::HighCmd;
-use pawlink_go1::high::mode;
+use pawlink_go1::high::{gait, mode};
 use pawlink_robot::{Activity, RobotCommand, RobotSnapshot};
 
 /// Turns the stream of HighCmds into behaviour changes: a behaviour starts when the mode (or,
@@ -9,9 +9,42 @@ use pawlink_robot::{Activity, RobotCommand, RobotSnapshot};
 #[derive(Debug, Default)]
 pub struct ModeEmulator {
     mode: u8,
-    walk: Option<(f64, f64)>,
+    walk: Option<[f64; 3]>,
     /// The body pose last asked for in mode 1 (`None`: the plain stand).
     pose: Option<(f64, [f64; 3])>,
+}
+
+/// The speeds a gait allows (the HighCmd ranges of the protocol notes): forward, backward,
+/// sideways m/s and turning rad/s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct GaitLimits {
+    forward: f64,
+    backward: f64,
+    sideways: f64,
+    yaw: f64,
+}
+
+impl GaitLimits {
+    /// A walking command's velocity `[vx, vy, yaw]` within the limits (a value that is not a
+    /// number counts as zero).
+    fn clamp(&self, cmd: &HighCmd) -> [f64; 3] {
+        let finite = |v: f32| if v.is_finite() { f64::from(v) } else { 0.0 };
+        [
+            finite(cmd.velocity[0]).clamp(-self.backward, self.forward),
+            finite(cmd.velocity[1]).clamp(-self.sideways, self.sideways),
+            finite(cmd.yaw_speed).clamp(-self.yaw, self.yaw),
+        ]
+    }
+}
+
+/// The limits of `gait_type`: trot (1, and any other value), trot running (2), stairs (3).
+/// The simulated dog trots in every gait; running only allows more speed than it reaches.
+fn gait_limits(gait_type: u8) -> GaitLimits {
+    match gait_type {
+        gait::TROT_RUNNING => GaitLimits { forward: 3.5, backward: 2.5, sideways: 1.0, yaw: 4.0 },
+        gait::CLIMB_STAIR => GaitLimits { forward: 0.25, backward: 0.2, sideways: 0.2, yaw: 0.7 },
+        _ => GaitLimits { forward: 1.5, backward: 1.1, sideways: 1.0, yaw: 4.0 },
+    }
 }
 
 /// A body pose that differs from the one held by less than this (m or rad) is the same pose.
@@ -28,12 +61,13 @@ impl ModeEmulator {
         let previous = std::mem::replace(&mut self.mode, cmd.mode);
         match cmd.mode {
             mode::WALK => {
-                let velocity = (f64::from(cmd.velocity[0]), f64::from(cmd.yaw_speed));
+                let velocity = gait_limits(cmd.gait_type).clamp(cmd);
                 let standing = robot.activity != Activity::Damped;
                 if standing && self.walk != Some(velocity) {
                     self.walk = Some(velocity);
                     self.pose = None;
-                    return Some(RobotCommand::Walk { vx: velocity.0, yaw_rate: velocity.1 });
+                    let [vx, vy, yaw_rate] = velocity;
+                    return Some(RobotCommand::Walk { vx, vy, yaw_rate });
                 }
                 None
             }

@@ -156,7 +156,7 @@ fn walking_in_joint_mode_is_refused_with_a_reason_and_the_dog_keeps_standing() {
     link.send(RobotCommand::StandUp, Instant::now()).unwrap();
     let t0 = link.snapshot().t;
     wait_until(&link, 20.0, |s| s.t > t0 + 0.5 && s.activity == Activity::Holding);
-    link.send(RobotCommand::Walk { vx: 0.3, yaw_rate: 0.0 }, Instant::now()).unwrap();
+    link.send(RobotCommand::Walk { vx: 0.3, vy: 0.0, yaw_rate: 0.0 }, Instant::now()).unwrap();
     let s = wait_until(&link, 2.0, |s| s.fault.is_some());
     assert!(s.fault.as_deref().is_some_and(|f| f.contains("sport mode")), "{:?}", s.fault);
     assert_ne!(s.activity, Activity::Walking);

@@ -146,3 +146,25 @@ fn mode_1_raises_lowers_and_tilts_the_body_over_still_feet() {
     let (back, _) = drive(&robot, &HighCmd { header, mode: IDLE, ..HighCmd::default() }, 1.0, None);
     assert!((back.body_height - h0).abs() < 0.02 && back.imu.rpy[0].abs() < 0.03, "mode 0 returns to the stand");
 }
+
+#[test]
+fn mode_2_side_steps_and_keeps_each_gaits_speed_limits() {
+    use pawlink_go1::high::{gait, mode::WALK};
+    let header = pawlink_go1::Header::with_level(pawlink_go1::HIGH_LEVEL);
+    let walk =
+        |gait_type: u8, velocity: [f32; 2]| HighCmd { header, mode: WALK, gait_type, velocity, ..HighCmd::default() };
+    let robot = VirtualGo1::spawn(VirtualConfig { start: Start::Standing, ..VirtualConfig::default() }).unwrap();
+    let (start, _) = drive(&robot, &walk(gait::TROT, [0.0, 0.25]), 1.0, None);
+    let (end, status) = drive(&robot, &walk(gait::TROT, [0.0, 0.25]), 2.0, None);
+    let sideways = (end.position[1] - start.position[1]) / 2.0;
+    assert!((sideways - 0.25).abs() <= 0.05, "velocity[1] 0.25 m/s: walked {sideways:.3} m/s sideways ({status})");
+    assert!(end.velocity[1] > 0.15, "HighState reports the side step in the body frame: {:?}", end.velocity);
+    println!("side step 0.25 m/s: {sideways:.3} m/s");
+
+    // Stairs allow 0.25 m/s forward at most: a 0.6 m/s command walks at that.
+    let (start, _) = drive(&robot, &walk(gait::CLIMB_STAIR, [0.6, 0.0]), 1.5, None);
+    let (end, status) = drive(&robot, &walk(gait::CLIMB_STAIR, [0.6, 0.0]), 2.0, None);
+    let forward = (end.position[0] - start.position[0]) / 2.0;
+    assert!((forward - 0.25).abs() <= 0.05, "gait 3 keeps 0.25 m/s: walked {forward:.3} m/s ({status})");
+    println!("stairs gait at 0.6 m/s asked: {forward:.3} m/s");
+}
