@@ -27,6 +27,10 @@ pub mod mode {
     pub const DAMPING: u8 = 7;
     /// Recovery stand (after a fall).
     pub const RECOVERY: u8 = 8;
+    /// Jump turn (after mode 1).
+    pub const JUMP_YAW: u8 = 10;
+    /// A raised front leg, "straight hand" (after mode 1).
+    pub const STRAIGHT_HAND: u8 = 11;
 }
 
 /// `HighCmd.gaitType` values.

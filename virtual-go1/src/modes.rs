@@ -58,6 +58,11 @@ impl ModeEmulator {
 
     /// The behaviour to start for this command, if any.
     pub fn on_command(&mut self, cmd: &HighCmd, robot: &RobotSnapshot) -> Option<RobotCommand> {
+        // The jump turn and the raised leg are not played: a standing dog stays in mode 1 and
+        // says so (from any other mode they change nothing).
+        if matches!(cmd.mode, mode::JUMP_YAW | mode::STRAIGHT_HAND) {
+            return None;
+        }
         let previous = std::mem::replace(&mut self.mode, cmd.mode);
         match cmd.mode {
             mode::WALK => {

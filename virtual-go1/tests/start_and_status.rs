@@ -168,3 +168,17 @@ fn mode_2_side_steps_and_keeps_each_gaits_speed_limits() {
     assert!((forward - 0.25).abs() <= 0.05, "gait 3 keeps 0.25 m/s: walked {forward:.3} m/s ({status})");
     println!("stairs gait at 0.6 m/s asked: {forward:.3} m/s");
 }
+
+#[test]
+fn modes_10_and_11_leave_a_standing_dog_in_mode_1() {
+    use pawlink_go1::high::mode::{FORCE_STAND, JUMP_YAW, STRAIGHT_HAND};
+    let header = pawlink_go1::Header::with_level(pawlink_go1::HIGH_LEVEL);
+    let robot = VirtualGo1::spawn(VirtualConfig { start: Start::Standing, ..VirtualConfig::default() }).unwrap();
+    let (stand, _) = drive(&robot, &HighCmd { header, mode: FORCE_STAND, ..HighCmd::default() }, 0.5, None);
+    for m in [JUMP_YAW, STRAIGHT_HAND] {
+        let (state, status) = drive(&robot, &HighCmd { header, mode: m, ..HighCmd::default() }, 1.0, None);
+        assert_eq!(state.mode, FORCE_STAND, "mode {m} is not played: HighState says mode 1 ({status})");
+        assert!((state.body_height - stand.body_height).abs() < 0.02, "mode {m}: still standing ({status})");
+        assert!(state.foot_force.iter().all(|&f| f > 0), "mode {m}: four feet down: {:?}", state.foot_force);
+    }
+}
