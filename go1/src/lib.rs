@@ -1,7 +1,15 @@
-//! The Unitree Go1's UDP protocol (legged SDK v3.8, Go1 firmware), written from the facts in the
-//! project's protocol notes: byte-exact codecs for the four messages, the checksum and its
-//! "encrypted" variant (both accepted on receive), and the vendor's safety helpers. No simulator
-//! here: the driver and the virtual Go1 build on this crate.
+//! The Unitree Go1's protocols, written from the facts in the project's protocol notes, and the
+//! drivers that speak them. No simulator here: the virtual Go1 builds on this crate too.
+//!
+//! - The UDP protocol (legged SDK v3.8, Go1 firmware): byte-exact codecs for the four messages
+//!   ([`high`], [`low`], [`common`]), the checksum and its "encrypted" variant, both accepted on
+//!   receive ([`crc`]), and the vendor's safety helpers ([`safety`]).
+//! - The consumer models' (Air, Pro) MQTT payloads ([`mqtt`]).
+//! - The high-level driver ([`driver`]): sport mode over UDP, or for an Air or Pro idle HighCmds
+//!   for the state and motions over the dog's MQTT broker ([`app_client`]).
+//! - The low-level driver ([`low_driver`]) and the joint-mode backend on it ([`low_backend`]).
+//! - What both drivers share: the link rule ([`link`]), their 2 ms pace ([`pace`]) and real-time
+//!   scheduling ([`realtime`]).
 //!
 //! Everything on the wire is little-endian and packed. Decoders check length, head bytes and
 //! CRC, and never panic on any input.
