@@ -147,6 +147,42 @@ pub enum EventKind {
     RecordingFailed,
 }
 
+impl EventKind {
+    /// Every variant, in declaration order.
+    pub const ALL: [EventKind; 12] = [
+        EventKind::MotionStarted,
+        EventKind::MotionFinished,
+        EventKind::MotionInterrupted,
+        EventKind::EstopLatched,
+        EventKind::EstopCleared,
+        EventKind::Fault,
+        EventKind::SpeedChanged,
+        EventKind::LowBattery,
+        EventKind::OperatorConnected,
+        EventKind::OperatorDisconnected,
+        EventKind::HeartbeatLost,
+        EventKind::RecordingFailed,
+    ];
+
+    /// The name on the wire (as serde writes it).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            EventKind::MotionStarted => "motion_started",
+            EventKind::MotionFinished => "motion_finished",
+            EventKind::MotionInterrupted => "motion_interrupted",
+            EventKind::EstopLatched => "estop_latched",
+            EventKind::EstopCleared => "estop_cleared",
+            EventKind::Fault => "fault",
+            EventKind::SpeedChanged => "speed_changed",
+            EventKind::LowBattery => "low_battery",
+            EventKind::OperatorConnected => "operator_connected",
+            EventKind::OperatorDisconnected => "operator_disconnected",
+            EventKind::HeartbeatLost => "heartbeat_lost",
+            EventKind::RecordingFailed => "recording_failed",
+        }
+    }
+}
+
 /// A machine-readable error code.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -179,6 +215,44 @@ pub enum ErrorCode {
     PairingRequired,
     /// The server holds as many viewer sessions as it takes (from this address, or in all).
     TooManySessions,
+}
+
+impl ErrorCode {
+    /// Every variant, in declaration order.
+    pub const ALL: [ErrorCode; 13] = [
+        ErrorCode::BadJson,
+        ErrorCode::BadMessage,
+        ErrorCode::UnknownType,
+        ErrorCode::UnknownCommand,
+        ErrorCode::HelloRequired,
+        ErrorCode::AlreadyGreeted,
+        ErrorCode::NotAllowed,
+        ErrorCode::BinaryNotSupported,
+        ErrorCode::Unauthorized,
+        ErrorCode::ControlHeld,
+        ErrorCode::RateLimited,
+        ErrorCode::PairingRequired,
+        ErrorCode::TooManySessions,
+    ];
+
+    /// The name on the wire (as serde writes it).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ErrorCode::BadJson => "bad_json",
+            ErrorCode::BadMessage => "bad_message",
+            ErrorCode::UnknownType => "unknown_type",
+            ErrorCode::UnknownCommand => "unknown_command",
+            ErrorCode::HelloRequired => "hello_required",
+            ErrorCode::AlreadyGreeted => "already_greeted",
+            ErrorCode::NotAllowed => "not_allowed",
+            ErrorCode::BinaryNotSupported => "binary_not_supported",
+            ErrorCode::Unauthorized => "unauthorized",
+            ErrorCode::ControlHeld => "control_held",
+            ErrorCode::RateLimited => "rate_limited",
+            ErrorCode::PairingRequired => "pairing_required",
+            ErrorCode::TooManySessions => "too_many_sessions",
+        }
+    }
 }
 
 /// A message from the server.

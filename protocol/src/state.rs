@@ -89,6 +89,32 @@ pub enum Motion {
     Gesture,
 }
 
+impl Motion {
+    /// Every variant, in declaration order.
+    pub const ALL: [Motion; 7] = [
+        Motion::StandUp,
+        Motion::SitDown,
+        Motion::WalkForward,
+        Motion::WalkBackward,
+        Motion::TurnLeft,
+        Motion::TurnRight,
+        Motion::Gesture,
+    ];
+
+    /// The name on the wire (as serde writes it).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Motion::StandUp => "stand_up",
+            Motion::SitDown => "sit_down",
+            Motion::WalkForward => "walk_forward",
+            Motion::WalkBackward => "walk_backward",
+            Motion::TurnLeft => "turn_left",
+            Motion::TurnRight => "turn_right",
+            Motion::Gesture => "gesture",
+        }
+    }
+}
+
 /// One foot, from the joint angles and the base pose.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct FootState {

@@ -55,17 +55,32 @@ enum Request {
     },
 }
 
-/// Whether a text of the update stream is a state (the actor serialises `type` first); the
-/// others are events.
-pub(crate) fn is_state(text: &str) -> bool {
-    text.starts_with(r#"{"type":"state""#)
+/// What the control actor broadcasts: a state or an event as the protocol's text, with what
+/// its followers sort and stamp it by, so that none re-reads the text.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Update {
+    /// A state or an event.
+    pub kind: UpdateKind,
+    /// Robot time of the state or the event, s.
+    pub t: f64,
+    /// The message as sent to the pages (protocol v1 JSON).
+    pub text: Utf8Bytes,
+}
+
+/// The two kinds of [`Update`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum UpdateKind {
+    /// A state message (50 Hz): a newer one replaces an older one that has not left yet.
+    State,
+    /// An event: each one counts, in order.
+    Event,
 }
 
 /// A cheap handle to the control actor.
 #[derive(Clone)]
 pub struct ControlHandle {
     requests: mpsc::Sender<Request>,
-    updates: broadcast::Sender<Utf8Bytes>,
+    updates: broadcast::Sender<Update>,
 }
 
 /// The actor is gone (the server is shutting down).
@@ -100,8 +115,8 @@ impl ControlHandle {
         let _ = self.requests.blocking_send(Request::RecordingFailed { why });
     }
 
-    /// Subscribe to the serialised state and event stream.
-    pub fn subscribe(&self) -> broadcast::Receiver<Utf8Bytes> {
+    /// Subscribe to the state and event stream.
+    pub fn subscribe(&self) -> broadcast::Receiver<Update> {
         self.updates.subscribe()
     }
 }
@@ -110,7 +125,7 @@ struct Actor {
     arbiter: Arbiter,
     robot: RobotLink,
     robot_name: String,
-    updates: broadcast::Sender<Utf8Bytes>,
+    updates: broadcast::Sender<Update>,
     snapshot: RobotSnapshot,
     last_progress: Instant,
     operator: Option<u64>,
@@ -250,7 +265,7 @@ impl Actor {
             robot_link_note: self.snapshot.link_note.clone(),
             recording_failure: self.recording_failure.clone(),
         }));
-        self.broadcast(&state);
+        self.broadcast(UpdateKind::State, self.snapshot.t, &state);
     }
 
     fn carry_out(&mut self, decision: Decision, received_at: Instant) {
@@ -268,9 +283,8 @@ impl Actor {
         tracing::info!(event = ?kind, ?motion, detail = detail.as_deref().unwrap_or(""), "event");
         let event = Event { t: self.snapshot.t, event: kind, motion, mode: self.arbiter.mode(), detail };
         if let Some(log) = &self.log {
-            let name = |v: serde_json::Value| v.as_str().map(str::to_owned).unwrap_or_default();
-            let kind = name(serde_json::to_value(event.event).unwrap_or_default());
-            let motion = event.motion.map(|m| name(serde_json::to_value(m).unwrap_or_default()));
+            let kind = event.event.as_str().to_owned();
+            let motion = event.motion.map(|m| m.as_str().to_owned());
             let detail = [motion, event.detail.clone()].into_iter().flatten().collect::<Vec<_>>().join(": ");
             log.write(
                 Category::Event,
@@ -282,13 +296,14 @@ impl Actor {
                 },
             );
         }
-        self.broadcast(&ServerMessage::Event(event));
+        let t = event.t;
+        self.broadcast(UpdateKind::Event, t, &ServerMessage::Event(event));
     }
 
-    fn broadcast(&self, message: &ServerMessage) {
-        let text = serde_json::to_string(message).expect("server messages serialise");
+    fn broadcast(&self, kind: UpdateKind, t: f64, message: &ServerMessage) {
+        let text = serde_json::to_string(message).expect("server messages serialise").into();
         // No subscriber is fine: nobody is watching.
-        let _ = self.updates.send(text.into());
+        let _ = self.updates.send(Update { kind, t, text });
     }
 }
 

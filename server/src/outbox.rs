@@ -11,13 +11,13 @@
 use std::collections::VecDeque;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use axum::extract::ws::{Message, Utf8Bytes, WebSocket};
+use axum::extract::ws::{Message, WebSocket};
 use futures_util::SinkExt;
 use futures_util::stream::SplitSink;
 use tokio::sync::broadcast::{self, error::TryRecvError};
 use tokio::sync::mpsc;
 
-use crate::control::is_state;
+use crate::control::{Update, UpdateKind};
 
 /// Replies that may wait for a client that is not reading (about 100 KiB of acks and errors).
 pub const REPLY_BACKLOG: usize = 1024;
@@ -28,7 +28,7 @@ enum Outgoing {
     /// A frame to send.
     Frame(Message),
     /// From now on, also send these updates (once the client has been welcomed).
-    Updates(broadcast::Receiver<Utf8Bytes>),
+    Updates(broadcast::Receiver<Update>),
 }
 
 /// Where the reader puts what the client should be told.
@@ -54,7 +54,7 @@ impl Outbox {
     }
 
     /// Send the state stream and events from `updates` after the frames queued so far.
-    pub fn follow(&self, updates: broadcast::Receiver<Utf8Bytes>) -> bool {
+    pub fn follow(&self, updates: broadcast::Receiver<Update>) -> bool {
         self.hand_over(Outgoing::Updates(updates))
     }
 
@@ -76,10 +76,10 @@ impl Outbox {
 }
 
 /// Add an update to the waiting ones, replacing a waiting state by a newer one.
-fn enqueue(waiting: &mut VecDeque<Utf8Bytes>, update: Utf8Bytes) {
-    if is_state(update.as_str())
+fn enqueue(waiting: &mut VecDeque<Update>, update: Update) {
+    if update.kind == UpdateKind::State
         && let Some(last) = waiting.back_mut()
-        && is_state(last.as_str())
+        && last.kind == UpdateKind::State
     {
         *last = update;
     } else {
@@ -88,9 +88,7 @@ fn enqueue(waiting: &mut VecDeque<Utf8Bytes>, update: Utf8Bytes) {
 }
 
 /// The next update, or never while there is no stream to follow.
-async fn next_update(
-    updates: &mut Option<broadcast::Receiver<Utf8Bytes>>,
-) -> Result<Utf8Bytes, broadcast::error::RecvError> {
+async fn next_update(updates: &mut Option<broadcast::Receiver<Update>>) -> Result<Update, broadcast::error::RecvError> {
     match updates {
         Some(updates) => updates.recv().await,
         None => std::future::pending().await,
@@ -101,8 +99,8 @@ async fn next_update(
 /// [`Outbox`], the stream of updates ends, or the connection fails. A close frame is the last
 /// thing sent.
 async fn write(mut sink: SplitSink<WebSocket, Message>, mut queued: mpsc::Receiver<Outgoing>) {
-    let mut updates: Option<broadcast::Receiver<Utf8Bytes>> = None;
-    let mut waiting: VecDeque<Utf8Bytes> = VecDeque::new();
+    let mut updates: Option<broadcast::Receiver<Update>> = None;
+    let mut waiting: VecDeque<Update> = VecDeque::new();
     loop {
         while let Some(stream) = &mut updates {
             match stream.try_recv() {
@@ -116,7 +114,7 @@ async fn write(mut sink: SplitSink<WebSocket, Message>, mut queued: mpsc::Receiv
             Ok(item) => item,
             Err(mpsc::error::TryRecvError::Disconnected) => return,
             Err(mpsc::error::TryRecvError::Empty) => match waiting.pop_front() {
-                Some(update) => Outgoing::Frame(Message::Text(update)),
+                Some(update) => Outgoing::Frame(Message::Text(update.text)),
                 None => tokio::select! {
                     item = queued.recv() => match item {
                         Some(item) => item,
@@ -151,12 +149,12 @@ async fn write(mut sink: SplitSink<WebSocket, Message>, mut queued: mpsc::Receiv
 mod tests {
     use super::*;
 
-    fn state(t: u32) -> Utf8Bytes {
-        format!(r#"{{"type":"state","t":{t}}}"#).into()
+    fn state(t: u32) -> Update {
+        Update { kind: UpdateKind::State, t: f64::from(t), text: format!(r#"{{"type":"state","t":{t}}}"#).into() }
     }
 
-    fn event(name: &str) -> Utf8Bytes {
-        format!(r#"{{"type":"event","event":"{name}"}}"#).into()
+    fn event(name: &str) -> Update {
+        Update { kind: UpdateKind::Event, t: 0.0, text: format!(r#"{{"type":"event","event":"{name}"}}"#).into() }
     }
 
     #[test]
@@ -165,7 +163,7 @@ mod tests {
         for update in [state(1), state(2), event("a"), state(3), state(4), event("b"), event("c"), state(5)] {
             enqueue(&mut waiting, update);
         }
-        let texts: Vec<&str> = waiting.iter().map(Utf8Bytes::as_str).collect();
+        let texts: Vec<&str> = waiting.iter().map(|u| u.text.as_str()).collect();
         assert_eq!(
             texts,
             [

@@ -13,9 +13,10 @@ use std::io::Seek;
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
-use axum::extract::ws::Utf8Bytes;
 use tokio::sync::broadcast;
 use tokio::sync::broadcast::error::RecvError;
+
+use crate::control::{Update, UpdateKind};
 
 /// Bytes per chunk: about three seconds of the 50 Hz state stream.
 pub const CHUNK_BYTES: u64 = 256 * 1024;
@@ -99,7 +100,7 @@ fn open(path: &Path, ceiling: Option<u64>) -> Result<(mcap::Writer<Capped>, Chan
 /// stops there and `failed` is told why, once; the robot is driven on.
 pub fn start(
     path: PathBuf,
-    mut updates: broadcast::Receiver<Utf8Bytes>,
+    mut updates: broadcast::Receiver<Update>,
     ceiling: Option<u64>,
     failed: impl FnOnce(String) + Send + 'static,
 ) -> Result<std::thread::JoinHandle<()>, RecordingError> {
@@ -108,7 +109,7 @@ pub fn start(
         std::fs::create_dir_all(dir).map_err(|e| fail(e.to_string()))?;
     }
     let (mut writer, channels) = open(&path, ceiling).map_err(fail)?;
-    let (tx, rx) = std::sync::mpsc::channel::<Utf8Bytes>();
+    let (tx, rx) = std::sync::mpsc::channel::<Update>();
     // Reading the broadcast is async; writing the file is blocking: one task, one thread.
     tokio::spawn(async move {
         loop {
@@ -128,18 +129,12 @@ pub fn start(
         .name("recorder".into())
         .spawn(move || {
             let mut sequence = 0u32;
-            for text in rx {
-                let topic = if crate::control::is_state(text.as_str()) {
-                    channels.state
-                } else if text.as_str().starts_with(r#"{"type":"event""#) {
-                    channels.event
-                } else {
-                    continue;
+            for update in rx {
+                let topic = match update.kind {
+                    UpdateKind::State => channels.state,
+                    UpdateKind::Event => channels.event,
                 };
-                let robot_ns = serde_json::from_str::<serde_json::Value>(text.as_str())
-                    .ok()
-                    .and_then(|v| v["t"].as_f64())
-                    .map_or(0, |t| (t.max(0.0) * 1e9) as u64);
+                let robot_ns = (update.t.max(0.0) * 1e9) as u64;
                 sequence = sequence.wrapping_add(1);
                 let header = mcap::records::MessageHeader {
                     channel_id: topic,
@@ -147,7 +142,7 @@ pub fn start(
                     log_time: now_ns(),
                     publish_time: robot_ns,
                 };
-                if let Err(e) = writer.write_to_known_channel(&header, text.as_bytes()) {
+                if let Err(e) = writer.write_to_known_channel(&header, update.text.as_bytes()) {
                     let why = with_sources(&e);
                     tracing::error!("recording {name}: {why}");
                     failed(format!("the recording {name} could not be written ({why}) and stopped"));
@@ -246,11 +241,13 @@ mod tests {
                 f64::from(i) * 0.02,
                 "x".repeat(1200)
             );
-            while tx.send(Utf8Bytes::from(state.clone())).is_err() {
+            let t = f64::from(i) * 0.02;
+            while tx.send(Update { kind: UpdateKind::State, t, text: state.clone().into() }).is_err() {
                 tokio::task::yield_now().await;
             }
             if i % 50 == 0 {
-                let _ = tx.send(Utf8Bytes::from(r#"{"type":"event","t":1.0,"event":"motion_started"}"#));
+                let text = r#"{"type":"event","t":1.0,"event":"motion_started"}"#.into();
+                let _ = tx.send(Update { kind: UpdateKind::Event, t: 1.0, text });
             }
             tokio::task::yield_now().await;
         }

@@ -102,11 +102,6 @@ struct Session {
     last_flood_row: Option<Instant>,
 }
 
-/// The log's name of an error code (`unauthorized`, `bad_json`, …).
-fn code_name(code: ErrorCode) -> String {
-    serde_json::to_value(code).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default()
-}
-
 fn role_name(role: Role) -> &'static str {
     match role {
         Role::Operator => "operator",
@@ -137,7 +132,7 @@ impl Session {
     fn refuse(&self, code: ErrorCode, reason: &str) {
         let reason: &str = &clip(reason, DETAIL_BYTES);
         tracing::info!(client = self.client, peer = %self.peer, reason, "connection refused");
-        self.app.refusal(&code_name(code), Some(self.client), Some(self.peer), reason);
+        self.app.refusal(code.as_str(), Some(self.client), Some(self.peer), reason);
         self.send_error(code, reason);
         self.close(close_code::POLICY, reason);
     }
@@ -390,7 +385,7 @@ impl Session {
                 return self.send_error(ErrorCode::AlreadyGreeted, "hello was already sent on this connection");
             }
             Err(e) => {
-                self.app.refusal(&code_name(e.code), Some(self.client), Some(self.peer), e.message.clone());
+                self.app.refusal(e.code.as_str(), Some(self.client), Some(self.peer), e.message.clone());
                 if !self.send(to_text(&e.to_message())) {
                     return false;
                 }
