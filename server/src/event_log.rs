@@ -408,15 +408,35 @@ fn writer(db: Connection, session: i64, queue: Receiver<Job>, failure: &Mutex<Op
     }
 }
 
-/// Rows as CSV (RFC 4180 quoting), oldest first, with ISO times.
+/// The CSV export's columns.
+const CSV_HEADER: [&str; 14] = [
+    "id",
+    "session",
+    "time_utc",
+    "robot_t",
+    "category",
+    "kind",
+    "client",
+    "role",
+    "peer",
+    "source",
+    "gesture",
+    "latency_ms",
+    "status",
+    "detail",
+];
+
+/// A text cell that a spreadsheet would read as a formula (`=`, `+`, `-`, `@`, tab, carriage
+/// return first) gets a leading `'`: details can carry what a client sent (an Origin header),
+/// and a caregiver opens the export in a spreadsheet.
+fn defuse(value: String) -> String {
+    if value.starts_with(['=', '+', '-', '@', '\t', '\r']) { format!("'{value}") } else { value }
+}
+
+/// Rows as CSV (RFC 4180 quoting, by the `csv` crate), oldest first, with ISO times.
 pub fn to_csv(rows: &[Row]) -> String {
-    fn field(value: Option<String>) -> String {
-        let value = value.unwrap_or_default();
-        if value.contains([',', '"', '\n', '\r']) { format!("\"{}\"", value.replace('"', "\"\"")) } else { value }
-    }
-    let mut out = String::from(
-        "id,session,time_utc,robot_t,category,kind,client,role,peer,source,gesture,latency_ms,status,detail\n",
-    );
+    let mut out = csv::Writer::from_writer(Vec::new());
+    out.write_record(CSV_HEADER).expect("writing to memory");
     for r in rows.iter().rev() {
         let time = chrono_like_iso(r.at_ms);
         let cells = [
@@ -428,17 +448,16 @@ pub fn to_csv(rows: &[Row]) -> String {
             Some(r.kind.clone()),
             r.client.map(|c| c.to_string()),
             r.role.clone(),
-            r.peer.clone(),
+            r.peer.clone().map(defuse),
             r.source.clone(),
             r.gesture.clone(),
             r.latency_ms.map(|l| format!("{l:.1}")),
             r.status.clone(),
-            r.detail.clone(),
+            r.detail.clone().map(defuse),
         ];
-        out.push_str(&cells.map(field).join(","));
-        out.push('\n');
+        out.write_record(cells.map(Option::unwrap_or_default)).expect("writing to memory");
     }
-    out
+    String::from_utf8(out.into_inner().expect("writing to memory")).expect("the cells are UTF-8")
 }
 
 /// `YYYY-MM-DDTHH:MM:SS.mmmZ` for ms since 1970 (UTC, proleptic Gregorian).
@@ -487,10 +506,14 @@ mod tests {
             status: Some("rejected".into()),
             detail: Some("battery \"low\", sit".into()),
         };
-        let csv = to_csv(&[row]);
+        let csv = to_csv(std::slice::from_ref(&row));
+        assert!(csv.starts_with("id,session,time_utc,"), "{csv}");
         assert_eq!(
             csv.lines().nth(1).unwrap(),
             r#"1,1,1970-01-01T00:00:00.000Z,1.500,command,STAND,3,operator,,gesture,NOD,42.2,rejected,"battery ""low"", sit""#
         );
+        let hostile = Row { detail: Some("=HYPERLINK(\"x\")".into()), peer: Some("+1".into()), ..row };
+        let line = to_csv(&[hostile]).lines().nth(1).unwrap().to_owned();
+        assert!(line.ends_with(r#","'=HYPERLINK(""x"")""#) && line.contains(",'+1,"), "formulas are defused: {line}");
     }
 }
