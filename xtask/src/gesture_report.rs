@@ -60,7 +60,8 @@ pub fn report(root: &Path, args: &[String]) -> Result<(), String> {
         "# Gesture accuracy\n\nMade by `cargo xtask gesture-report` from the per-frame hand rules \
          (`web/gestures/src/hand.rs`, default thresholds) on the real MediaPipe landmarks in \
          `{dir}` ({n} hands from {s} sources, {sessions} recording sessions; its README names them). \
-         A gesture's cell is its recall: the share of its frames read as that gesture. Another \
+         A gesture's cell is its recall: the share of its frames read as that gesture, then the \
+         share read as another gesture (worse than a miss: the dog does something else). Another \
          shape's cell is the share of its frames read as **any** gesture (it should give none), with \
          the commonest wrong answer. Cells give frames and sessions (runs of consecutive rows of one \
          class: neighbouring rows are near-copies, so sessions are what count). Targets: ≥ {rg:.0} % \
@@ -258,10 +259,15 @@ impl Cell {
         }
         let figure = self.figure(gesture);
         let miss = if gesture { figure < RECALL_GOAL } else { figure > FALSE_GOAL };
-        let commonest = self.wrong.iter().max_by_key(|(_, n)| **n).map(|(g, _)| *g);
-        let wrong = match commonest {
+        let commonest = |gestures_only: bool| {
+            let wrong = self.wrong.iter().filter(|(g, _)| !gestures_only || **g != NONE);
+            wrong.max_by_key(|(_, n)| **n).map(|(g, _)| *g)
+        };
+        let another: u32 = self.wrong.iter().filter(|(g, _)| **g != NONE).map(|(_, n)| n).sum();
+        let wrong = match commonest(gesture) {
             Some(g) if !gesture => format!(", mostly {g}"),
-            _ => String::new(),
+            Some(g) => format!(", {:.1} % another, mostly {g}", 100.0 * f64::from(another) / f64::from(self.frames)),
+            None => String::new(),
         };
         format!(
             "{:.1} %{}{wrong} ({} / {})",

@@ -40,6 +40,11 @@ pub struct HandConfig {
     /// Thumb up/down: the thumb's MCP → tip direction within this angle of straight up/down,
     /// degrees.
     pub thumb_cone_deg: f64,
+    /// Thumb up/down: the thumb's MCP → tip direction within this angle of the knuckle line
+    /// (little-finger MCP → index MCP), degrees. A thumb held up or down stands out from the
+    /// index side of the fist, along that line; a fist's thumb, laid beside or over the curled
+    /// fingers of an upright fist, runs across it.
+    pub thumb_knuckles_deg: f64,
     /// Fist: the thumb tip within this distance of the index's PIP (a fist's thumb lies over
     /// the curled fingers; a pinch's touches the index tip, a pointer's lies elsewhere).
     pub fist_thumb_over: f64,
@@ -71,6 +76,7 @@ impl Default for HandConfig {
             thumb_beyond: 0.3,
             thumb_on_top: 0.15,
             thumb_cone_deg: 50.0,
+            thumb_knuckles_deg: 50.0,
             fist_thumb_over: 0.85,
             ring_touch: 0.35,
             ring_reach: 0.8,

@@ -102,6 +102,15 @@ impl Hand {
         clearance / self.palm > config.thumb_on_top
     }
 
+    /// The thumb (MCP → tip) within [`HandConfig::thumb_knuckles_deg`] of the knuckle line
+    /// (little-finger MCP → index MCP): how a thumb up or down stands out of the fist.
+    fn thumb_along_knuckles(&self, config: &HandConfig) -> bool {
+        let thumb = self.p(THUMB[1]).to(self.p(THUMB[3]));
+        let knuckles = self.p(FINGERS[3][0]).to(self.p(FINGERS[0][0]));
+        let cos = thumb.dot(knuckles) / (thumb.norm() * knuckles.norm()).max(1e-12);
+        cos > config.thumb_knuckles_deg.to_radians().cos()
+    }
+
     fn highest(&self, i: usize) -> bool {
         self.points.iter().all(|q| self.p(i).y <= q.y)
     }
@@ -184,9 +193,10 @@ impl Hand {
         if !(index == Flexed && others_flexed) {
             return None;
         }
+        let along = self.thumb_along_knuckles(config);
         match (thumb_digit, thumb) {
-            (Extended, ThumbPoints::Up) => self.highest(THUMB[3]).then_some(Gesture::ThumbUp),
-            (Extended, ThumbPoints::Down) => self.lowest(THUMB[3]).then_some(Gesture::ThumbDown),
+            (Extended, ThumbPoints::Up) if along => self.highest(THUMB[3]).then_some(Gesture::ThumbUp),
+            (Extended, ThumbPoints::Down) if along => self.lowest(THUMB[3]).then_some(Gesture::ThumbDown),
             (Extended, ThumbPoints::Sideways) => None,
             _ => {
                 let over = self.dist(THUMB[3], FINGERS[0][1]) < config.fist_thumb_over;

@@ -161,3 +161,21 @@ fn malformed_frames_are_refused_with_a_reason_never_a_panic() {
     let with_z_or_not = format!("[{}]", vec!["[0.5,0.5]"; 21].join(","));
     assert!(matches!(parse_line(&line(with_z_or_not)), Err(InputError::Landmarks("hand", FrameError::Degenerate))));
 }
+
+#[test]
+fn a_thumb_laid_along_an_upright_fist_is_no_thumb_up() {
+    // An upright fist, palm to the camera, its thumb raised straight beside the curled index:
+    // the thumb runs across the knuckle line, not along it as a thumb up's does.
+    let mut pts = hand_3d(FIST);
+    let cmc = pts[1];
+    for (k, reach) in [0.4, 0.72, 0.98].into_iter().enumerate() {
+        pts[2 + k] = [cmc[0], cmc[1] - reach, 0.0];
+    }
+    let beside = Hand::new(place(&pts, 0.0, 0.12, false, (0.5, 0.6))).unwrap();
+    assert_ne!(classify(&beside), Some(Gesture::ThumbUp), "a thumb across the knuckle line");
+    let any_angle = HandConfig { thumb_knuckles_deg: 89.0, ..HandConfig::default() };
+    assert_eq!(beside.classify(&any_angle), Some(Gesture::ThumbUp), "the knuckle rule is what says no");
+    let strict = HandConfig { thumb_knuckles_deg: 20.0, ..HandConfig::default() };
+    assert_eq!(classify(&hand(THUMB, -38.0)), Some(Gesture::ThumbUp), "a thumb up is 43° off the knuckle line");
+    assert_ne!(hand(THUMB, -38.0).classify(&strict), Some(Gesture::ThumbUp), "outside a 20° demand");
+}

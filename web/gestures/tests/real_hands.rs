@@ -75,6 +75,26 @@ fn classify(points: Vec<P>) -> Option<String> {
 }
 
 #[test]
+fn a_gesture_is_seldom_read_as_another_gesture() {
+    let Some(rows) = rows() else { return };
+    // Worse than a miss: the dog does something else. In sample, fists read as another gesture
+    // were 5.6 % before the knuckle-line rule (mostly a thumb up: a thumb laid beside an upright
+    // fist), 1.9 % after; every other gesture is under 1 %.
+    let mut other: BTreeMap<&str, (u32, u32)> = BTreeMap::new();
+    for row in &rows {
+        let Some(label) = row.label.as_deref() else { continue };
+        let got = classify(row.points.clone());
+        let entry = other.entry(label).or_default();
+        entry.0 += 1;
+        entry.1 += u32::from(got.is_some_and(|g| g != label));
+    }
+    for (class, counts) in other {
+        eprintln!("{class}: {:.1} % read as another gesture", 100.0 * rate(counts));
+        assert!(rate(counts) <= 0.025, "{class}: {:.1} % read as another gesture", 100.0 * rate(counts));
+    }
+}
+
+#[test]
 fn every_class_holds_its_recorded_in_sample_figure() {
     let Some(rows) = rows() else { return };
     let seen = score(&rows, |r| classify(r.points.clone()));
@@ -82,7 +102,7 @@ fn every_class_holds_its_recorded_in_sample_figure() {
     // those are judged leave-one-source-out).
     let floors = [
         ("OPEN_PALM", 0.93),
-        ("FIST", 0.80),
+        ("FIST", 0.85),
         ("POINTING_UP", 0.95),
         ("THUMB_UP", 0.94),
         ("THUMB_DOWN", 0.92),
