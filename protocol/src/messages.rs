@@ -117,6 +117,7 @@ pub enum AckStatus {
 
 /// What an `event` reports.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum EventKind {
     /// A motion began.
@@ -331,6 +332,7 @@ pub struct Welcome {
 
 /// Contents of `event`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct Event {
     /// Robot time, s.
     pub t: f64,

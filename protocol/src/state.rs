@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 /// Base pose and velocity in the world frame (z up; metres, radians, m/s).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct BaseState {
     /// Position of the base frame, m.
     pub pos: [f64; 3],
@@ -26,6 +27,7 @@ impl Default for BaseState {
 /// Joint positions (rad), velocities (rad/s) and torques (N·m) in the Unitree SDK order:
 /// FR, FL, RR, RL legs × hip, thigh, calf.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct JointState {
     /// Positions.
     pub q: [f64; 12],
@@ -37,6 +39,7 @@ pub struct JointState {
 
 /// The control mode of the robot as the arbiter sees it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Mode {
     /// Motors passive (damping only), e.g. after power-on or after an E-stop is cleared.
@@ -59,6 +62,7 @@ pub enum Mode {
 
 /// How the link between the server and the robot stands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum LinkState {
     /// No states from the robot yet, or states for less than a second: the motors stay damped,
@@ -71,6 +75,7 @@ pub enum LinkState {
 
 /// A motion the arbiter runs; at most one at a time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Motion {
     /// Rising to the stand.
@@ -117,6 +122,7 @@ impl Motion {
 
 /// One foot, from the joint angles and the base pose.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct FootState {
     /// Centre of the foot in the body (trunk) frame, m.
     pub pos_body: [f64; 3],
@@ -126,6 +132,7 @@ pub struct FootState {
 
 /// The social gesture being performed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct GestureState {
     /// `G1` … `G5`.
     pub gesture: String,
@@ -140,6 +147,7 @@ pub struct GestureState {
 
 /// The robot's health: battery, temperatures, link quality. `None` where the backend cannot tell.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct Health {
     /// Battery state of charge, %.
     pub battery_percent: Option<f64>,
@@ -160,6 +168,7 @@ pub const CRITICAL_BATTERY_PERCENT: f64 = 10.0;
 
 /// The `state` message, streamed at 50 Hz.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct StateMessage {
     /// Robot time, s (simulation time for the simulated robot).
     pub t: f64,

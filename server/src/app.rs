@@ -158,6 +158,10 @@ pub struct ServerConfig {
     /// The most one run's recording may grow to, bytes (`None`: the disk is the limit). Past
     /// it the recording stops, as on a full disk, and the pages are told.
     pub recording_max_bytes: Option<u64>,
+    /// Where to serve Foxglove and Lichtblick (loopback only); `None`: not served.
+    pub foxglove: Option<SocketAddr>,
+    /// Browser origins admitted to the Foxglove server (a client without an Origin always is).
+    pub foxglove_origins: Vec<String>,
 }
 
 /// Settings of LAN mode.
@@ -184,6 +188,8 @@ impl Default for ServerConfig {
             recordings: None,
             recordings_keep: crate::retention::Budget::default(),
             recording_max_bytes: None,
+            foxglove: None,
+            foxglove_origins: vec![crate::foxglove::FOXGLOVE_WEB_ORIGIN.to_owned()],
         }
     }
 }
@@ -301,7 +307,10 @@ pub struct RunningServer {
     pub tokens: Tokens,
     /// In LAN mode, what identifies its certificate.
     pub tls: Option<TlsInfo>,
+    /// Where the Foxglove server listens, when it was asked for.
+    pub foxglove: Option<SocketAddr>,
     task: JoinHandle<()>,
+    foxglove_task: Option<JoinHandle<()>>,
     recorder: Option<std::thread::JoinHandle<()>>,
     /// The robot backend's thread handle: dropping it stops the backend.
     _backend: Box<dyn std::any::Any + Send>,
@@ -349,6 +358,9 @@ impl RunningServer {
 impl Drop for RunningServer {
     fn drop(&mut self) {
         self.task.abort();
+        if let Some(task) = &self.foxglove_task {
+            task.abort();
+        }
     }
 }
 
@@ -389,6 +401,9 @@ pub enum StartError {
     /// The recording cannot be started.
     #[error(transparent)]
     Recording(#[from] crate::recorder::RecordingError),
+    /// The Foxglove server cannot start.
+    #[error(transparent)]
+    Foxglove(#[from] crate::foxglove::FoxgloveError),
     /// TLS cannot be set up with the certificate.
     #[error("TLS: {0}")]
     Tls(String),
@@ -585,6 +600,7 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         arbiter = arbiter.without_gestures(NO_GESTURES_ON_CONSUMER_GO1);
     }
     let control = control::spawn(arbiter, robot, robot_name, event_log.clone());
+    let channels = std::sync::Arc::new(foxglove_channels(robot_description.as_ref()));
     let recorder = match &config.recordings {
         Some(dir) => {
             // Named after the event log's session, so that the two belong together.
@@ -595,8 +611,13 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
             let name = format!("session-{id}.mcap");
             let reporter = control.clone();
             let failed = move |why: String| reporter.recording_failed_blocking(why);
-            let thread =
-                crate::recorder::start(dir.join(&name), control.subscribe(), config.recording_max_bytes, failed)?;
+            let thread = crate::recorder::start(
+                dir.join(&name),
+                control.subscribe(),
+                channels.clone(),
+                config.recording_max_bytes,
+                failed,
+            )?;
             tokio::spawn(keep_within_budget(dir.clone(), name, config.recordings_keep));
             Some(thread)
         }
@@ -607,6 +628,16 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
     let viewer = (!config.bind.ip().is_loopback() && config.lan.is_none()).then(generate_token);
     let tokens = Tokens { operator: config.operator_token.clone().unwrap_or_else(generate_token), viewer };
     let connections = crate::connections::Connections::new(crate::connections::raise_descriptor_limit());
+    let foxglove = match config.foxglove {
+        Some(addr) => {
+            let (control, description, origins) =
+                (control.clone(), robot_description.clone(), config.foxglove_origins.clone());
+            let live = |port| crate::foxglove::live::Live::new(channels, control, description, origins, port);
+            let (bound, task) = crate::foxglove::start(addr, live).await?;
+            Some((bound, task))
+        }
+        None => None,
+    };
     let state = std::sync::Arc::new(AppState {
         connections: connections.clone(),
         control,
@@ -639,7 +670,29 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         }
     };
     let task = tokio::spawn(crate::connections::serve(listener, app, acceptor, connections));
-    Ok(RunningServer { addr, tokens, tls, task, recorder, _backend: backend })
+    let (foxglove, foxglove_task) = foxglove.map_or((None, None), |(bound, task)| (Some(bound), Some(task)));
+    Ok(RunningServer { addr, tokens, tls, foxglove, task, foxglove_task, recorder, _backend: backend })
+}
+
+/// The channels of the recordings and the Foxglove server, for the robot description given
+/// (its mesh names made `package://` URIs the Foxglove server answers), or the built-in model
+/// where it cannot be read as a URDF.
+fn foxglove_channels(
+    description: Option<&crate::robot_files::RobotDescription>,
+) -> crate::foxglove::channels::Channels {
+    use crate::foxglove::channels::Channels;
+    if let Some(description) = description {
+        let urdf = description
+            .urdf_text()
+            .map_err(|e| e.to_string())
+            .map(|text| crate::robot_files::meshes_as_package_uris(&text, &description.urdf_folder()))
+            .and_then(|urdf| Channels::new(&urdf));
+        match urdf {
+            Ok(channels) => return channels,
+            Err(why) => tracing::warn!("recordings and Foxglove show the built-in Go1: {why}"),
+        }
+    }
+    Channels::new(pawlink_viz::BUILT_IN_URDF).expect("the built-in URDF reads")
 }
 
 /// Remove old recordings from `dir` (never `current`) at once and every

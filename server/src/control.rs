@@ -53,13 +53,33 @@ enum Request {
     RecordingFailed {
         why: String,
     },
+    /// The operator's page sent a command for a gesture it recognised: tell the followers.
+    GestureSeen {
+        seen: GestureSeen,
+    },
+}
+
+/// A gesture the operator's page recognised and the command it sent for it, with the verdict:
+/// what the recording and the Foxglove channel `/pawlink/gesture` show.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct GestureSeen {
+    /// What the classifier read (`OPEN_PALM`, `NOD`, …).
+    pub gesture: String,
+    /// The command sent for it.
+    pub command: String,
+    /// Camera frame → command sent, ms, as the page measured it.
+    pub latency_ms: Option<f64>,
+    /// Whether the arbiter took the command.
+    pub accepted: bool,
+    /// Why not, if it did not.
+    pub reason: Option<String>,
 }
 
 /// What the control actor broadcasts: a state or an event as the protocol's text, with what
 /// its followers sort and stamp it by, so that none re-reads the text.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Update {
-    /// A state or an event.
+    /// A state, an event or a gesture seen.
     pub kind: UpdateKind,
     /// Robot time of the state or the event, s.
     pub t: f64,
@@ -67,13 +87,16 @@ pub struct Update {
     pub text: Utf8Bytes,
 }
 
-/// The two kinds of [`Update`].
+/// The kinds of [`Update`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum UpdateKind {
     /// A state message (50 Hz): a newer one replaces an older one that has not left yet.
     State,
     /// An event: each one counts, in order.
     Event,
+    /// A gesture seen by the operator's page ([`GestureSeen`] as JSON): for the recording and
+    /// Foxglove, not the pages.
+    Gesture,
 }
 
 /// A cheap handle to the control actor.
@@ -93,6 +116,11 @@ impl ControlHandle {
         let (reply, answer) = oneshot::channel();
         self.requests.send(Request::Command { command, role, received_at, reply }).await.map_err(|_| ControlGone)?;
         answer.await.map_err(|_| ControlGone)
+    }
+
+    /// The operator's page sent a command for a gesture it recognised.
+    pub async fn gesture_seen(&self, seen: GestureSeen) {
+        let _ = self.requests.send(Request::GestureSeen { seen }).await;
     }
 
     /// An operator has taken control.
@@ -205,6 +233,12 @@ impl Actor {
                     let decision = self.arbiter.operator_lost();
                     self.carry_out(decision, Instant::now());
                 }
+            }
+            Request::GestureSeen { seen } => {
+                let t = self.snapshot.t;
+                let mut value = serde_json::to_value(&seen).expect("a gesture seen serialises");
+                value["t"] = serde_json::json!(t);
+                let _ = self.updates.send(Update { kind: UpdateKind::Gesture, t, text: value.to_string().into() });
             }
             Request::RecordingFailed { why } => {
                 self.publish_event(EventKind::RecordingFailed, None, Some(why.clone()));

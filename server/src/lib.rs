@@ -22,6 +22,7 @@ pub mod connections;
 pub mod control;
 pub mod eval;
 pub mod event_log;
+pub mod foxglove;
 pub mod handover;
 pub mod history;
 pub mod limits;

@@ -119,6 +119,15 @@ enum CliCommand {
         /// With `--lan`: where the certificate is kept (default ~/.local/state/pawlink/tls).
         #[arg(long, requires = "lan")]
         tls_dir: Option<std::path::PathBuf>,
+        /// Serve the live session to Foxglove and Lichtblick (Foxglove WebSocket protocol,
+        /// read-only) on this loopback address, e.g. 127.0.0.1:8765. See docs/foxglove.md.
+        #[arg(long, value_name = "ADDR")]
+        foxglove: Option<SocketAddr>,
+        /// A browser origin admitted to the Foxglove server besides Foxglove's web app (e.g. a
+        /// Lichtblick served at http://localhost:8080); repeatable. Clients that send no Origin
+        /// (the desktop apps, scripts) are always admitted.
+        #[arg(long, value_name = "ORIGIN", requires = "foxglove")]
+        foxglove_origin: Vec<String>,
     },
     /// Evaluate a deployed gesture policy in the simulation and print its metrics.
     Eval {
@@ -237,6 +246,7 @@ fn main() -> ExitCode {
         recordings,
         recordings_keep,
         recording_max_mb,
+        foxglove,
     ) = match Cli::parse().command {
         CliCommand::Serve {
             robot,
@@ -261,6 +271,8 @@ fn main() -> ExitCode {
             no_recordings,
             recordings_keep,
             recording_max_mb,
+            foxglove,
+            foxglove_origin,
         } => {
             let go1 = pawlink_server::Go1Config {
                 level: go1_level,
@@ -299,6 +311,7 @@ fn main() -> ExitCode {
                 recordings,
                 recordings_keep,
                 recording_max_mb,
+                (foxglove, foxglove_origin),
             )
         }
         CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics, trace } => {
@@ -392,6 +405,10 @@ fn main() -> ExitCode {
         recordings,
         recordings_keep,
         recording_max_bytes: recording_max_mb.map(|mb| mb.saturating_mul(1_000_000)),
+        foxglove: foxglove.0,
+        foxglove_origins: std::iter::once(pawlink_server::foxglove::FOXGLOVE_WEB_ORIGIN.to_owned())
+            .chain(foxglove.1)
+            .collect(),
     };
     let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
     let (code, recorder) = runtime.block_on(async move {
@@ -408,6 +425,9 @@ fn main() -> ExitCode {
         let _ = writeln!(out, "pawlink listening on {scheme}://{}", server.addr);
         let _ = writeln!(out, "operator (control): {}", server.operator_link());
         let _ = writeln!(out, "viewers (watch):    {}", server.viewer_link());
+        if let Some(addr) = server.foxglove {
+            let _ = writeln!(out, "Foxglove/Lichtblick: ws://{addr}");
+        }
         if let Some(tls) = &server.tls {
             let _ = writeln!(out, "certificate SHA-256: {}", tls.fingerprint);
             let _ = writeln!(out, "public key SHA-256 (base64): {}", tls.spki_sha256);

@@ -75,8 +75,12 @@ impl Outbox {
     }
 }
 
-/// Add an update to the waiting ones, replacing a waiting state by a newer one.
+/// Add an update to the waiting ones, replacing a waiting state by a newer one. Gestures seen
+/// are not for the pages (the page that sent one knows it): they are left out.
 fn enqueue(waiting: &mut VecDeque<Update>, update: Update) {
+    if update.kind == UpdateKind::Gesture {
+        return;
+    }
     if update.kind == UpdateKind::State
         && let Some(last) = waiting.back_mut()
         && last.kind == UpdateKind::State

@@ -1,6 +1,8 @@
-//! Recordings: each server run's state stream and events in an MCAP file (JSON messages with
-//! JSON schemas, which Foxglove, Lichtblick and Rerun open), one file per run, and the way back
-//! out as JSON lines for the 3D viewer's replay.
+//! Recordings: each server run in an MCAP file, one file per run, on the same channels with the
+//! same schemas as the live Foxglove server ([`crate::foxglove::channels`]: states, events,
+//! gestures seen, the robot description, frames, foot forces, support polygon), so that Foxglove
+//! and Lichtblick show a recording as they show the live robot; and the way back out as JSON
+//! lines for the 3D viewer's replay.
 //!
 //! Messages are written in zstd-compressed chunks of [`CHUNK_BYTES`] (a few seconds of states;
 //! Foxglove, Lichtblick and the `mcap` tools read them; a 50 Hz state stream shrinks about
@@ -16,18 +18,11 @@ use std::time::{SystemTime, UNIX_EPOCH};
 use tokio::sync::broadcast;
 use tokio::sync::broadcast::error::RecvError;
 
-use crate::control::{Update, UpdateKind};
+use crate::control::Update;
+use crate::foxglove::channels::{Channels, Message, STATE_TOPIC, channel_specs};
 
 /// Bytes per chunk: about three seconds of the 50 Hz state stream.
 pub const CHUNK_BYTES: u64 = 256 * 1024;
-/// The state topic.
-pub const STATE_TOPIC: &str = "/pawlink/state";
-/// The event topic.
-pub const EVENT_TOPIC: &str = "/pawlink/event";
-
-const STATE_SCHEMA: &str = r#"{"title":"pawlink state message (protocol v1, docs/protocol.md)","type":"object","properties":{"t":{"type":"number"},"mode":{"type":"string"},"base":{"type":"object"},"joints":{"type":"object"},"foot_force":{"type":"array"},"feet":{"type":"array"},"gesture":{}}}"#;
-const EVENT_SCHEMA: &str = r#"{"title":"pawlink event message (protocol v1, docs/protocol.md)","type":"object","properties":{"t":{"type":"number"},"event":{"type":"string"},"motion":{},"mode":{"type":"string"},"detail":{}}}"#;
-
 /// Why a recording cannot be made or read.
 #[derive(Debug, thiserror::Error)]
 #[error("recording {path}: {reason}")]
@@ -38,11 +33,6 @@ pub struct RecordingError {
 
 fn now_ns() -> u64 {
     SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
-}
-
-struct Channels {
-    state: u16,
-    event: u16,
 }
 
 /// A file that refuses writes past a size, as a full disk does (`StorageFull`).
@@ -72,7 +62,9 @@ impl std::io::Seek for Capped {
     }
 }
 
-fn open(path: &Path, ceiling: Option<u64>) -> Result<(mcap::Writer<Capped>, Channels), String> {
+/// A new file at `path` with every channel of [`channel_specs`]; the channel ids, by
+/// [`crate::foxglove::channels::Topic::index`].
+fn open(path: &Path, ceiling: Option<u64>) -> Result<(mcap::Writer<Capped>, Vec<u16>), String> {
     let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
     let file = Capped { file, ceiling: ceiling.unwrap_or(u64::MAX) };
     let mut writer = mcap::WriteOptions::new()
@@ -84,23 +76,25 @@ fn open(path: &Path, ceiling: Option<u64>) -> Result<(mcap::Writer<Capped>, Chan
         .create(file)
         .map_err(|e| e.to_string())?;
     let meta = BTreeMap::new();
-    let state_schema =
-        writer.add_schema("pawlink.State", "jsonschema", STATE_SCHEMA.as_bytes()).map_err(|e| e.to_string())?;
-    let event_schema =
-        writer.add_schema("pawlink.Event", "jsonschema", EVENT_SCHEMA.as_bytes()).map_err(|e| e.to_string())?;
-    let state = writer.add_channel(state_schema, STATE_TOPIC, "json", &meta).map_err(|e| e.to_string())?;
-    let event = writer.add_channel(event_schema, EVENT_TOPIC, "json", &meta).map_err(|e| e.to_string())?;
-    Ok((writer, Channels { state, event }))
+    let mut ids = Vec::new();
+    for spec in channel_specs() {
+        let schema =
+            writer.add_schema(spec.schema_name, "jsonschema", spec.schema.as_bytes()).map_err(|e| e.to_string())?;
+        ids.push(writer.add_channel(schema, spec.topic, "json", &meta).map_err(|e| e.to_string())?);
+    }
+    Ok((writer, ids))
 }
 
-/// Record everything `updates` carries (the control actor's state and event stream) into a new
-/// file at `path`, until the stream ends. The file is created before this returns; the thread
+/// Record everything `updates` carries (the control actor's states, events and gestures seen),
+/// with the robot description of `channels` first, into a new file at `path`, until the stream
+/// ends. The file is created before this returns; the thread
 /// returned finishes the file once the stream has ended (join it before the process exits).
 /// Should a write fail later (a full disk, or the file reaching `ceiling` bytes), the recording
 /// stops there and `failed` is told why, once; the robot is driven on.
 pub fn start(
     path: PathBuf,
     mut updates: broadcast::Receiver<Update>,
+    channels: std::sync::Arc<Channels>,
     ceiling: Option<u64>,
     failed: impl FnOnce(String) + Send + 'static,
 ) -> Result<std::thread::JoinHandle<()>, RecordingError> {
@@ -108,7 +102,7 @@ pub fn start(
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(|e| fail(e.to_string()))?;
     }
-    let (mut writer, channels) = open(&path, ceiling).map_err(fail)?;
+    let (mut writer, ids) = open(&path, ceiling).map_err(fail)?;
     let (tx, rx) = std::sync::mpsc::channel::<Update>();
     // Reading the broadcast is async; writing the file is blocking: one task, one thread.
     tokio::spawn(async move {
@@ -129,25 +123,20 @@ pub fn start(
         .name("recorder".into())
         .spawn(move || {
             let mut sequence = 0u32;
-            for update in rx {
-                let topic = match update.kind {
-                    UpdateKind::State => channels.state,
-                    UpdateKind::Event => channels.event,
-                };
-                let robot_ns = (update.t.max(0.0) * 1e9) as u64;
+            let mut write = |message: Message, publish_ns: u64, log_ns: u64| {
                 sequence = sequence.wrapping_add(1);
                 let header = mcap::records::MessageHeader {
-                    channel_id: topic,
+                    channel_id: ids[message.topic.index()],
                     sequence,
-                    log_time: now_ns(),
-                    publish_time: robot_ns,
+                    log_time: log_ns,
+                    publish_time: publish_ns,
                 };
-                if let Err(e) = writer.write_to_known_channel(&header, update.text.as_bytes()) {
-                    let why = with_sources(&e);
-                    tracing::error!("recording {name}: {why}");
-                    failed(format!("the recording {name} could not be written ({why}) and stopped"));
-                    return;
-                }
+                writer.write_to_known_channel(&header, &message.payload).map_err(|e| with_sources(&e))
+            };
+            if let Err(why) = record(&mut write, &channels, rx) {
+                tracing::error!("recording {name}: {why}");
+                failed(format!("the recording {name} could not be written ({why}) and stopped"));
+                return;
             }
             if let Err(e) = writer.finish() {
                 tracing::error!("recording {name}: cannot finish: {e}");
@@ -155,6 +144,24 @@ pub fn start(
         })
         .map_err(|e| fail(e.to_string()))?;
     Ok(thread)
+}
+
+/// Write the robot description, then every update's messages, until `updates` ends or a
+/// write fails.
+fn record(
+    write: &mut impl FnMut(Message, u64, u64) -> Result<(), String>,
+    channels: &Channels,
+    updates: std::sync::mpsc::Receiver<Update>,
+) -> Result<(), String> {
+    write(channels.description(), 0, now_ns())?;
+    for update in updates {
+        let robot_ns = (update.t.max(0.0) * 1e9) as u64;
+        let at = now_ns();
+        for message in channels.messages(&update, at) {
+            write(message, robot_ns, at)?;
+        }
+    }
+    Ok(())
 }
 
 /// An error with the errors that caused it (the MCAP writer's own says only "I/O error").
@@ -227,13 +234,15 @@ pub fn list(dir: &Path) -> Vec<Recording> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::UpdateKind;
 
     #[tokio::test]
     async fn a_recording_holds_the_stream_and_reads_back_even_cut_short() {
         let dir = std::env::temp_dir().join(format!("pawlink-rec-{}", std::process::id()));
         let path = dir.join("session-1.mcap");
         let (tx, rx) = broadcast::channel(4096);
-        let thread = start(path.clone(), rx, None, |why| panic!("{why}")).unwrap();
+        let channels = std::sync::Arc::new(Channels::new(pawlink_viz::BUILT_IN_URDF).unwrap());
+        let thread = start(path.clone(), rx, channels, None, |why| panic!("{why}")).unwrap();
         for i in 0..2000 {
             // About the size of a real state message.
             let state = format!(

@@ -66,12 +66,70 @@ impl RobotDescription {
 
     /// The URDF's folder relative to the description's root, with a trailing `/` (empty at the
     /// root): where the URDF's relative mesh paths start.
-    fn urdf_folder(&self) -> String {
+    pub fn urdf_folder(&self) -> String {
         match self.urdf.parent().map(|p| p.to_string_lossy().into_owned()) {
             Some(folder) if !folder.is_empty() => format!("{folder}/"),
             _ => String::new(),
         }
     }
+}
+
+impl RobotDescription {
+    /// The URDF, read from the folder.
+    pub fn urdf_text(&self) -> std::io::Result<String> {
+        std::fs::read_to_string(self.root.join(&self.urdf))
+    }
+
+    /// The folder-relative path a mesh name of the URDF resolves to, as the viewer resolves it:
+    /// `package://<package>/<path>` → `<path>`, `file://…/<name>` → `<name>`, a relative path →
+    /// from the URDF's folder.
+    fn mesh_path(&self, filename: &str) -> String {
+        if let Some(rest) = filename.strip_prefix("package://") {
+            rest.split_once('/').map_or(String::new(), |(_, path)| path.to_owned())
+        } else if let Some(rest) = filename.strip_prefix("file://") {
+            rest.rsplit('/').next().unwrap_or_default().to_owned()
+        } else {
+            format!("{}{filename}", self.urdf_folder())
+        }
+    }
+
+    /// The file at `path` (a plain relative name) of the folder, once resolved still inside it.
+    fn inside(&self, path: &str) -> Option<PathBuf> {
+        if !crate::assets::safe_relative(path) {
+            return None;
+        }
+        let real = self.root.join(path).canonicalize().ok()?;
+        (real.starts_with(&self.root) && real.is_file()).then_some(real)
+    }
+
+    /// A file of the folder named as the URDF names meshes, if it is inside the folder.
+    pub async fn asset(&self, uri: &str) -> Option<Vec<u8>> {
+        tokio::fs::read(self.inside(&self.mesh_path(uri))?).await.ok()
+    }
+}
+
+/// `urdf` with every mesh file name made a `package://pawlink/…` URI of its file in the
+/// description folder (`folder`: the URDF's folder there, as [`RobotDescription::urdf_folder`]
+/// gives it), so that a tool which fetches `package://` URIs from the server (Foxglove's
+/// `fetchAsset`) finds them. Names that are already URIs keep their path.
+pub fn meshes_as_package_uris(urdf: &str, folder: &str) -> String {
+    const ATTRIBUTE: &str = "filename=\"";
+    let mut out = String::with_capacity(urdf.len());
+    let mut rest = urdf;
+    while let Some(at) = rest.find(ATTRIBUTE) {
+        let (before, after) = rest.split_at(at + ATTRIBUTE.len());
+        out.push_str(before);
+        let end = after.find('"').unwrap_or(after.len());
+        let name = &after[..end];
+        if name.contains("://") {
+            out.push_str(name);
+        } else {
+            out.push_str(&format!("package://pawlink/{folder}{}", name.trim_start_matches("./")));
+        }
+        rest = &after[end..];
+    }
+    out.push_str(rest);
+    out
 }
 
 fn mesh_content_type(path: &str) -> &'static str {
@@ -120,13 +178,13 @@ pub async fn file(State(app): State<std::sync::Arc<AppState>>, UrlPath(path): Ur
         app.refusal("bad_path", None, None, format!("/robot/files/{}", path.chars().take(200).collect::<String>()));
         return not_found();
     }
-    match description.root.join(&path).canonicalize() {
-        Ok(real) if real.starts_with(&description.root) && real.is_file() => match tokio::fs::read(&real).await {
+    match description.inside(&path) {
+        Some(real) => match tokio::fs::read(&real).await {
             Ok(body) => ([(header::CONTENT_TYPE, mesh_content_type(&path)), (header::CACHE_CONTROL, "no-cache")], body)
                 .into_response(),
             Err(_) => not_found(),
         },
-        _ => not_found(),
+        None => not_found(),
     }
 }
 
@@ -145,5 +203,19 @@ mod tests {
         assert_eq!(found.urdf, PathBuf::from("robot.urdf"));
         assert_eq!(found.urdf_folder(), "");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn mesh_names_become_package_uris_of_the_folder() {
+        let urdf =
+            r#"<mesh filename="meshes/a.stl"/><mesh filename="package://go1/meshes/b.dae"/><x filename="./c.obj"/>"#;
+        assert_eq!(
+            meshes_as_package_uris(urdf, "urdf/"),
+            r#"<mesh filename="package://pawlink/urdf/meshes/a.stl"/><mesh filename="package://go1/meshes/b.dae"/><x filename="package://pawlink/urdf/c.obj"/>"#
+        );
+        let description = RobotDescription { root: PathBuf::from("/r"), urdf: PathBuf::from("urdf/go1.urdf") };
+        assert_eq!(description.mesh_path("package://pawlink/urdf/meshes/a.stl"), "urdf/meshes/a.stl");
+        assert_eq!(description.mesh_path("meshes/a.stl"), "urdf/meshes/a.stl");
+        assert_eq!(description.mesh_path("file:///home/x/a.stl"), "a.stl");
     }
 }

@@ -16,8 +16,8 @@ use axum::response::{IntoResponse, Response};
 use futures_util::StreamExt;
 use futures_util::stream::SplitStream;
 use pawlink_protocol::{
-    AckStatus, ClientMessage, Command, ErrorCode, MAX_FRAME_BYTES, PROTOCOL_VERSION, Role, ServerMessage, Welcome,
-    decode_client,
+    AckStatus, ClientMessage, Command, CommandSource, ErrorCode, MAX_FRAME_BYTES, PROTOCOL_VERSION, Role,
+    ServerMessage, SourceKind, Welcome, decode_client,
 };
 
 use crate::AppState;
@@ -407,6 +407,16 @@ impl Session {
             return false;
         }
         tracing::info!(client = self.client, %command, status = ?verdict.status, reason = verdict.reason.as_deref().unwrap_or(""), "command");
+        if let Some(CommandSource { kind: SourceKind::Gesture, gesture: Some(gesture), latency_ms }) = &source {
+            let seen = crate::control::GestureSeen {
+                gesture: gesture.clone(),
+                command: command.to_string(),
+                latency_ms: *latency_ms,
+                accepted: verdict.status == AckStatus::Accepted,
+                reason: verdict.reason.clone(),
+            };
+            self.app.control.gesture_seen(seen).await;
+        }
         if let Some(log) = &self.app.event_log {
             // Committed before the ack: what the client was told survives a crash.
             let status = match verdict.status {

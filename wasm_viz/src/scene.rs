@@ -264,8 +264,9 @@ impl Scene {
         self.feet.map(|f| f.map(|f| poses[f].translation.into()))
     }
 
-    /// The feet on the ground plane with their forces.
-    fn foot_loads(&self, sample: &Sample, poses: &[Affine3A]) -> Vec<(usize, FootLoad)> {
+    /// The feet on the ground plane with their forces (SDK leg index, load), for `sample`
+    /// drawn at `poses` ([`Scene::link_poses`]); legs whose foot link the model lacks are left out.
+    pub fn foot_loads(&self, sample: &Sample, poses: &[Affine3A]) -> Vec<(usize, FootLoad)> {
         (0..4)
             .filter_map(|leg| {
                 let centre: Vec3 = poses[self.feet[leg]?].translation.into();
