@@ -162,9 +162,10 @@ mod tests {
     }
 
     #[test]
-    fn waiting_states_are_coalesced_and_events_keep_their_order() {
+    fn waiting_states_are_coalesced_and_events_keep_their_order_and_gestures_seen_stay_away() {
         let mut waiting = VecDeque::new();
-        for update in [state(1), state(2), event("a"), state(3), state(4), event("b"), event("c"), state(5)] {
+        let seen = Update { kind: UpdateKind::Gesture, t: 0.0, text: r#"{"gesture":"NOD"}"#.into() };
+        for update in [state(1), state(2), event("a"), seen, state(3), state(4), event("b"), event("c"), state(5)] {
             enqueue(&mut waiting, update);
         }
         let texts: Vec<&str> = waiting.iter().map(|u| u.text.as_str()).collect();

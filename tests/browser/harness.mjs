@@ -13,7 +13,10 @@ export function startServer(bin, extraArgs = []) {
     const server = spawn(bin, ['serve', '--bind', '127.0.0.1:0', ...extraArgs], { stdio: ['ignore', 'pipe', 'inherit'], env: {} });
     server.on('error', reject);
     const timer = setTimeout(() => reject(new Error('the server printed no operator link')), 30000);
+    server.lines = [];
     createInterface({ input: server.stdout }).on('line', (line) => {
+      server.lines.push(line);
+      server.emit('line', line);
       const m = line.match(/^operator \(control\): (\S+)/);
       if (m) {
         clearTimeout(timer);
@@ -50,6 +53,23 @@ export function launchChromium(camera) {
     args.push('--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${camera}`);
   }
   return chromium.launch({ executablePath: CHROMIUM, args });
+}
+
+/** The first line the server printed (or prints within 30 s) that matches `pattern`: its match. */
+export function printedLine(server, pattern) {
+  const seen = server.lines.map((line) => line.match(pattern)).find(Boolean);
+  if (seen) return Promise.resolve(seen);
+  return new Promise((resolve, reject) => {
+    const timer = setTimeout(() => reject(new Error(`the server printed no line like ${pattern}`)), 30000);
+    const listener = (line) => {
+      const m = line.match(pattern);
+      if (!m) return;
+      clearTimeout(timer);
+      server.off('line', listener);
+      resolve(m);
+    };
+    server.on('line', listener);
+  });
 }
 
 /** Stop a server started by `startServer` and wait until it has exited, so that the next test

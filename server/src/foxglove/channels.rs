@@ -337,3 +337,69 @@ fn topic_of(kind: UpdateKind) -> Topic {
         UpdateKind::Gesture => Topic::Gesture,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every topic a string of `value` starts with (`/topic.field[0]` → `/topic`).
+    fn topics_named(value: &Value, out: &mut Vec<String>) {
+        match value {
+            Value::String(s) if s.starts_with('/') => out.push(s.split(['.', '{']).next().unwrap_or(s).to_owned()),
+            Value::Array(items) => items.iter().for_each(|v| topics_named(v, out)),
+            Value::Object(map) => {
+                for (key, v) in map {
+                    if key.starts_with('/') {
+                        out.push(key.clone());
+                    }
+                    topics_named(v, out);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    #[test]
+    fn the_layout_shows_only_advertised_topics_and_the_state_fields_it_plots_exist() {
+        let layout: Value = serde_json::from_str(include_str!("../../../docs/foxglove-layout.json")).unwrap();
+        let mut named = Vec::new();
+        topics_named(&layout, &mut named);
+        let offered: Vec<&str> = channel_specs().iter().map(|c| c.topic).collect();
+        assert!(named.len() >= 8, "{named:?}");
+        for topic in &named {
+            assert!(offered.contains(&topic.as_str()), "the layout names {topic}, which is not advertised");
+        }
+        let state: Value = serde_json::from_str(&channel_specs()[Topic::State.index()].schema).unwrap();
+        for field in ["base", "foot_force"] {
+            assert!(state["properties"].get(field).is_some(), "{field}");
+        }
+    }
+
+    #[test]
+    fn a_state_gives_frames_for_every_link_and_a_bad_one_only_itself() {
+        let channels = Channels::new(pawlink_viz::BUILT_IN_URDF).unwrap();
+        let mut state = serde_json::json!({
+            "type": "state", "t": 1.0, "mode": "standing", "motion": null, "speed": 0.3,
+            "base": { "pos": [0.0, 0.0, 0.3], "quat": [1.0, 0.0, 0.0, 0.0], "rpy": [0.0, 0.0, 0.0], "vel": [0.0, 0.0, 0.0], "gyro": [0.0, 0.0, 0.0] },
+            "joints": { "q": [0.0, 0.7, -1.4, 0.0, 0.7, -1.4, 0.0, 0.7, -1.4, 0.0, 0.7, -1.4], "dq": vec![0.0; 12], "tau": vec![0.0; 12] },
+            "foot_force": [30.0, 30.0, 30.0, 30.0],
+            "feet": [{ "pos_body": [0.0, 0.0, 0.0], "height": 0.0 }, { "pos_body": [0.0, 0.0, 0.0], "height": 0.0 },
+                     { "pos_body": [0.0, 0.0, 0.0], "height": 0.0 }, { "pos_body": [0.0, 0.0, 0.0], "height": 0.0 }],
+            "gesture": null, "operator_connected": false, "robot": "sim", "command_latency_ms": null, "health": {}
+        });
+        let update = |state: &Value| Update { kind: UpdateKind::State, t: 1.0, text: state.to_string().into() };
+        let messages = channels.messages(&update(&state), 1_500_000_000);
+        let topics: Vec<Topic> = messages.iter().map(|m| m.topic).collect();
+        assert_eq!(topics, [Topic::State, Topic::Transforms, Topic::FootForces, Topic::Support]);
+        let tf: Value = serde_json::from_slice(&messages[1].payload).unwrap();
+        let frames = tf["transforms"].as_array().unwrap();
+        assert_eq!(frames.len(), channels.model.joints.len() + 1, "world → trunk, and one per joint");
+        assert!((frames[0]["translation"]["z"].as_f64().unwrap() - 0.3).abs() < 1e-6);
+        assert_eq!(frames[0]["timestamp"], serde_json::json!({ "sec": 1, "nsec": 500_000_000 }));
+        let support: Value = serde_json::from_slice(&messages[3].payload).unwrap();
+        assert_eq!(support["entities"][0]["lines"][0]["points"].as_array().unwrap().len(), 4, "four feet down");
+        state["base"] = serde_json::json!("not a pose");
+        assert_eq!(channels.messages(&update(&state), 0).len(), 1, "a state that does not parse: only itself");
+        assert!(Channels::new("<robot name=\"x\"></robot>").is_err(), "a URDF without links is refused");
+    }
+}
