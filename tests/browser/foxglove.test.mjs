@@ -3,8 +3,11 @@
 // advertised with their schemas, and the robot's frames and states arriving at the state rate.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { FoxgloveClient } from '@foxglove/ws-protocol';
+import wsProtocol from '@foxglove/ws-protocol';
 import WebSocket from 'ws';
+
+// The package is CommonJS: its classes come off the default export.
+const { FoxgloveClient } = wsProtocol;
 import { printedLine, startServer, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;

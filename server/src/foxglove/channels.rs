@@ -190,12 +190,20 @@ fn stamp(ns: u64) -> Value {
     json!({ "sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000 })
 }
 
-fn v3(v: Vec3) -> Value {
-    json!({ "x": v.x, "y": v.y, "z": v.z })
+/// `value` to a multiple of `step`, as the short decimal JSON will print: the frames change every
+/// message, and digits below what anyone can see only make the recordings larger.
+fn rounded(value: f32, step: f64) -> f64 {
+    (f64::from(value) / step).round() * step
 }
 
+/// A position to 0.1 mm.
+fn v3(v: Vec3) -> Value {
+    json!({ "x": rounded(v.x, 1e-4), "y": rounded(v.y, 1e-4), "z": rounded(v.z, 1e-4) })
+}
+
+/// A rotation's components to 1e-5 (a thousandth of a degree).
 fn quat(q: Quat) -> Value {
-    json!({ "x": q.x, "y": q.y, "z": q.z, "w": q.w })
+    json!({ "x": rounded(q.x, 1e-5), "y": rounded(q.y, 1e-5), "z": rounded(q.z, 1e-5), "w": rounded(q.w, 1e-5) })
 }
 
 /// What the channels are made from: the robot description the 3D panel draws.
@@ -278,7 +286,7 @@ impl Channels {
                 let loaded = load.in_contact();
                 json!({
                     "pose": { "position": v3(load.ground), "orientation": quat(up) },
-                    "shaft_length": (load.force.max(0.0) * ARROW_M_PER_N).max(0.001),
+                    "shaft_length": rounded((load.force.max(0.0) * ARROW_M_PER_N).max(0.001), 1e-3),
                     "shaft_diameter": 0.012, "head_length": 0.03, "head_diameter": 0.03,
                     "color": if loaded { json!({ "r": 0.1, "g": 0.7, "b": 0.3, "a": 1.0 }) }
                              else { json!({ "r": 0.6, "g": 0.6, "b": 0.6, "a": 0.6 }) }
