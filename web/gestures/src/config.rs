@@ -45,6 +45,10 @@ pub struct HandConfig {
     /// index side of the fist, along that line; a fist's thumb, laid beside or over the curled
     /// fingers of an upright fist, runs across it.
     pub thumb_knuckles_deg: f64,
+    /// Thumb up/down: the little finger's tip within this distance of its MCP, palm sizes. A
+    /// curled little finger's tip stays near its knuckle; a "call me" holds it out (about a
+    /// palm from it), however the network reads it.
+    pub thumb_little_reach: f64,
     /// Fist: the thumb tip within this distance of the index's PIP (a fist's thumb lies over
     /// the curled fingers; a pinch's touches the index tip, a pointer's lies elsewhere).
     pub fist_thumb_over: f64,
@@ -77,6 +81,7 @@ impl Default for HandConfig {
             thumb_on_top: 0.15,
             thumb_cone_deg: 50.0,
             thumb_knuckles_deg: 50.0,
+            thumb_little_reach: 0.85,
             fist_thumb_over: 0.85,
             ring_touch: 0.35,
             ring_reach: 0.8,

@@ -194,9 +194,15 @@ impl Hand {
             return None;
         }
         let along = self.thumb_along_knuckles(config);
+        let little = FINGERS[3];
+        let little_curled = self.dist(little[0], little[3]) < config.thumb_little_reach;
         match (thumb_digit, thumb) {
-            (Extended, ThumbPoints::Up) if along => self.highest(THUMB[3]).then_some(Gesture::ThumbUp),
-            (Extended, ThumbPoints::Down) if along => self.lowest(THUMB[3]).then_some(Gesture::ThumbDown),
+            (Extended, ThumbPoints::Up) if along => {
+                (little_curled && self.highest(THUMB[3])).then_some(Gesture::ThumbUp)
+            }
+            (Extended, ThumbPoints::Down) if along => {
+                (little_curled && self.lowest(THUMB[3])).then_some(Gesture::ThumbDown)
+            }
             (Extended, ThumbPoints::Sideways) => None,
             _ => {
                 let over = self.dist(THUMB[3], FINGERS[0][1]) < config.fist_thumb_over;

@@ -179,3 +179,12 @@ fn a_thumb_laid_along_an_upright_fist_is_no_thumb_up() {
     assert_eq!(classify(&hand(THUMB, -38.0)), Some(Gesture::ThumbUp), "a thumb up is 43° off the knuckle line");
     assert_ne!(hand(THUMB, -38.0).classify(&strict), Some(Gesture::ThumbUp), "outside a 20° demand");
 }
+
+#[test]
+fn a_thumb_up_needs_its_little_finger_curled() {
+    // A "call me" holds the little finger out; a thumb up curls it near its knuckle.
+    assert_eq!(classify(&hand(THUMB, -38.0)), Some(Gesture::ThumbUp));
+    let no_reach = HandConfig { thumb_little_reach: 0.0, ..HandConfig::default() };
+    assert_eq!(hand(THUMB, -38.0).classify(&no_reach), None, "the rule is what decides");
+    assert_eq!(hand(THUMB, 180.0 - 38.0).classify(&no_reach), None, "for a thumb down too");
+}
