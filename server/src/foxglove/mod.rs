@@ -54,11 +54,9 @@ pub async fn start(
     let bound = listener.local_addr().map_err(|source| FoxgloveError::Bind { addr, source })?;
     let live = Arc::new(make(bound.port()));
     let app = Router::new().route("/", get(live::upgrade)).with_state(live);
-    let task = tokio::spawn(async move {
-        let service = app.into_make_service_with_connect_info::<SocketAddr>();
-        if let Err(e) = axum::serve(listener, service).await {
-            tracing::error!("Foxglove server: {e}");
-        }
-    });
+    // The page's accept loop, with its own table: a request head within its timeout, and
+    // connections capped.
+    let connections = crate::connections::Connections::new(crate::connections::raise_descriptor_limit());
+    let task = tokio::spawn(crate::connections::serve(listener, app, None, connections));
     Ok((bound, task))
 }
