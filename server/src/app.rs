@@ -162,6 +162,8 @@ pub struct ServerConfig {
     pub foxglove: Option<SocketAddr>,
     /// Browser origins admitted to the Foxglove server (a client without an Origin always is).
     pub foxglove_origins: Vec<String>,
+    /// Join a fleet over Zenoh (`--fleet NAME`): see [`crate::fleet_member`].
+    pub fleet: Option<crate::fleet_member::FleetConfig>,
 }
 
 /// Settings of LAN mode.
@@ -190,6 +192,7 @@ impl Default for ServerConfig {
             recording_max_bytes: None,
             foxglove: None,
             foxglove_origins: vec![crate::foxglove::FOXGLOVE_WEB_ORIGIN.to_owned()],
+            fleet: None,
         }
     }
 }
@@ -311,6 +314,7 @@ pub struct RunningServer {
     pub foxglove: Option<SocketAddr>,
     task: JoinHandle<()>,
     foxglove_task: Option<JoinHandle<()>>,
+    fleet_task: Option<JoinHandle<()>>,
     recorder: Option<std::thread::JoinHandle<()>>,
     /// The robot backend's thread handle: dropping it stops the backend.
     _backend: Box<dyn std::any::Any + Send>,
@@ -358,7 +362,7 @@ impl RunningServer {
 impl Drop for RunningServer {
     fn drop(&mut self) {
         self.task.abort();
-        if let Some(task) = &self.foxglove_task {
+        for task in [&self.foxglove_task, &self.fleet_task].into_iter().flatten() {
             task.abort();
         }
     }
@@ -404,6 +408,9 @@ pub enum StartError {
     /// The Foxglove server cannot start.
     #[error(transparent)]
     Foxglove(#[from] crate::foxglove::FoxgloveError),
+    /// The fleet network cannot be joined.
+    #[error("the fleet: {0}")]
+    Fleet(#[from] pawlink_fleet::NetworkError),
     /// TLS cannot be set up with the certificate.
     #[error("TLS: {0}")]
     Tls(String),
@@ -638,6 +645,8 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         }
         None => None,
     };
+    let fleet_control = control.clone();
+    let fleet_log = event_log.clone();
     let state = std::sync::Arc::new(AppState {
         connections: connections.clone(),
         control,
@@ -669,9 +678,14 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
             (Some(identity.acceptor().map_err(StartError::Tls)?), Some(info))
         }
     };
+    let page = format!("{}://{addr}/", if tls.is_some() { "https" } else { "http" });
+    let fleet_task = match config.fleet {
+        Some(fleet) => Some(crate::fleet_member::start(fleet, fleet_control, fleet_log, page).await?),
+        None => None,
+    };
     let task = tokio::spawn(crate::connections::serve(listener, app, acceptor, connections));
     let (foxglove, foxglove_task) = foxglove.map_or((None, None), |(bound, task)| (Some(bound), Some(task)));
-    Ok(RunningServer { addr, tokens, tls, foxglove, task, foxglove_task, recorder, _backend: backend })
+    Ok(RunningServer { addr, tokens, tls, foxglove, task, foxglove_task, fleet_task, recorder, _backend: backend })
 }
 
 /// The channels of the recordings and the Foxglove server, for the robot description given

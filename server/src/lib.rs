@@ -12,6 +12,8 @@
 //! - [`event_log`] commits what happened (SQLite) and [`history`] shows it; [`recorder`]
 //!   writes each run as MCAP and [`retention`] keeps the recordings within a budget;
 //! - [`assets`] serves the embedded page and [`robot_files`] the robot description;
+//! - [`fleet_member`] joins a fleet over Zenoh (`--fleet`), and [`hub`] is the staff's page
+//!   over the whole fleet (`pawlink hub`);
 //! - [`eval`] measures the learned gestures in the simulation (`pawlink eval`).
 
 pub mod app;
@@ -22,9 +24,11 @@ pub mod connections;
 pub mod control;
 pub mod eval;
 pub mod event_log;
+pub mod fleet_member;
 pub mod foxglove;
 pub mod handover;
 pub mod history;
+pub mod hub;
 pub mod limits;
 pub mod outbox;
 pub mod pairing;

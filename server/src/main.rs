@@ -128,6 +128,27 @@ enum CliCommand {
         /// (the desktop apps, scripts) are always admitted.
         #[arg(long, value_name = "ORIGIN", requires = "foxglove")]
         foxglove_origin: Vec<String>,
+        /// Join a fleet under this name (a-z, 0-9, '-', '_'): a staff hub (`pawlink hub`) then
+        /// sees this dog and may E-STOP it, nothing else. See docs/fleet.md.
+        #[arg(long, value_name = "NAME")]
+        fleet: Option<String>,
+        #[command(flatten)]
+        zenoh: ZenohArgs,
+    },
+    /// Serve the staff's page over a fleet of dogs (each a `pawlink serve --fleet NAME`): a tile,
+    /// an E-STOP per dog and an ALL-STOP. See docs/fleet.md.
+    Hub {
+        /// Address of the staff page (loopback).
+        #[arg(long, default_value = "127.0.0.1:8070")]
+        bind: SocketAddr,
+        /// The hub's name, as each dog logs it with an E-STOP from here.
+        #[arg(long, default_value = "hub")]
+        name: String,
+        /// The staff's token (generated when left out).
+        #[arg(long)]
+        operator_token: Option<String>,
+        #[command(flatten)]
+        zenoh: ZenohArgs,
     },
     /// Evaluate a deployed gesture policy in the simulation and print its metrics.
     Eval {
@@ -209,6 +230,36 @@ enum CliCommand {
     },
 }
 
+/// Where a fleet member or the hub finds the others (Zenoh). With no endpoint given, Zenoh's
+/// multicast scouting finds them on the LAN; with endpoints, exactly those links and no multicast.
+#[derive(Debug, clap::Args)]
+struct ZenohArgs {
+    /// Connect to this Zenoh endpoint (the hub or a Zenoh router), e.g. tcp/192.168.1.20:7447;
+    /// repeatable.
+    #[arg(long, value_name = "ENDPOINT")]
+    zenoh_connect: Vec<String>,
+    /// Listen on this Zenoh endpoint, e.g. tcp/0.0.0.0:7447; repeatable.
+    #[arg(long, value_name = "ENDPOINT")]
+    zenoh_listen: Vec<String>,
+    /// A Zenoh configuration file (JSON5), read first: TLS, access control (docs/security.md).
+    #[arg(long, value_name = "FILE")]
+    zenoh_config: Option<std::path::PathBuf>,
+}
+
+impl ZenohArgs {
+    fn network(self) -> pawlink_fleet::FleetNetwork {
+        pawlink_fleet::FleetNetwork {
+            connect: self.zenoh_connect,
+            listen: self.zenoh_listen,
+            config_file: self.zenoh_config,
+        }
+    }
+
+    fn given(&self) -> bool {
+        !self.zenoh_connect.is_empty() || !self.zenoh_listen.is_empty() || self.zenoh_config.is_some()
+    }
+}
+
 /// `~/.local/state/pawlink/events.sqlite` (`$XDG_STATE_HOME/pawlink/…` where set); none
 /// without a home.
 fn default_event_log() -> Option<std::path::PathBuf> {
@@ -247,6 +298,7 @@ fn main() -> ExitCode {
         recordings_keep,
         recording_max_mb,
         foxglove,
+        fleet,
     ) = match Cli::parse().command {
         CliCommand::Serve {
             robot,
@@ -273,7 +325,23 @@ fn main() -> ExitCode {
             recording_max_mb,
             foxglove,
             foxglove_origin,
+            fleet,
+            zenoh,
         } => {
+            let fleet = match (fleet, zenoh.given()) {
+                (None, false) => None,
+                (None, true) => {
+                    eprintln!("pawlink: --zenoh-connect, --zenoh-listen and --zenoh-config need --fleet NAME");
+                    return ExitCode::FAILURE;
+                }
+                (Some(name), _) => match pawlink_fleet::DogName::new(&name) {
+                    Ok(name) => Some(pawlink_server::fleet_member::FleetConfig { name, network: zenoh.network() }),
+                    Err(e) => {
+                        eprintln!("pawlink: --fleet: {e}");
+                        return ExitCode::FAILURE;
+                    }
+                },
+            };
             let go1 = pawlink_server::Go1Config {
                 level: go1_level,
                 model: go1_model,
@@ -312,7 +380,12 @@ fn main() -> ExitCode {
                 recordings_keep,
                 recording_max_mb,
                 (foxglove, foxglove_origin),
+                fleet,
             )
+        }
+        CliCommand::Hub { bind, name, operator_token, zenoh } => {
+            let config = pawlink_server::hub::HubConfig { bind, name, operator_token, network: zenoh.network() };
+            return hub(config);
         }
         CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics, trace } => {
             let options = EvalOptions { episodes, seconds, seed, json, randomise_physics, trace };
@@ -409,6 +482,7 @@ fn main() -> ExitCode {
         foxglove_origins: std::iter::once(pawlink_server::foxglove::FOXGLOVE_WEB_ORIGIN.to_owned())
             .chain(foxglove.1)
             .collect(),
+        fleet,
     };
     let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
     let (code, recorder) = runtime.block_on(async move {
@@ -456,6 +530,40 @@ fn main() -> ExitCode {
         let _ = recorder.join();
     }
     code
+}
+
+/// `pawlink hub`: serve the staff page until killed.
+fn hub(config: pawlink_server::hub::HubConfig) -> ExitCode {
+    if config.name.is_empty()
+        || config.name.len() > pawlink_fleet::wire::MAX_WHO
+        || config.name.chars().any(char::is_control)
+    {
+        eprintln!("pawlink: --name: 1 to 64 characters, no control characters");
+        return ExitCode::FAILURE;
+    }
+    let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
+    runtime.block_on(async move {
+        let hub = match pawlink_server::hub::start(config).await {
+            Ok(hub) => hub,
+            Err(e) => {
+                eprintln!("pawlink: {e}");
+                return ExitCode::FAILURE;
+            }
+        };
+        let mut out = std::io::stdout();
+        let _ = writeln!(out, "pawlink hub listening on http://{}", hub.addr);
+        let _ = writeln!(out, "staff page: {}", hub.link());
+        let _ = out.flush();
+        let Ok(mut terminate) = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) else {
+            eprintln!("pawlink: cannot watch for SIGTERM");
+            return ExitCode::FAILURE;
+        };
+        tokio::select! {
+            _ = hub.wait() => ExitCode::FAILURE,
+            _ = tokio::signal::ctrl_c() => ExitCode::SUCCESS,
+            _ = terminate.recv() => ExitCode::SUCCESS,
+        }
+    })
 }
 
 /// `pawlink virtual-go1`: serve until killed, printing its status every `status_every`.

@@ -1,0 +1,108 @@
+// pawlink hub page: polls /fleet.json (the staff token from the link's #token=…, sent as a
+// Bearer header) and draws one tile per dog; E-STOP and ALL-STOP post to the hub, which asks
+// the dogs over the fleet network. Tests read `window.pawlinkHub`: { polls, dogs, lastError }.
+
+const token = new URLSearchParams(location.hash.slice(1)).get('token');
+const POLL_MS = 200;
+const hub = { polls: 0, dogs: [], lastError: null };
+window.pawlinkHub = hub;
+
+const el = (id) => document.getElementById(id);
+const userInput = el('user');
+userInput.value = localStorage.getItem('pawlink-hub-user') || '';
+userInput.addEventListener('change', () => localStorage.setItem('pawlink-hub-user', userInput.value.trim()));
+
+function who() {
+  return userInput.value.trim() || 'staff';
+}
+
+function problem(text) {
+  el('problem').textContent = text || '';
+  hub.lastError = text || null;
+}
+
+async function post(path) {
+  const response = await fetch(path, {
+    method: 'POST',
+    headers: { Authorization: `Bearer ${token}`, 'Content-Type': 'application/json' },
+    body: JSON.stringify({ user: who() }),
+  });
+  const text = await response.text();
+  return { ok: response.ok, status: response.status, text };
+}
+
+function battery(status) {
+  const percent = status?.health?.battery_percent;
+  return percent == null ? '—' : `${Math.round(percent)} %`;
+}
+
+function describeEvent(event) {
+  const detail = event.detail ? `: ${event.detail}` : '';
+  return `${event.t.toFixed(1)} s ${event.event}${event.motion ? ` ${event.motion}` : ''}${detail}`;
+}
+
+const tiles = new Map();
+
+function tileFor(name) {
+  let tile = tiles.get(name);
+  if (tile) return tile;
+  tile = el('tile').content.firstElementChild.cloneNode(true);
+  tile.dataset.dog = name;
+  tile.querySelector('.name').textContent = name;
+  tile.querySelector('.estop').addEventListener('click', async () => {
+    const answer = tile.querySelector('.answer');
+    answer.textContent = 'E-STOP sent…';
+    const result = await post(`/fleet/${encodeURIComponent(name)}/estop`);
+    answer.textContent = result.ok ? 'E-STOP confirmed by the dog' : `E-STOP NOT confirmed: ${result.text}`;
+  });
+  tiles.set(name, tile);
+  const names = [...tiles.keys()].sort();
+  el('tiles').replaceChildren(...names.map((n) => tiles.get(n)));
+  return tile;
+}
+
+function draw(dog) {
+  const tile = tileFor(dog.name);
+  const latest = dog.latest;
+  tile.dataset.status = dog.status;
+  tile.dataset.mode = dog.mode || '';
+  tile.querySelector('.badge').textContent = dog.status === 'live' ? 'live' : 'LOST';
+  tile.querySelector('.mode').textContent = dog.mode || '—';
+  tile.querySelector('.battery').textContent = battery(latest);
+  tile.querySelector('.link').textContent = dog.status === 'live' ? (latest?.robot_link || '—') : `silent ${dog.silent_s.toFixed(1)} s`;
+  tile.querySelector('.control').textContent = latest?.operator_connected ? 'a caregiver has control' : 'nobody has control';
+  tile.querySelector('.time').textContent = dog.t == null ? '—' : `${dog.t.toFixed(1)} s`;
+  const events = dog.events.slice(-3).map((e) => Object.assign(document.createElement('li'), { textContent: describeEvent(e) }));
+  tile.querySelector('.events').replaceChildren(...events);
+  for (const [cls, suffix] of [['.page', ''], ['.history', 'history']]) {
+    const link = tile.querySelector(cls);
+    link.hidden = !latest?.page;
+    if (latest?.page) link.href = latest.page + suffix;
+  }
+}
+
+async function poll() {
+  try {
+    const response = await fetch('/fleet.json', { headers: { Authorization: `Bearer ${token}` }, cache: 'no-store' });
+    if (!response.ok) throw new Error(`${response.status}: ${await response.text()}`);
+    const body = await response.json();
+    hub.dogs = body.dogs;
+    hub.polls += 1;
+    body.dogs.forEach(draw);
+    el('connection').textContent = `${body.dogs.length} dog(s), ${body.dogs.filter((d) => d.status === 'live').length} live`;
+    problem('');
+  } catch (e) {
+    el('connection').textContent = 'the hub does not answer';
+    problem(String(e.message || e));
+  }
+  setTimeout(poll, POLL_MS);
+}
+
+el('all-stop').addEventListener('click', async () => {
+  const result = await post('/fleet/estop');
+  problem(result.ok ? '' : `ALL-STOP not confirmed by every dog: ${result.text}`);
+  el('connection').textContent = result.ok ? 'ALL-STOP confirmed by every dog' : el('connection').textContent;
+});
+
+if (!token) problem('open the hub with the link it printed (…/#token=…)');
+else poll();
