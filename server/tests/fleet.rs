@@ -175,3 +175,109 @@ async fn a_hub_sees_three_dogs_stops_one_then_all_and_tells_lost_from_live() {
             .await;
     assert_eq!(back.len(), 3, "{back:#?}");
 }
+
+/// A care home's certificate authority and certificates from it, as PEM files in `dir`.
+struct Pki {
+    dir: std::path::PathBuf,
+}
+
+impl Pki {
+    fn new(name: &str) -> Self {
+        let dir = std::env::temp_dir().join(format!("pawlink-fleet-pki-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        Self { dir }
+    }
+
+    /// A certificate authority `ca` (its certificate in `ca.pem`) and its issuer.
+    fn authority(&self, ca: &str) -> rcgen::Issuer<'static, rcgen::KeyPair> {
+        let mut params = rcgen::CertificateParams::new(Vec::<String>::new()).unwrap();
+        params.is_ca = rcgen::IsCa::Ca(rcgen::BasicConstraints::Unconstrained);
+        params.distinguished_name.push(rcgen::DnType::CommonName, ca);
+        params.key_usages = vec![rcgen::KeyUsagePurpose::KeyCertSign, rcgen::KeyUsagePurpose::DigitalSignature];
+        let key = rcgen::KeyPair::generate().unwrap();
+        std::fs::write(self.dir.join(format!("{ca}.pem")), params.self_signed(&key).unwrap().pem()).unwrap();
+        rcgen::Issuer::new(params, key)
+    }
+
+    /// A certificate for `names`, issued by `issuer`, as `who.pem` and `who.key`.
+    fn leaf(&self, who: &str, names: &[&str], issuer: &rcgen::Issuer<'static, rcgen::KeyPair>) {
+        let mut params =
+            rcgen::CertificateParams::new(names.iter().map(|n| n.to_string()).collect::<Vec<_>>()).unwrap();
+        params.distinguished_name.push(rcgen::DnType::CommonName, who);
+        params.extended_key_usages =
+            vec![rcgen::ExtendedKeyUsagePurpose::ServerAuth, rcgen::ExtendedKeyUsagePurpose::ClientAuth];
+        let key = rcgen::KeyPair::generate().unwrap();
+        std::fs::write(self.dir.join(format!("{who}.pem")), params.signed_by(&key, issuer).unwrap().pem()).unwrap();
+        std::fs::write(self.dir.join(format!("{who}.key")), key.serialize_pem()).unwrap();
+    }
+
+    /// A Zenoh configuration file: trust `ca`, present `who`'s certificate, demand one back.
+    fn zenoh_config(&self, ca: &str, who: &str) -> std::path::PathBuf {
+        let file = |name: String| self.dir.join(name).to_string_lossy().into_owned();
+        let (cert, key) = (file(format!("{who}.pem")), file(format!("{who}.key")));
+        let config = serde_json::json!({
+            "mode": "peer",
+            "transport": { "link": { "tls": {
+                "root_ca_certificate": file(format!("{ca}.pem")),
+                "listen_certificate": cert, "listen_private_key": key,
+                "connect_certificate": cert, "connect_private_key": key,
+                "enable_mtls": true,
+            } } },
+        });
+        let path = self.dir.join(format!("{who}.json5"));
+        std::fs::write(&path, config.to_string()).unwrap();
+        path
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn with_client_certificates_only_the_care_homes_dogs_join() {
+    let pki = Pki::new("mtls");
+    let home = pki.authority("home-ca");
+    pki.leaf("hub", &["127.0.0.1", "localhost"], &home);
+    pki.leaf("lounge", &["lounge"], &home);
+    let stranger = pki.authority("stranger-ca");
+    pki.leaf("intruder", &["intruder"], &stranger);
+
+    let zenoh_port = free_port();
+    let endpoint = format!("tls/127.0.0.1:{zenoh_port}");
+    let network = FleetNetwork {
+        listen: vec![endpoint.clone()],
+        config_file: Some(pki.zenoh_config("home-ca", "hub")),
+        ..FleetNetwork::default()
+    };
+    let config = HubConfig {
+        bind: "127.0.0.1:0".parse().unwrap(),
+        name: "office".into(),
+        operator_token: Some(TOKEN.into()),
+        network,
+    };
+    let hub = pawlink_server::hub::start(config).await.expect("the hub starts");
+    let join = |name: &str, ca: &str| {
+        let network = FleetNetwork {
+            connect: vec![endpoint.clone()],
+            config_file: Some(pki.zenoh_config(ca, name)),
+            ..FleetNetwork::default()
+        };
+        ServerConfig {
+            fleet: Some(FleetConfig { name: DogName::new(name).unwrap(), network }),
+            ..ServerConfig::default()
+        }
+    };
+    // The intruder trusts the hub's authority (it can check the hub) but its own certificate
+    // comes from another: the hub refuses its link.
+    let _intruder = server_with(join("intruder", "home-ca")).await;
+    let _lounge = server_with(join("lounge", "home-ca")).await;
+    until(&hub, "the care home's dog joins over TLS", |d| is(d, "lounge", "live")).await;
+    // Two seconds more of the lounge's status: the intruder, which started first, is still unseen.
+    for _ in 0..20 {
+        let dogs = fleet(&hub).await;
+        assert!(dog(&dogs, "intruder").is_none(), "a dog without the home's certificate joined: {dogs:#?}");
+        tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+    }
+    let (status, body) = http(hub.addr, "POST", "/fleet/estop", Some(TOKEN), "").await;
+    assert_eq!(status, 200, "{body}");
+    let answers: Value = serde_json::from_str(&body).unwrap();
+    assert_eq!(answers["answers"].as_object().unwrap().keys().collect::<Vec<_>>(), ["lounge"], "{answers}");
+}
