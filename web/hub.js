@@ -99,9 +99,10 @@ async function poll() {
 }
 
 el('all-stop').addEventListener('click', async () => {
+  const answer = el('all-stop-answer');
+  answer.textContent = 'ALL-STOP sent…';
   const result = await post('/fleet/estop');
-  problem(result.ok ? '' : `ALL-STOP not confirmed by every dog: ${result.text}`);
-  el('connection').textContent = result.ok ? 'ALL-STOP confirmed by every dog' : el('connection').textContent;
+  answer.textContent = result.ok ? 'ALL-STOP confirmed by every dog' : `ALL-STOP NOT confirmed by every dog: ${result.text}`;
 });
 
 if (!token) problem('open the hub with the link it printed (…/#token=…)');

@@ -16,7 +16,7 @@ use crate::Row;
 const WINDOW: Duration = Duration::from_secs(5);
 
 /// CPU seconds (user + system) the process has used, from /proc.
-fn cpu_seconds(pid: u32, ticks_per_second: f64) -> Result<f64, String> {
+pub fn cpu_seconds(pid: u32, ticks_per_second: f64) -> Result<f64, String> {
     let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).map_err(|e| e.to_string())?;
     // Fields after the command name (which is in parentheses and may hold spaces).
     let rest = stat.rsplit_once(')').ok_or("odd /proc stat")?.1;
@@ -26,7 +26,7 @@ fn cpu_seconds(pid: u32, ticks_per_second: f64) -> Result<f64, String> {
     Ok((utime + stime) / ticks_per_second)
 }
 
-fn ticks_per_second() -> f64 {
+pub fn ticks_per_second() -> f64 {
     Command::new("getconf")
         .arg("CLK_TCK")
         .output()

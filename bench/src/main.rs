@@ -1,12 +1,13 @@
 //! `pawlink-bench`: measures the project and prints one Markdown table row per figure
 //! (`| benchmark | figure | notes |`). `cargo xtask bench` runs it and rewrites BENCHMARKS.md.
 //!
-//! Usage: `pawlink-bench --pawlink PATH --python PATH [--only NAME]` (`--only`: the benchmarks
-//! whose name contains NAME, e.g. `gesture`).
+//! Usage: `pawlink-bench --pawlink PATH --python PATH [--only NAME] [--fleet-dogs N]` (`--only`:
+//! the benchmarks whose name contains NAME, e.g. `gesture`; `--fleet-dogs`: the fleet's size, 20).
 
 mod ack;
 mod client;
 mod fanout;
+mod fleet;
 mod gestures;
 mod go1_link;
 mod latency;
@@ -16,6 +17,9 @@ mod sim_speed;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+/// How many simulated dogs the fleet benchmark runs (the 20).
+const FLEET_DOGS: usize = 20;
 
 /// One measured figure.
 pub struct Row {
@@ -40,9 +44,10 @@ fn main() -> ExitCode {
         eprintln!("usage: pawlink-bench --pawlink PATH --python PATH [--only NAME]");
         return ExitCode::FAILURE;
     };
+    let fleet_dogs = arg(&args, "--fleet-dogs").and_then(|n| n.to_string_lossy().parse().ok()).unwrap_or(FLEET_DOGS);
     let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
     let mut rows = Vec::new();
-    let steps: [(&str, Box<Measurement<'_>>); 8] = [
+    let steps: [(&str, Box<Measurement<'_>>); 9] = [
         ("simulation speed", Box::new(|| runtime.block_on(sim_speed::measure()))),
         ("command latency", Box::new(|| runtime.block_on(latency::measure()))),
         ("ack round trip", Box::new(|| runtime.block_on(ack::measure()))),
@@ -51,6 +56,7 @@ fn main() -> ExitCode {
         ("Go1 link", Box::new(go1_link::measure)),
         ("gesture rules", Box::new(gestures::measure)),
         ("policy inference", Box::new(policy::measure)),
+        ("fleet", Box::new(|| runtime.block_on(fleet::measure(&pawlink, fleet_dogs)))),
     ];
     let only = arg(&args, "--only").map(|p| p.to_string_lossy().into_owned());
     for (what, step) in steps {

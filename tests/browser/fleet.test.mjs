@@ -102,7 +102,7 @@ test('the hub page shows every dog, stops one, then all, and tells lost from liv
 
   await page.click('#all-stop');
   for (const name of NAMES) await waitTile(page, name, { mode: 'estop' }, 'stopped by ALL-STOP');
-  await page.locator('#connection', { hasText: 'ALL-STOP confirmed by every dog' }).waitFor({ timeout: 10000 });
+  await page.locator('#all-stop-answer', { hasText: 'ALL-STOP confirmed by every dog' }).waitFor({ timeout: 10000 });
 
   await stopServer(dogs.get('floor-2').server);
   await waitTile(page, 'floor-2', { status: 'lost' }, 'lost once its server stopped');
