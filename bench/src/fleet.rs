@@ -74,8 +74,9 @@ async fn follow(addr: String, latest: Arc<Mutex<f64>>) -> Result<(), String> {
     let (mut ws, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/ws")).await.map_err(|e| e.to_string())?;
     ws.send(Message::Text(r#"{"type":"hello","role":"viewer"}"#.into())).await.map_err(|e| e.to_string())?;
     tokio::spawn(async move {
-        while let Some(Ok(Message::Text(text))) = ws.next().await {
-            if let Ok(state) = serde_json::from_str::<Value>(text.as_str())
+        while let Some(Ok(frame)) = ws.next().await {
+            if let Message::Text(text) = frame
+                && let Ok(state) = serde_json::from_str::<Value>(text.as_str())
                 && state["type"] == "state"
                 && let Some(t) = state["t"].as_f64()
             {
