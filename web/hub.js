@@ -1,8 +1,12 @@
-// pawlink hub page: polls /fleet.json (the staff token from the link's #token=…, sent as a
-// Bearer header) and draws one tile per dog; E-STOP and ALL-STOP post to the hub, which asks
-// the dogs over the fleet network. Tests read `window.pawlinkHub`: { polls, dogs, lastError }.
+// pawlink hub page: polls /fleet.json (with the staff token from the link's #token=…, or in
+// LAN mode the token this browser paired for, sent as a Bearer header) and draws one tile per
+// dog; E-STOP and ALL-STOP post to the hub, which asks the dogs over the fleet network. The
+// staff page shows the pairing code other browsers enter. Tests read `window.pawlinkHub`:
+// { polls, dogs, lastError }.
 
-const token = new URLSearchParams(location.hash.slice(1)).get('token');
+const PAIRED = 'pawlink.hub-pairing';
+const staffToken = new URLSearchParams(location.hash.slice(1)).get('token');
+let token = staffToken || localStorage.getItem(PAIRED);
 const POLL_MS = 200;
 const hub = { polls: 0, dogs: [], lastError: null };
 window.pawlinkHub = hub;
@@ -81,9 +85,62 @@ function draw(dog) {
   }
 }
 
+// In LAN mode, a browser without the staff link pairs once with the code the staff page shows.
+function askForPairing(why) {
+  localStorage.removeItem(PAIRED);
+  token = null;
+  const form = el('pairing-form');
+  form.hidden = false;
+  el('pairing-message').textContent = why || '';
+  el('connection').textContent = 'not paired';
+}
+
+el('pairing-form').addEventListener('submit', async (event) => {
+  event.preventDefault();
+  const response = await fetch('/pair', {
+    method: 'POST',
+    headers: { 'Content-Type': 'application/json' },
+    body: JSON.stringify({ code: el('pairing-input').value }),
+  });
+  if (!response.ok) {
+    el('pairing-message').textContent = await response.text();
+    return;
+  }
+  token = (await response.json()).token;
+  localStorage.setItem(PAIRED, token);
+  el('pairing-form').hidden = true;
+  poll();
+});
+
+// The staff page shows the current pairing code (LAN mode only: 404 otherwise).
+async function showPairingCode() {
+  try {
+    const response = await fetch('/fleet/pairing', { headers: { Authorization: `Bearer ${staffToken}` }, cache: 'no-store' });
+    const pill = el('pairing-code');
+    if (response.status === 404) {
+      pill.hidden = true;
+      return;
+    }
+    if (response.ok) {
+      const { code, expires_in_s: left } = await response.json();
+      pill.hidden = false;
+      pill.textContent = `Pairing code ${code.slice(0, 3)} ${code.slice(3)}`;
+      pill.title = `Another browser enters this code once to watch and stop the dogs. It changes after each use and in ${Math.round(left / 60)} min.`;
+    }
+  } catch (e) {
+    // The poll reports an unreachable hub.
+  }
+  setTimeout(showPairingCode, 5000);
+}
+
 async function poll() {
+  if (!token) return;
   try {
     const response = await fetch('/fleet.json', { headers: { Authorization: `Bearer ${token}` }, cache: 'no-store' });
+    if (response.status === 401 && !staffToken) {
+      askForPairing('This browser\'s pairing is no longer valid (the hub restarted?): pair again.');
+      return;
+    }
     if (!response.ok) throw new Error(`${response.status}: ${await response.text()}`);
     const body = await response.json();
     hub.dogs = body.dogs;
@@ -105,5 +162,14 @@ el('all-stop').addEventListener('click', async () => {
   answer.textContent = result.ok ? 'ALL-STOP confirmed by every dog' : `ALL-STOP NOT confirmed by every dog: ${result.text}`;
 });
 
-if (!token) problem('open the hub with the link it printed (…/#token=…)');
-else poll();
+// Without a token: a hub in LAN mode asks this browser to pair; one on loopback wants its link.
+async function start() {
+  if (staffToken) showPairingCode();
+  if (token) return poll();
+  const response = await fetch('/fleet.json', { cache: 'no-store' });
+  const why = await response.text();
+  if (why.startsWith('pair this browser')) askForPairing('');
+  else problem('open the hub with the link it printed (…/#token=…)');
+}
+
+start();

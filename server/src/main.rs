@@ -147,6 +147,13 @@ enum CliCommand {
         /// The staff's token (generated when left out).
         #[arg(long)]
         operator_token: Option<String>,
+        /// Serve other machines: HTTPS, and every other browser pairs with the code on the staff
+        /// page (as `serve --lan`).
+        #[arg(long)]
+        lan: bool,
+        /// With `--lan`: where the hub's certificate is kept (default ~/.local/state/pawlink/hub-tls).
+        #[arg(long, requires = "lan")]
+        tls_dir: Option<std::path::PathBuf>,
         #[command(flatten)]
         zenoh: ZenohArgs,
     },
@@ -383,8 +390,17 @@ fn main() -> ExitCode {
                 fleet,
             )
         }
-        CliCommand::Hub { bind, name, operator_token, zenoh } => {
-            let config = pawlink_server::hub::HubConfig { bind, name, operator_token, network: zenoh.network() };
+        CliCommand::Hub { bind, name, operator_token, lan, tls_dir, zenoh } => {
+            let hub_tls_dir = || default_event_log().and_then(|log| log.parent().map(|dir| dir.join("hub-tls")));
+            let lan = match (lan, tls_dir.or_else(hub_tls_dir)) {
+                (false, _) => None,
+                (true, Some(tls_dir)) => Some(pawlink_server::app::LanConfig { tls_dir }),
+                (true, None) => {
+                    eprintln!("pawlink: --lan needs --tls-dir (there is no home folder to keep the certificate in)");
+                    return ExitCode::FAILURE;
+                }
+            };
+            let config = pawlink_server::hub::HubConfig { bind, lan, name, operator_token, network: zenoh.network() };
             return hub(config);
         }
         CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics, trace } => {
@@ -551,8 +567,14 @@ fn hub(config: pawlink_server::hub::HubConfig) -> ExitCode {
             }
         };
         let mut out = std::io::stdout();
-        let _ = writeln!(out, "pawlink hub listening on http://{}", hub.addr);
+        let scheme = if hub.tls.is_some() { "https" } else { "http" };
+        let _ = writeln!(out, "pawlink hub listening on {scheme}://{}", hub.addr);
         let _ = writeln!(out, "staff page: {}", hub.link());
+        if let Some(tls) = &hub.tls {
+            let _ = writeln!(out, "certificate SHA-256: {}", tls.fingerprint);
+            let _ = writeln!(out, "public key SHA-256 (base64): {}", tls.spki_sha256);
+            let _ = writeln!(out, "other browsers pair with the code shown on the staff page");
+        }
         let _ = out.flush();
         let Ok(mut terminate) = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) else {
             eprintln!("pawlink: cannot watch for SIGTERM");

@@ -93,6 +93,7 @@ async fn a_hub_sees_three_dogs_stops_one_then_all_and_tells_lost_from_live() {
     let network = FleetNetwork { listen: vec![format!("tcp/127.0.0.1:{zenoh_port}")], ..FleetNetwork::default() };
     let config = HubConfig {
         bind: "127.0.0.1:0".parse().unwrap(),
+        lan: None,
         name: "office".into(),
         operator_token: Some(TOKEN.into()),
         network,
@@ -249,6 +250,7 @@ async fn with_client_certificates_only_the_care_homes_dogs_join() {
     };
     let config = HubConfig {
         bind: "127.0.0.1:0".parse().unwrap(),
+        lan: None,
         name: "office".into(),
         operator_token: Some(TOKEN.into()),
         network,
@@ -280,4 +282,26 @@ async fn with_client_certificates_only_the_care_homes_dogs_join() {
     assert_eq!(status, 200, "{body}");
     let answers: Value = serde_json::from_str(&body).unwrap();
     assert_eq!(answers["answers"].as_object().unwrap().keys().collect::<Vec<_>>(), ["lounge"], "{answers}");
+}
+
+#[tokio::test]
+async fn a_hub_off_loopback_needs_lan_mode() {
+    let config = HubConfig {
+        bind: "0.0.0.0:0".parse().unwrap(),
+        lan: None,
+        name: "office".into(),
+        operator_token: None,
+        network: FleetNetwork { listen: vec!["tcp/127.0.0.1:0".into()], ..FleetNetwork::default() },
+    };
+    let error = pawlink_server::hub::start(config).await.err().expect("refused");
+    assert!(error.to_string().contains("--lan"), "{error}");
+    let weak = HubConfig {
+        bind: "127.0.0.1:0".parse().unwrap(),
+        lan: None,
+        name: "office".into(),
+        operator_token: Some("secret".into()),
+        network: FleetNetwork { listen: vec!["tcp/127.0.0.1:0".into()], ..FleetNetwork::default() },
+    };
+    let error = pawlink_server::hub::start(weak).await.err().expect("refused");
+    assert!(error.to_string().contains("too weak"), "{error}");
 }

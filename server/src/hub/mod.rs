@@ -2,6 +2,10 @@
 //! roster ([`pawlink_fleet::roster`]) and serves one page with a tile per dog, an E-STOP per
 //! dog and an ALL-STOP, and the same as JSON for scripts ([`routes`]). The hub drives nothing:
 //! each E-STOP is a request the dog's own arbiter carries out.
+//!
+//! On loopback the staff link's token is all there is. With `--lan` the hub follows `serve
+//! --lan`'s rules: HTTPS with a certificate made once and kept, and every other browser pairs
+//! with the six-digit code that the staff page (opened with the token link) shows.
 
 pub mod routes;
 
@@ -15,8 +19,10 @@ use tokio::task::JoinHandle;
 /// How a hub starts.
 #[derive(Debug, Clone)]
 pub struct HubConfig {
-    /// The page's address. Loopback only for now (see [`HubError::NotLoopback`]).
+    /// The page's address: loopback, or any with [`HubConfig::lan`].
     pub bind: SocketAddr,
+    /// LAN mode: HTTPS and pairing (`--lan`).
+    pub lan: Option<crate::app::LanConfig>,
     /// The hub's name, as dogs log it with each E-STOP.
     pub name: String,
     /// The staff's token (`--operator-token`); one is generated when `None`.
@@ -28,12 +34,15 @@ pub struct HubConfig {
 /// Why a hub did not start.
 #[derive(Debug, thiserror::Error)]
 pub enum HubError {
-    /// The hub's LAN mode (HTTPS and pairing, as `serve --lan`) is not built yet.
-    #[error(
-        "the hub serves loopback addresses only for now ({0} is not one): reach it from another machine \
-         through an SSH tunnel (ssh -L 8070:127.0.0.1:8070 staff-office)"
-    )]
+    /// Off loopback without `--lan`: no page without HTTPS and pairing.
+    #[error("{0} is not a loopback address: serve other machines with --lan (HTTPS and pairing)")]
     NotLoopback(SocketAddr),
+    /// The LAN mode's certificate cannot be made or read.
+    #[error(transparent)]
+    Certificate(#[from] crate::tls::TlsError),
+    /// TLS cannot be set up with the certificate.
+    #[error("TLS: {0}")]
+    Tls(String),
     /// The token is too weak.
     #[error("{0}")]
     WeakToken(String),
@@ -56,6 +65,8 @@ pub struct HubState {
     pub roster: Roster,
     /// The staff's token.
     pub token: String,
+    /// In LAN mode, the other browsers' pairings.
+    pub pairing: Option<crate::pairing::Pairing>,
 }
 
 /// A running hub.
@@ -64,13 +75,16 @@ pub struct RunningHub {
     pub addr: SocketAddr,
     /// The staff's token.
     pub token: String,
+    /// In LAN mode, what identifies its certificate.
+    pub tls: Option<crate::app::TlsInfo>,
     task: JoinHandle<()>,
 }
 
 impl RunningHub {
     /// The link that opens the staff page.
     pub fn link(&self) -> String {
-        format!("http://{}/#token={}", self.addr, self.token)
+        let scheme = if self.tls.is_some() { "https" } else { "http" };
+        format!("{scheme}://{}/#token={}", self.addr, self.token)
     }
 
     /// Run until the listener fails.
@@ -87,7 +101,7 @@ impl Drop for RunningHub {
 
 /// Start a hub: join the fleet, then serve the page.
 pub async fn start(config: HubConfig) -> Result<RunningHub, HubError> {
-    if !config.bind.ip().is_loopback() {
+    if config.lan.is_none() && !config.bind.ip().is_loopback() {
         return Err(HubError::NotLoopback(config.bind));
     }
     if let Some(token) = &config.operator_token {
@@ -99,8 +113,22 @@ pub async fn start(config: HubConfig) -> Result<RunningHub, HubError> {
         .await
         .map_err(|source| HubError::Bind { addr: config.bind, source })?;
     let addr = listener.local_addr().map_err(|source| HubError::Bind { addr: config.bind, source })?;
-    let state = Arc::new(HubState { roster, token: token.clone() });
+    let (acceptor, tls) = match &config.lan {
+        None => (None, None),
+        Some(lan) => {
+            let names = vec!["localhost".to_owned(), addr.ip().to_string()];
+            let identity = crate::tls::Identity::load_or_create(&lan.tls_dir, &names)?;
+            let info = crate::app::TlsInfo {
+                fingerprint: identity.fingerprint.clone(),
+                spki_sha256: identity.spki_sha256.clone(),
+            };
+            (Some(identity.acceptor().map_err(HubError::Tls)?), Some(info))
+        }
+    };
+    let pairing = config.lan.as_ref().map(|_| crate::pairing::Pairing::default());
+    let state = Arc::new(HubState { roster, token: token.clone(), pairing });
     let connections = crate::connections::Connections::new(crate::connections::raise_descriptor_limit());
-    let task = tokio::spawn(crate::connections::serve(listener, routes::router(state), None, connections));
-    Ok(RunningHub { addr, token, task })
+    let router = routes::router(state, addr.port());
+    let task = tokio::spawn(crate::connections::serve(listener, router, acceptor, connections));
+    Ok(RunningHub { addr, token, tls, task })
 }
