@@ -374,6 +374,7 @@ impl Driver {
             last_command_latency: self.latency,
             link: if self.connecting() { LinkState::Connecting } else { self.link.state() },
             link_note: self.link.note(now, self.config.robot, c),
+            reported_model: self.app.as_ref().and_then(AppClient::firmware).map(|f| f.model.product_name()),
             ..RobotSnapshot::default()
         };
         if let (BrokerState::Connecting(why), Some(at)) = (&broker, self.config.app_broker) {

@@ -261,6 +261,16 @@ impl Model {
         }
     }
 
+    /// The product's name, for people (`Go1 Pro`).
+    pub fn product_name(self) -> String {
+        match self {
+            Model::Air => "Go1 Air".into(),
+            Model::Pro => "Go1 Pro".into(),
+            Model::Edu => "Go1 EDU".into(),
+            Model::Other(b) => format!("Go1 (model byte {b})"),
+        }
+    }
+
     /// The model a byte names.
     pub fn from_byte(byte: u8) -> Model {
         match byte {

@@ -101,6 +101,9 @@ pub struct RobotSnapshot {
     pub link: LinkState,
     /// While connecting: what the link is waiting for, for people.
     pub link_note: Option<String>,
+    /// The model the robot says it is (a consumer Go1's `firmware/version`: `Go1 Pro`), where
+    /// it says.
+    pub reported_model: Option<String>,
 }
 
 /// The server's end of a running backend.

@@ -160,6 +160,8 @@ struct Actor {
     log: Option<Arc<EventLog>>,
     /// Why this run's recording stopped, once it has.
     recording_failure: Option<String>,
+    /// Whether the log was told that the robot says it is another model than it was started as.
+    model_warned: bool,
 }
 
 /// Start the control actor for `robot`; its events also go to `log`.
@@ -176,6 +178,7 @@ pub fn spawn(arbiter: Arbiter, robot: RobotLink, robot_name: &str, log: Option<A
         operator: None,
         log,
         recording_failure: None,
+        model_warned: false,
     };
     tokio::spawn(actor.run(inbox));
     ControlHandle { requests, updates }
@@ -292,7 +295,7 @@ impl Actor {
                 foot_target_body: g.foot_target_body,
             }),
             operator_connected: self.operator.is_some(),
-            robot: self.robot_name.clone(),
+            robot: self.robot_label(),
             command_latency_ms: self.snapshot.last_command_latency.map(|d| d.as_secs_f64() * 1e3),
             health: self.snapshot.health,
             robot_link: self.snapshot.link,
@@ -300,6 +303,25 @@ impl Actor {
             recording_failure: self.recording_failure.clone(),
         }));
         self.broadcast(UpdateKind::State, self.snapshot.t, &state);
+    }
+
+    /// The backend's name as the pages show it: the name it was started as, or, where the robot
+    /// says it is another model (a Go1 Air started as `--go1-model pro`), what it says, with the
+    /// mismatch (and a warning in the log, once).
+    fn robot_label(&mut self) -> String {
+        match &self.snapshot.reported_model {
+            Some(model) if !self.robot_name.starts_with(model.as_str()) => {
+                if !self.model_warned {
+                    self.model_warned = true;
+                    tracing::warn!(
+                        "the robot says it is a {model}, but pawlink was started for a {}: check --go1-model",
+                        self.robot_name
+                    );
+                }
+                format!("{model} (says the dog; started as {})", self.robot_name)
+            }
+            _ => self.robot_name.clone(),
+        }
     }
 
     fn carry_out(&mut self, decision: Decision, received_at: Instant) {

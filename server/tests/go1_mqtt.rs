@@ -18,11 +18,12 @@ use pawlink_virtual_go1::{VirtualConfig, VirtualGo1};
 use tokio::net::{TcpListener, TcpStream};
 
 fn virtual_pro() -> VirtualGo1 {
-    let app_link = AppLinkConfig {
-        listen: "127.0.0.1:0".parse().unwrap(),
-        model: Model::Pro,
-        stick_timeout: Duration::from_millis(500),
-    };
+    virtual_consumer(Model::Pro)
+}
+
+fn virtual_consumer(model: Model) -> VirtualGo1 {
+    let app_link =
+        AppLinkConfig { listen: "127.0.0.1:0".parse().unwrap(), model, stick_timeout: Duration::from_millis(500) };
     VirtualGo1::spawn(VirtualConfig { app_link: Some(app_link), ..VirtualConfig::default() }).unwrap()
 }
 
@@ -154,4 +155,22 @@ async fn joint_mode_is_refused_for_a_consumer_go1_before_anything_starts() {
     };
     let error = pawlink_server::start(config).await.err().expect("a consumer Go1 has no joint mode");
     assert!(error.to_string().contains("no joint mode"), "{error}");
+}
+
+#[tokio::test]
+async fn the_page_shows_the_model_the_dog_reports_when_it_is_not_the_one_started_for() {
+    let robot = virtual_consumer(Model::Air);
+    let server = serve_pro(&robot, robot.mqtt_addr().unwrap()).await;
+    let mut op = Client::operator(&server).await;
+    op.link_up().await;
+    // firmware/version comes at 1 Hz: within two seconds of robot time the page has the dog's word.
+    let (state, told) = op.until(2.0, |s| s["robot"] != "Go1 Pro (MQTT)").await;
+    assert!(told, "the dog's firmware/version never changed what the page shows: {state}");
+    assert_eq!(state["robot"], "Go1 Air (says the dog; started as Go1 Pro (MQTT))");
+    let robot = virtual_pro();
+    let server = serve_pro(&robot, robot.mqtt_addr().unwrap()).await;
+    let mut op = Client::operator(&server).await;
+    op.link_up().await;
+    let (state, changed) = op.until(2.0, |s| s["robot"] != "Go1 Pro (MQTT)").await;
+    assert!(!changed, "a Pro that says it is a Pro is shown as started: {state}");
 }

@@ -261,6 +261,7 @@ impl SimulatedGo1 {
             // The simulation runs in the server's process: its link is always up.
             link: pawlink_robot::LinkState::Up,
             link_note: None,
+            reported_model: None,
         }
     }
 }
