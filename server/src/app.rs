@@ -447,7 +447,7 @@ const CSP: &str = "default-src 'self'; connect-src 'self'; img-src 'self' data: 
 
 /// Add the security headers every answer carries; an answer that brings its own policy and
 /// framing rule (the Face Mesh frame) keeps them.
-async fn security_headers(mut response: axum::response::Response) -> axum::response::Response {
+pub(crate) async fn security_headers(mut response: axum::response::Response) -> axum::response::Response {
     let headers = response.headers_mut();
     headers.entry(header::CONTENT_SECURITY_POLICY).or_insert(HeaderValue::from_static(CSP));
     headers.insert(header::X_CONTENT_TYPE_OPTIONS, HeaderValue::from_static("nosniff"));

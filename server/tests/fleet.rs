@@ -111,6 +111,22 @@ async fn a_hub_sees_three_dogs_stops_one_then_all_and_tells_lost_from_live() {
     assert_eq!(lounge["latest"]["page"], format!("http://{}/", dogs[0].addr));
     assert!(lounge["t"].as_f64().unwrap() > 0.0);
 
+    // The page carries serve's security headers.
+    let page = {
+        let addr = hub.addr;
+        tokio::task::spawn_blocking(move || {
+            let mut stream = std::net::TcpStream::connect(addr).unwrap();
+            write!(stream, "GET / HTTP/1.0\r\nHost: {addr}\r\n\r\n").unwrap();
+            let mut answer = String::new();
+            stream.read_to_string(&mut answer).unwrap();
+            answer.to_ascii_lowercase()
+        })
+        .await
+        .unwrap()
+    };
+    assert!(page.contains("content-security-policy: default-src 'self'"), "{page}");
+    assert!(page.contains("x-frame-options: deny") && page.contains("x-content-type-options: nosniff"), "{page}");
+
     // Without the token, with a bad body or a bad name: refused, nothing stops.
     assert_eq!(http(hub.addr, "GET", "/fleet.json", None, "").await.0, 401);
     assert_eq!(http(hub.addr, "POST", "/fleet/estop", Some("wrong"), "").await.0, 401);

@@ -87,6 +87,8 @@ test('the hub page shows every dog, stops one, then all, and tells lost from liv
   await page.goto(hubLink);
   for (const name of NAMES) await waitTile(page, name, { status: 'live' }, 'live');
   assert.deepEqual(await page.$$eval('.tile', (tiles) => tiles.map((t) => t.dataset.dog)), NAMES, 'one tile per dog, by name');
+  const red = await page.$eval('#all-stop', (b) => getComputedStyle(b).backgroundColor);
+  assert.equal(red, 'rgb(196, 0, 0)', 'the style sheet loads under the page\'s Content-Security-Policy');
   const lounge = page.locator(tile('lounge'));
   assert.equal(await lounge.locator('a.page').getAttribute('href'), dogs.get('lounge').page, 'the tile links the dog\'s own page');
   assert.equal(await lounge.locator('a.history').getAttribute('href'), `${dogs.get('lounge').page}history`);

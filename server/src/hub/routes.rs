@@ -2,7 +2,9 @@
 //! uses. Every fleet route wants the staff token — or, in LAN mode, a paired browser's — as
 //! `Authorization: Bearer …` (never in the URL); a page from another origin cannot send that
 //! header without a CORS grant, which the hub never gives. `Host` must name the hub as `serve`'s
-//! must ([`crate::limits::host_allowed`]: DNS rebinding).
+//! must ([`crate::limits::host_allowed`]: DNS rebinding). Every answer carries `serve`'s
+//! security headers (a Content-Security-Policy of the hub's own origin only, `nosniff`,
+//! `no-referrer`, no framing).
 
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
@@ -20,6 +22,7 @@ use super::HubState;
 
 const PAGE: &[u8] = include_bytes!("../../../web/hub.html");
 const SCRIPT: &[u8] = include_bytes!("../../../web/hub.js");
+const STYLE: &[u8] = include_bytes!("../../../web/hub.css");
 
 /// The longest request body the hub reads (an E-STOP's `{"user": …}`), bytes.
 const MAX_BODY: usize = 1024;
@@ -29,6 +32,7 @@ pub fn router(state: Arc<HubState>, port: u16) -> Router {
     Router::new()
         .route("/", get(|| async { page("text/html; charset=utf-8", PAGE) }))
         .route("/hub.js", get(|| async { page("text/javascript; charset=utf-8", SCRIPT) }))
+        .route("/hub.css", get(|| async { page("text/css; charset=utf-8", STYLE) }))
         .route("/fleet.json", get(fleet))
         .route("/fleet/estop", post(estop_all))
         .route("/fleet/{name}/estop", post(estop_one))
@@ -36,6 +40,7 @@ pub fn router(state: Arc<HubState>, port: u16) -> Router {
         .route("/pair", post(pair))
         .layer(axum::extract::DefaultBodyLimit::max(MAX_BODY))
         .layer(axum::middleware::from_fn_with_state(port, check_host))
+        .layer(axum::middleware::map_response(crate::app::security_headers))
         .with_state(state)
 }
 
