@@ -133,6 +133,62 @@ async function showPairingCode() {
   setTimeout(showPairingCode, 5000);
 }
 
+// The tiles' small 3D views: one shared renderer (the 3D viewer's wasm, as on the dog's page;
+// a browser allows only some 16 WebGL contexts a page) draws each dog's pose in turn, twice a
+// second, and each tile copies it into its own canvas. Only the pose is drawn (the overlays are
+// off), so the state given to the viewer carries the status's pose and zeros elsewhere.
+const VIEW = { width: 320, height: 180, everyMs: 500 };
+let renderer = null;
+hub.views = 0;
+
+function stateLine(status) {
+  const zero3 = [0, 0, 0];
+  const zero12 = new Array(12).fill(0);
+  return JSON.stringify({
+    type: 'state', t: status.t, mode: status.mode, motion: status.motion, speed: 0,
+    base: { pos: status.base_pos, quat: status.base_quat, rpy: zero3, vel: zero3, gyro: zero3 },
+    joints: { q: status.q, dq: zero12, tau: zero12 },
+    foot_force: [0, 0, 0, 0], feet: new Array(4).fill({ pos_body: zero3, height: 0 }), gesture: null,
+    operator_connected: status.operator_connected, robot: status.robot, command_latency_ms: null,
+    health: status.health, robot_link: status.robot_link,
+  });
+}
+
+function drawViews() {
+  for (const dog of hub.dogs) {
+    const tile = tiles.get(dog.name);
+    if (!tile || !dog.latest || dog.status !== 'live') continue;
+    try {
+      renderer.viewer.loadReplay(stateLine(dog.latest));
+      renderer.viewer.setReplayPaused(true);
+      renderer.viewer.frame(performance.now());
+      tile.querySelector('canvas.view').getContext('2d').drawImage(renderer.canvas, 0, 0);
+      hub.views += 1;
+    } catch (e) {
+      hub.viewError = String(e);
+    }
+  }
+}
+
+async function startViews() {
+  try {
+    const { default: init, Viewer } = await import('/assets/viz/pawlink_viz.js');
+    await init();
+    const urdf = await (await fetch('/robot/description.urdf')).text();
+    const canvas = document.createElement('canvas');
+    canvas.width = VIEW.width;
+    canvas.height = VIEW.height;
+    const viewer = await Viewer.create(canvas, VIEW.width, VIEW.height, urdf, 'webgl2');
+    for (const overlay of ['forces', 'support', 'cop', 'target']) viewer.setOverlay(overlay, false);
+    viewer.setFollow(true);
+    renderer = { canvas, viewer };
+    setInterval(drawViews, VIEW.everyMs);
+  } catch (e) {
+    // Without the viewer's files (a checkout not set up) the tiles show no 3D view.
+    hub.viewError = String(e);
+  }
+}
+
 async function poll() {
   if (!token) return;
   try {
@@ -164,6 +220,7 @@ el('all-stop').addEventListener('click', async () => {
 
 // Without a token: a hub in LAN mode asks this browser to pair; one on loopback wants its link.
 async function start() {
+  startViews();
   if (staffToken) showPairingCode();
   if (token) return poll();
   const response = await fetch('/fleet.json', { cache: 'no-store' });

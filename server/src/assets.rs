@@ -141,7 +141,7 @@ pub fn find_static_dir() -> Option<std::path::PathBuf> {
     candidates.into_iter().find(|c| c.is_dir()).and_then(|c| c.canonicalize().ok())
 }
 
-fn content_type(path: &str) -> &'static str {
+pub(crate) fn content_type(path: &str) -> &'static str {
     match path.rsplit('.').next() {
         Some("js" | "mjs") => "text/javascript; charset=utf-8",
         Some("wasm") => "application/wasm",

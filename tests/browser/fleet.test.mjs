@@ -87,6 +87,16 @@ test('the hub page shows every dog, stops one, then all, and tells lost from liv
   await page.goto(hubLink);
   for (const name of NAMES) await waitTile(page, name, { status: 'live' }, 'live');
   assert.deepEqual(await page.$$eval('.tile', (tiles) => tiles.map((t) => t.dataset.dog)), NAMES, 'one tile per dog, by name');
+  // Each tile draws its dog from the shared 3D viewer: not a blank canvas.
+  await page.waitForFunction(() => window.pawlinkHub.views >= 3, null, { timeout: 30000 })
+    .catch(async (e) => { throw new Error(`no 3D views drawn (${await page.evaluate(() => window.pawlinkHub.viewError)}): ${e.message}`); });
+  const colours = await page.$eval(`${tile('lounge')} canvas.view`, (c) => {
+    const { data } = c.getContext('2d').getImageData(0, 0, c.width, c.height);
+    const seen = new Set();
+    for (let i = 0; i < data.length; i += 4 * 97) seen.add(`${data[i]},${data[i + 1]},${data[i + 2]},${data[i + 3]}`);
+    return seen.size;
+  });
+  assert.ok(colours > 5, `the lounge's 3D view shows a dog (${colours} colours sampled)`);
   const red = await page.$eval('#all-stop', (b) => getComputedStyle(b).backgroundColor);
   assert.equal(red, 'rgb(196, 0, 0)', 'the style sheet loads under the page\'s Content-Security-Policy');
   const lounge = page.locator(tile('lounge'));

@@ -67,6 +67,9 @@ pub struct HubState {
     pub token: String,
     /// In LAN mode, the other browsers' pairings.
     pub pairing: Option<crate::pairing::Pairing>,
+    /// The generated assets (`static/`), for the tiles' 3D view (`viz/`); none in a checkout
+    /// not set up.
+    pub static_dir: Option<std::path::PathBuf>,
 }
 
 /// A running hub.
@@ -126,7 +129,8 @@ pub async fn start(config: HubConfig) -> Result<RunningHub, HubError> {
         }
     };
     let pairing = config.lan.as_ref().map(|_| crate::pairing::Pairing::default());
-    let state = Arc::new(HubState { roster, token: token.clone(), pairing });
+    let static_dir = crate::assets::find_static_dir();
+    let state = Arc::new(HubState { roster, token: token.clone(), pairing, static_dir });
     let connections = crate::connections::Connections::new(crate::connections::raise_descriptor_limit());
     let router = routes::router(state, addr.port());
     let task = tokio::spawn(crate::connections::serve(listener, router, acceptor, connections));
