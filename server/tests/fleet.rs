@@ -77,6 +77,18 @@ fn temp_log(name: &str) -> std::path::PathBuf {
     dir.join("events.sqlite")
 }
 
+/// A hub "office" on a loopback port with the tests' token, on `network`.
+async fn hub_on(network: FleetNetwork) -> RunningHub {
+    let config = HubConfig {
+        bind: "127.0.0.1:0".parse().unwrap(),
+        lan: None,
+        name: "office".into(),
+        operator_token: Some(TOKEN.into()),
+        network,
+    };
+    pawlink_server::hub::start(config).await.expect("the hub starts")
+}
+
 async fn dog_server(name: &str, zenoh_port: u16) -> RunningServer {
     let network = FleetNetwork { connect: vec![format!("tcp/127.0.0.1:{zenoh_port}")], ..FleetNetwork::default() };
     let config = ServerConfig {
@@ -90,15 +102,8 @@ async fn dog_server(name: &str, zenoh_port: u16) -> RunningServer {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_hub_sees_three_dogs_stops_one_then_all_and_tells_lost_from_live() {
     let zenoh_port = free_port();
-    let network = FleetNetwork { listen: vec![format!("tcp/127.0.0.1:{zenoh_port}")], ..FleetNetwork::default() };
-    let config = HubConfig {
-        bind: "127.0.0.1:0".parse().unwrap(),
-        lan: None,
-        name: "office".into(),
-        operator_token: Some(TOKEN.into()),
-        network,
-    };
-    let hub = pawlink_server::hub::start(config).await.expect("the hub starts");
+    let hub =
+        hub_on(FleetNetwork { listen: vec![format!("tcp/127.0.0.1:{zenoh_port}")], ..FleetNetwork::default() }).await;
     let mut dogs = Vec::new();
     for name in ["lounge", "floor-1", "floor-2"] {
         dogs.push(dog_server(name, zenoh_port).await);
@@ -259,19 +264,12 @@ async fn with_client_certificates_only_the_care_homes_dogs_join() {
 
     let zenoh_port = free_port();
     let endpoint = format!("tls/127.0.0.1:{zenoh_port}");
-    let network = FleetNetwork {
+    let hub = hub_on(FleetNetwork {
         listen: vec![endpoint.clone()],
         config_file: Some(pki.zenoh_config("home-ca", "hub")),
         ..FleetNetwork::default()
-    };
-    let config = HubConfig {
-        bind: "127.0.0.1:0".parse().unwrap(),
-        lan: None,
-        name: "office".into(),
-        operator_token: Some(TOKEN.into()),
-        network,
-    };
-    let hub = pawlink_server::hub::start(config).await.expect("the hub starts");
+    })
+    .await;
     let join = |name: &str, ca: &str| {
         let network = FleetNetwork {
             connect: vec![endpoint.clone()],

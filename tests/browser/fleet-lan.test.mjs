@@ -6,12 +6,11 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
 import { mkdtempSync } from 'node:fs';
-import { createServer } from 'node:net';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { createInterface } from 'node:readline';
 import { chromium } from 'playwright-core';
-import { CHROMIUM, closeContexts, startServer, stopServer } from './harness.mjs';
+import { CHROMIUM, closeContexts, freePort, startServer, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 const SKIP = process.env.PAWLINK_SERVE_ARGS ? 'the fleet test runs on simulated dogs only (the sim run has it)' : false;
@@ -19,17 +18,6 @@ let hub;
 let found = {};
 let dog;
 let browser;
-
-function freePort() {
-  return new Promise((resolve, reject) => {
-    const probe = createServer();
-    probe.on('error', reject);
-    probe.listen(0, '127.0.0.1', () => {
-      const { port } = probe.address();
-      probe.close(() => resolve(port));
-    });
-  });
-}
 
 function startLanHub(zenoh) {
   const tlsDir = mkdtempSync(join(tmpdir(), 'pawlink-hub-tls-'));

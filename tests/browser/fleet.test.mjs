@@ -5,9 +5,8 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
-import { createServer } from 'node:net';
 import { createInterface } from 'node:readline';
-import { closeContexts, launchChromium, originOnlyContext, startServer, stopServer } from './harness.mjs';
+import { closeContexts, freePort, launchChromium, originOnlyContext, startServer, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 // The fleet runs simulated dogs; the runs against a virtual Go1 change nothing here.
@@ -18,17 +17,6 @@ let hubLink;
 let zenoh;
 const dogs = new Map();
 let browser;
-
-function freePort() {
-  return new Promise((resolve, reject) => {
-    const probe = createServer();
-    probe.on('error', reject);
-    probe.listen(0, '127.0.0.1', () => {
-      const { port } = probe.address();
-      probe.close(() => resolve(port));
-    });
-  });
-}
 
 function startHub(port) {
   return new Promise((resolve, reject) => {

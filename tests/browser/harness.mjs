@@ -1,6 +1,7 @@
 // What every browser test (and the browser benchmark) needs: the real server started from its
 // binary, and Debian's Chromium launched with the flags that work offline as root here.
 import { spawn } from 'node:child_process';
+import { createServer } from 'node:net';
 import { createInterface } from 'node:readline';
 import { mkdtempSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -121,4 +122,16 @@ export async function standUp(page) {
       .catch(() => {});
   }
   if ((await mode()) !== 'standing') throw new Error(`the robot did not stand (mode ${await mode()})`);
+}
+
+/** A loopback TCP port free at the moment of asking (for a listener the test gives a port). */
+export function freePort() {
+  return new Promise((resolve, reject) => {
+    const probe = createServer();
+    probe.on('error', reject);
+    probe.listen(0, '127.0.0.1', () => {
+      const { port } = probe.address();
+      probe.close(() => resolve(port));
+    });
+  });
 }

@@ -194,6 +194,12 @@ fn user_of(body: &[u8]) -> Result<String, Response> {
     Ok(user.to_owned())
 }
 
+/// Who asks for an E-STOP: an authorised request's user ([`user_of`]), or the refusal.
+fn stopper(state: &HubState, headers: &HeaderMap, peer: SocketAddr, body: &[u8]) -> Result<String, Response> {
+    authorise(state, headers, peer)?;
+    user_of(body)
+}
+
 /// `GET /fleet.json`: every dog heard of, by name, with `live` or `lost`, mode and state time.
 async fn fleet(
     State(state): State<Arc<HubState>>,
@@ -215,10 +221,7 @@ async fn estop_one(
     headers: HeaderMap,
     body: axum::body::Bytes,
 ) -> Response {
-    if let Err(refused) = authorise(&state, &headers, peer) {
-        return refused;
-    }
-    let user = match user_of(&body) {
+    let user = match stopper(&state, &headers, peer, &body) {
         Ok(user) => user,
         Err(refused) => return refused,
     };
@@ -237,10 +240,7 @@ async fn estop_all(
     headers: HeaderMap,
     body: axum::body::Bytes,
 ) -> Response {
-    if let Err(refused) = authorise(&state, &headers, peer) {
-        return refused;
-    }
-    let user = match user_of(&body) {
+    let user = match stopper(&state, &headers, peer, &body) {
         Ok(user) => user,
         Err(refused) => return refused,
     };
