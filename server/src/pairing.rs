@@ -136,34 +136,80 @@ impl Pairing {
     }
 }
 
-/// `POST /pair` with `{"code": "123456"}` (JSON only, so that another site's form cannot post
-/// it): `{"token": …}` for the browser to say hello with, 403 for a wrong code, 429 with
-/// `Retry-After` while backing off.
+/// A `POST /pair` refused: the refusal's kind and detail for the log, and the answer.
+pub struct PairRefusal {
+    /// `bad_pairing_request`, `bad_pairing_code` or `pairing_backoff`.
+    pub kind: &'static str,
+    /// For the log.
+    pub detail: String,
+    /// What the browser is told.
+    pub response: axum::response::Response,
+}
+
+/// Judge a `POST /pair` with `{"code": "123456"}` from `peer` (JSON only, from the page's own
+/// origin, so that another site's form cannot post it): a new pairing token, or a refusal —
+/// 400 for anything else, 403 for a wrong code, 429 with `Retry-After` while backing off. The
+/// server's and the hub's `/pair` both answer with it.
+pub fn judge(
+    pairing: &Pairing,
+    peer: std::net::SocketAddr,
+    headers: &axum::http::HeaderMap,
+    body: &[u8],
+) -> Result<String, PairRefusal> {
+    use axum::http::{StatusCode, header};
+    use axum::response::IntoResponse;
+    let json = headers
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| v.starts_with("application/json"));
+    if !json || !crate::limits::origin_allowed(headers) {
+        return Err(PairRefusal {
+            kind: "bad_pairing_request",
+            detail: "not JSON from this server's page".into(),
+            response: (StatusCode::BAD_REQUEST, "send {\"code\": \"…\"} as application/json from this server's page")
+                .into_response(),
+        });
+    }
+    let code = serde_json::from_slice::<serde_json::Value>(body)
+        .ok()
+        .and_then(|v| v.get("code").and_then(|c| c.as_str()).map(|c| c.chars().take(32).collect::<String>()))
+        .unwrap_or_default();
+    pairing.pair(peer.ip(), &code, Instant::now()).map_err(|e| match e {
+        PairError::WrongCode => PairRefusal {
+            kind: "bad_pairing_code",
+            detail: "wrong or expired pairing code".into(),
+            response: (StatusCode::FORBIDDEN, "wrong or expired pairing code").into_response(),
+        },
+        PairError::BackOff(wait) => {
+            let seconds = wait.as_secs().max(1).to_string();
+            PairRefusal {
+                kind: "pairing_backoff",
+                detail: format!("{seconds} s to wait"),
+                response: (
+                    StatusCode::TOO_MANY_REQUESTS,
+                    [(header::RETRY_AFTER, seconds.clone())],
+                    format!("too many wrong codes: wait {seconds} s"),
+                )
+                    .into_response(),
+            }
+        }
+    })
+}
+
+/// `POST /pair` ([`judge`]): `{"token": …}` for the browser to say hello with; every refusal is
+/// logged.
 pub async fn pair_route(
     axum::extract::State(app): axum::extract::State<std::sync::Arc<crate::AppState>>,
     axum::extract::ConnectInfo(peer): axum::extract::ConnectInfo<std::net::SocketAddr>,
     headers: axum::http::HeaderMap,
     body: String,
 ) -> axum::response::Response {
-    use axum::http::{StatusCode, header};
+    use axum::http::StatusCode;
     use axum::response::IntoResponse;
     let Some(pairing) = app.pairing.as_ref() else {
         return (StatusCode::NOT_FOUND, "this server needs no pairing (it is not in LAN mode)").into_response();
     };
-    let json = headers
-        .get(header::CONTENT_TYPE)
-        .and_then(|v| v.to_str().ok())
-        .is_some_and(|v| v.starts_with("application/json"));
-    if !json || !crate::limits::origin_allowed(&headers) {
-        app.refusal("bad_pairing_request", None, Some(peer), "not JSON from this server's page");
-        return (StatusCode::BAD_REQUEST, "send {\"code\": \"…\"} as application/json from this server's page")
-            .into_response();
-    }
-    let code = serde_json::from_str::<serde_json::Value>(&body)
-        .ok()
-        .and_then(|v| v.get("code").and_then(|c| c.as_str()).map(|c| c.chars().take(32).collect::<String>()))
-        .unwrap_or_default();
-    match pairing.pair(peer.ip(), &code, Instant::now()) {
+    match judge(pairing, peer, &headers, body.as_bytes()) {
         Ok(token) => {
             tracing::info!(%peer, "a browser paired");
             app.log(
@@ -172,19 +218,9 @@ pub async fn pair_route(
             );
             axum::Json(serde_json::json!({ "token": token })).into_response()
         }
-        Err(PairError::WrongCode) => {
-            app.refusal("bad_pairing_code", None, Some(peer), "wrong or expired pairing code");
-            (StatusCode::FORBIDDEN, "wrong or expired pairing code").into_response()
-        }
-        Err(PairError::BackOff(wait)) => {
-            app.refusal("pairing_backoff", None, Some(peer), format!("{} s to wait", wait.as_secs().max(1)));
-            let seconds = wait.as_secs().max(1).to_string();
-            (
-                StatusCode::TOO_MANY_REQUESTS,
-                [(header::RETRY_AFTER, seconds.clone())],
-                format!("too many wrong codes: wait {seconds} s"),
-            )
-                .into_response()
+        Err(refusal) => {
+            app.refusal(refusal.kind, None, Some(peer), refusal.detail);
+            refusal.response
         }
     }
 }

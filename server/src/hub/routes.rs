@@ -130,8 +130,8 @@ async fn pairing_code(
     ([(header::CACHE_CONTROL, "no-store")], axum::Json(body)).into_response()
 }
 
-/// `POST /pair` with `{"code": "123456"}` (JSON from the hub's own page only): a pairing token,
-/// 403 for a wrong code, 429 with `Retry-After` while backing off (`serve --lan`'s rules).
+/// `POST /pair` with `{"code": "123456"}`: a pairing token, judged as `serve --lan` judges it
+/// ([`crate::pairing::judge`]: JSON from the hub's own page, one use, back-off).
 async fn pair(
     State(state): State<Arc<HubState>>,
     ConnectInfo(peer): ConnectInfo<SocketAddr>,
@@ -141,35 +141,14 @@ async fn pair(
     let Some(pairing) = &state.pairing else {
         return (StatusCode::NOT_FOUND, "this hub needs no pairing (it is not in LAN mode)").into_response();
     };
-    let json = headers
-        .get(header::CONTENT_TYPE)
-        .and_then(|v| v.to_str().ok())
-        .is_some_and(|v| v.starts_with("application/json"));
-    if !json || !crate::limits::origin_allowed(&headers) {
-        return (StatusCode::BAD_REQUEST, "send {\"code\": \"…\"} as application/json from the hub's page")
-            .into_response();
-    }
-    let code = serde_json::from_slice::<serde_json::Value>(&body)
-        .ok()
-        .and_then(|v| v.get("code").and_then(|c| c.as_str()).map(|c| c.chars().take(32).collect::<String>()))
-        .unwrap_or_default();
-    match pairing.pair(peer.ip(), &code, std::time::Instant::now()) {
+    match crate::pairing::judge(pairing, peer, &headers, &body) {
         Ok(token) => {
             tracing::info!(%peer, "hub: a browser paired");
             axum::Json(json!({ "token": token })).into_response()
         }
-        Err(crate::pairing::PairError::WrongCode) => {
-            tracing::warn!(%peer, "hub: a wrong pairing code");
-            (StatusCode::FORBIDDEN, "wrong or expired pairing code").into_response()
-        }
-        Err(crate::pairing::PairError::BackOff(wait)) => {
-            let seconds = wait.as_secs().max(1).to_string();
-            (
-                StatusCode::TOO_MANY_REQUESTS,
-                [(header::RETRY_AFTER, seconds.clone())],
-                format!("too many wrong codes: wait {seconds} s"),
-            )
-                .into_response()
+        Err(refusal) => {
+            tracing::warn!(%peer, kind = refusal.kind, "hub: pairing refused: {}", refusal.detail);
+            refusal.response
         }
     }
 }
