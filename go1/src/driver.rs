@@ -278,10 +278,19 @@ impl Driver {
         self.state.map_or(0.0, |s| s.body_height)
     }
 
-    /// How far the current command has got.
+    /// Before pawlink's first command, whether the dog reports itself standing in sport mode:
+    /// not damping or standing down, and its body at least [`STOOD_UP`] high (a booted Go1
+    /// stands; one switched to damping with the remote lies).
+    fn found_standing(&self) -> bool {
+        self.state.is_some_and(|s| !matches!(s.mode, mode::DAMPING | mode::STAND_DOWN) && s.body_height >= STOOD_UP)
+    }
+
+    /// How far the current command has got. Before the first command: holding for a dog that
+    /// stands by itself ([`Self::found_standing`]), damped otherwise.
     fn activity(&self) -> Activity {
         let elapsed = self.now() - self.command_since;
         match self.command {
+            None if self.found_standing() => Activity::Holding,
             None | Some(RobotCommand::Damp) => Activity::Damped,
             Some(RobotCommand::Walk { .. }) => Activity::Walking,
             Some(RobotCommand::StandUp) if self.body_height() < STOOD_UP && elapsed < TRANSITION_LIMIT => {
@@ -309,9 +318,11 @@ impl Driver {
             None => {}
         }
         if self.link_lost() || self.connecting() {
-            // No news from the robot: ask it to stand still rather than carry on.
+            // No news from the robot: ask it to stand still rather than carry on. A dog never
+            // commanded is left as it is (idle): a booted Go1 stands, and damping would drop it.
             cmd.mode = match self.command {
-                None | Some(RobotCommand::Damp) => mode::DAMPING,
+                None => mode::IDLE,
+                Some(RobotCommand::Damp) => mode::DAMPING,
                 Some(RobotCommand::LieDown) => mode::STAND_DOWN,
                 Some(_) => mode::FORCE_STAND,
             };

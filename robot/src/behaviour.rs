@@ -91,6 +91,8 @@ pub struct Controller {
     behaviour: Behaviour,
     command: Option<RobotCommand>,
     total_mass: f64,
+    /// The swing apex walks use, m.
+    swing_height: f64,
 }
 
 /// Quintic smoothstep and its derivative, for s in 0..1.
@@ -118,7 +120,18 @@ fn mean_leg_height(q: &[f64; NUM_JOINTS]) -> f64 {
 impl Controller {
     /// A controller for a robot of `total_mass` kg, starting damped.
     pub fn new(total_mass: f64) -> Self {
-        Controller { behaviour: Behaviour::Damp, command: None, total_mass }
+        Controller { behaviour: Behaviour::Damp, command: None, total_mass, swing_height: crate::gait::SWING_HEIGHT }
+    }
+
+    /// Lift the feet `height` m when walking, from the next swing on (clamped to
+    /// [`crate::gait::SWING_HEIGHT_RANGE`]; the Go1's `footRaiseHeight`).
+    pub fn set_swing_height(&mut self, height: f64) {
+        if height.is_finite() {
+            self.swing_height = height.clamp(crate::gait::SWING_HEIGHT_RANGE.0, crate::gait::SWING_HEIGHT_RANGE.1);
+        }
+        if let Behaviour::Walk(trot) = &mut self.behaviour {
+            trot.set_swing_height(self.swing_height);
+        }
     }
 
     /// The command being executed.
@@ -198,7 +211,11 @@ impl Controller {
                     segments: vec![Segment { to, duration, support_to: 1.0 }],
                 }
             }
-            RobotCommand::Walk { vx, vy, yaw_rate } => Behaviour::Walk(Box::new(Trot::new(&q_now, vx, vy, yaw_rate))),
+            RobotCommand::Walk { vx, vy, yaw_rate } => {
+                let mut trot = Trot::new(&q_now, vx, vy, yaw_rate);
+                trot.set_swing_height(self.swing_height);
+                Behaviour::Walk(Box::new(trot))
+            }
         };
     }
 

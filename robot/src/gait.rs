@@ -16,8 +16,11 @@ use crate::behaviour::{Measured, STAND_LEG_HEIGHT};
 
 /// Step frequency, Hz.
 pub const STEP_FREQUENCY: f64 = 2.5;
-/// Swing apex above the stance height, m.
+/// Swing apex above the stance height, m (the default: [`Trot::set_swing_height`] changes it).
 pub const SWING_HEIGHT: f64 = 0.07;
+/// The lowest and highest swing apex a trot takes, m: lower, the simulated feet scuff and trip;
+/// higher, the legs leave their workspace at speed.
+pub const SWING_HEIGHT_RANGE: (f64, f64) = (0.03, 0.10);
 /// Forward acceleration of the commanded speed, m/s².
 const ACCELERATION: f64 = 0.5;
 /// Angular acceleration of the commanded yaw rate, rad/s².
@@ -95,7 +98,10 @@ pub struct Trot {
     feet: [[f64; 3]; 4],
     liftoff: [[f64; 3]; 4],
     swinging: [bool; 4],
+    /// Each swing's apex, fixed at its lift-off.
+    apex: [f64; 4],
     q: Option<[f64; NUM_JOINTS]>,
+    swing_height: f64,
     stopping: bool,
     finished: bool,
 }
@@ -119,10 +125,25 @@ impl Trot {
             feet,
             liftoff: feet,
             swinging: [false; 4],
+            apex: [SWING_HEIGHT; 4],
             q: None,
+            swing_height: SWING_HEIGHT,
             stopping: false,
             finished: false,
         }
+    }
+
+    /// Lift the swinging feet `height` m at the apex (within [`SWING_HEIGHT_RANGE`]; a value
+    /// that is not a number keeps the current one). Takes effect with the next swing.
+    pub fn set_swing_height(&mut self, height: f64) {
+        if height.is_finite() {
+            self.swing_height = height.clamp(SWING_HEIGHT_RANGE.0, SWING_HEIGHT_RANGE.1);
+        }
+    }
+
+    /// The swing apex, m.
+    pub fn swing_height(&self) -> f64 {
+        self.swing_height
     }
 
     /// Change the velocity command (ramped).
@@ -198,6 +219,7 @@ impl Trot {
             if swing {
                 if !self.swinging[i] {
                     self.liftoff[i] = *p;
+                    self.apex[i] = self.swing_height;
                 }
                 let s = (leg_phase - 0.5) / 0.5;
                 let n = nominal(leg);
@@ -209,7 +231,7 @@ impl Trot {
                 p[0] = (self.liftoff[i][0] + k * (touchdown[0] - self.liftoff[i][0])).clamp(-MAX_FOOT_X, MAX_FOOT_X);
                 p[1] = (self.liftoff[i][1] + k * (touchdown[1] - self.liftoff[i][1]))
                     .clamp(n[1] - MAX_FOOT_Y, n[1] + MAX_FOOT_Y);
-                p[2] = -STAND_LEG_HEIGHT + SWING_HEIGHT * 0.5 * (1.0 - (2.0 * std::f64::consts::PI * s).cos());
+                p[2] = -STAND_LEG_HEIGHT + self.apex[i] * 0.5 * (1.0 - (2.0 * std::f64::consts::PI * s).cos());
             } else {
                 // Stopping, the stance feet also draw in under the hips, bringing the trunk over
                 // its feet instead of leaving it to fall back from feet placed ahead.
@@ -274,6 +296,33 @@ mod tests {
                 assert!(after[0] < before[0], "leg {i}");
             }
         }
+    }
+
+    /// The highest a foot gets over `cycles` step cycles, above its stance height.
+    fn highest_swing(trot: &mut Trot, cycles: f64) -> f64 {
+        let steps = (cycles / STEP_FREQUENCY / 0.002) as usize;
+        let mut highest = f64::NEG_INFINITY;
+        for k in 0..steps {
+            trot.step(0.002, &standing(k as f64 * 0.002));
+            highest = trot.feet.iter().map(|p| p[2] + STAND_LEG_HEIGHT).fold(highest, f64::max);
+        }
+        highest
+    }
+
+    #[test]
+    fn the_swing_height_is_set_within_its_range_from_the_next_swing() {
+        let mut trot = Trot::new(&stand_pose(), 0.2, 0.0, 0.0);
+        assert!((highest_swing(&mut trot, 2.0) - SWING_HEIGHT).abs() < 1e-3);
+        trot.set_swing_height(0.05);
+        highest_swing(&mut trot, 0.5);
+        assert!((highest_swing(&mut trot, 2.0) - 0.05).abs() < 1e-3, "lower feet once the running swings end");
+        trot.set_swing_height(0.5);
+        assert_eq!(trot.swing_height(), SWING_HEIGHT_RANGE.1, "clamped to the range");
+        trot.set_swing_height(f64::NAN);
+        assert_eq!(trot.swing_height(), SWING_HEIGHT_RANGE.1, "not a number: unchanged");
+        trot.set_swing_height(0.0);
+        highest_swing(&mut trot, 0.5);
+        assert!((highest_swing(&mut trot, 2.0) - SWING_HEIGHT_RANGE.0).abs() < 1e-3);
     }
 
     #[test]

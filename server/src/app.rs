@@ -17,6 +17,8 @@ use crate::auth::{Tokens, generate_token};
 use crate::control::{self, ControlHandle};
 use crate::limits::{DETAIL_BYTES, clip};
 
+pub use crate::tls::TlsInfo;
+
 /// Which robot the server drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum RobotKind {
@@ -320,15 +322,6 @@ pub struct RunningServer {
     _backend: Box<dyn std::any::Any + Send>,
 }
 
-/// The certificate of a server in LAN mode.
-#[derive(Debug, Clone)]
-pub struct TlsInfo {
-    /// SHA-256 of the certificate (hex pairs with `:`).
-    pub fingerprint: String,
-    /// Base64 SHA-256 of its public key (Chromium's `--ignore-certificate-errors-spki-list`).
-    pub spki_sha256: String,
-}
-
 impl RunningServer {
     fn scheme(&self) -> &'static str {
         if self.tls.is_some() { "https" } else { "http" }
@@ -411,9 +404,6 @@ pub enum StartError {
     /// The fleet network cannot be joined.
     #[error("the fleet: {0}")]
     Fleet(#[from] pawlink_fleet::NetworkError),
-    /// TLS cannot be set up with the certificate.
-    #[error("TLS: {0}")]
-    Tls(String),
     /// The address could not be bound.
     #[error("cannot listen on {addr}: {source}")]
     Bind {
@@ -672,10 +662,8 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
     let (acceptor, tls) = match &config.lan {
         None => (None, None),
         Some(lan) => {
-            let names = vec!["localhost".to_owned(), addr.ip().to_string()];
-            let identity = crate::tls::Identity::load_or_create(&lan.tls_dir, &names)?;
-            let info = TlsInfo { fingerprint: identity.fingerprint.clone(), spki_sha256: identity.spki_sha256.clone() };
-            (Some(identity.acceptor().map_err(StartError::Tls)?), Some(info))
+            let (acceptor, info) = crate::tls::lan_acceptor(&lan.tls_dir, addr)?;
+            (Some(acceptor), Some(info))
         }
     };
     let page = format!("{}://{addr}/", if tls.is_some() { "https" } else { "http" });

@@ -500,6 +500,7 @@ impl Arbiter {
                 return self.robot(d, RobotCommand::Damp);
             }
         }
+        self.adopt_found_posture(snapshot);
         let Some(running) = self.running else { return d };
         let current = snapshot.commands_applied == self.robot_commands;
         match running.motion {
@@ -520,6 +521,19 @@ impl Arbiter {
             }
             _ => d,
         }
+    }
+
+    /// Until pawlink has commanded the robot, its posture is the one the robot reports: a
+    /// booted Go1 stands in sport mode (holding), a simulated or switched-off one lies damped.
+    /// Only on a steady link, with nothing latched.
+    fn adopt_found_posture(&mut self, snapshot: &RobotSnapshot) {
+        let untouched = self.robot_commands == 0 && snapshot.command.is_none() && self.running.is_none();
+        if !untouched || self.latch.is_some() || snapshot.link != LinkState::Up {
+            return;
+        }
+        let standing = snapshot.activity == Activity::Holding;
+        self.posture = if standing { Posture::Standing } else { Posture::Lying };
+        self.damped = !standing;
     }
 
     /// Take in the battery's charge: warn once when low; when critical, sit down and refuse

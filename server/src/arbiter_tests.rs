@@ -86,6 +86,10 @@ fn states() -> Vec<(&'static str, Arbiter, Backend)> {
     send(&mut a, &mut b, Command::Estop, OP);
     out.push(("estop", a.clone(), clone_backend(&b)));
     let (mut a, mut b) = fresh();
+    b.snapshot.activity = Activity::Holding;
+    wait(&mut a, &mut b, 0.1);
+    out.push(("found_standing", a, b));
+    let (mut a, mut b) = fresh();
     send(&mut a, &mut b, Command::Stand, OP);
     b.snapshot.fault = Some("fall detected".into());
     let d = a.observe(&b.snapshot);
@@ -112,9 +116,38 @@ fn starting_states_have_the_expected_modes() {
             ("sitting_down", Mode::Transition, Some(Motion::SitDown)),
             ("lying", Mode::Lying, None),
             ("estop", Mode::Estop, None),
+            ("found_standing", Mode::Standing, None),
             ("fault", Mode::Fault, None),
         ]
     );
+}
+
+#[test]
+fn until_the_first_command_the_posture_is_the_one_the_robot_reports() {
+    let mut a = Arbiter::new(ArbiterConfig::default());
+    let mut b = Backend::new();
+    b.snapshot.activity = Activity::Holding;
+    b.snapshot.link = LinkState::Connecting;
+    wait(&mut a, &mut b, 0.1);
+    assert_eq!(a.mode(), Mode::Damped, "nothing is taken from a link that is not up");
+    b.snapshot.link = LinkState::Up;
+    wait(&mut a, &mut b, 0.1);
+    assert_eq!(a.mode(), Mode::Standing, "a booted Go1 stands");
+    assert!(accepted(&send(&mut a, &mut b, Command::MoveFwd, OP)), "and may walk at once");
+    let mut a = Arbiter::new(ArbiterConfig::default());
+    let mut b = Backend::new();
+    b.snapshot.activity = Activity::Holding;
+    wait(&mut a, &mut b, 0.1);
+    b.snapshot.activity = Activity::Damped;
+    wait(&mut a, &mut b, 0.1);
+    assert_eq!(a.mode(), Mode::Damped, "laid down with the remote: damped again");
+    send(&mut a, &mut b, Command::Stand, OP);
+    wait(&mut a, &mut b, 3.0);
+    send(&mut a, &mut b, Command::Estop, OP);
+    send(&mut a, &mut b, Command::Reset, OP);
+    b.snapshot.activity = Activity::Holding;
+    wait(&mut a, &mut b, 0.1);
+    assert_eq!(a.mode(), Mode::Damped, "once commanded, the arbiter's own account counts");
 }
 
 /// Invariants that hold after any decision.

@@ -212,8 +212,9 @@ enum CliCommand {
         /// scheduling, as a real Go1's loop has a computer of its own).
         #[arg(long)]
         no_realtime: bool,
-        /// How the dog is found at start (joint mode always starts damped).
-        #[arg(long, value_enum, default_value_t = StartArg::Lying)]
+        /// How the dog is found at start: standing in sport mode, as a booted Go1, or lying
+        /// damped (joint mode always starts damped).
+        #[arg(long, value_enum, default_value_t = StartArg::Standing)]
         start: StartArg,
         /// Hang the dog in a stand: the trunk held in the air at 0.5 m, legs free (for the
         /// vendor's low-level examples).
@@ -276,9 +277,23 @@ fn default_event_log() -> Option<std::path::PathBuf> {
     Some(state.join("pawlink/events.sqlite"))
 }
 
-/// `~/.local/state/pawlink/tls` (under `$XDG_STATE_HOME` where set).
-fn default_tls_dir() -> Option<std::path::PathBuf> {
-    default_event_log().and_then(|log| log.parent().map(|dir| dir.join("tls")))
+/// The LAN mode asked for with `--lan` and `--tls-dir`: the certificate in `tls_dir`, else in
+/// `~/.local/state/pawlink/FOLDER` (under `$XDG_STATE_HOME` where set). `Err` when there is no
+/// folder to keep it in (said on standard error).
+fn lan_config(
+    lan: bool,
+    tls_dir: Option<std::path::PathBuf>,
+    folder: &str,
+) -> Result<Option<pawlink_server::app::LanConfig>, ()> {
+    let default = || default_event_log().and_then(|log| log.parent().map(|dir| dir.join(folder)));
+    match (lan, tls_dir.or_else(default)) {
+        (false, _) => Ok(None),
+        (true, Some(tls_dir)) => Ok(Some(pawlink_server::app::LanConfig { tls_dir })),
+        (true, None) => {
+            eprintln!("pawlink: --lan needs --tls-dir (there is no home folder to keep the certificate in)");
+            Err(())
+        }
+    }
 }
 
 fn main() -> ExitCode {
@@ -363,14 +378,7 @@ fn main() -> ExitCode {
             } else {
                 recordings.or_else(|| default_event_log().and_then(|l| l.parent().map(|d| d.join("recordings"))))
             };
-            let lan = match (lan, tls_dir.or_else(default_tls_dir)) {
-                (false, _) => None,
-                (true, Some(tls_dir)) => Some(pawlink_server::app::LanConfig { tls_dir }),
-                (true, None) => {
-                    eprintln!("pawlink: --lan needs --tls-dir (there is no home folder to keep the certificate in)");
-                    return ExitCode::FAILURE;
-                }
-            };
+            let Ok(lan) = lan_config(lan, tls_dir, "tls") else { return ExitCode::FAILURE };
             (
                 robot,
                 bind,
@@ -391,15 +399,7 @@ fn main() -> ExitCode {
             )
         }
         CliCommand::Hub { bind, name, operator_token, lan, tls_dir, zenoh } => {
-            let hub_tls_dir = || default_event_log().and_then(|log| log.parent().map(|dir| dir.join("hub-tls")));
-            let lan = match (lan, tls_dir.or_else(hub_tls_dir)) {
-                (false, _) => None,
-                (true, Some(tls_dir)) => Some(pawlink_server::app::LanConfig { tls_dir }),
-                (true, None) => {
-                    eprintln!("pawlink: --lan needs --tls-dir (there is no home folder to keep the certificate in)");
-                    return ExitCode::FAILURE;
-                }
-            };
+            let Ok(lan) = lan_config(lan, tls_dir, "hub-tls") else { return ExitCode::FAILURE };
             let config = pawlink_server::hub::HubConfig { bind, lan, name, operator_token, network: zenoh.network() };
             return hub(config);
         }

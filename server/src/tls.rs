@@ -3,6 +3,7 @@
 //! the acceptor that runs each connection's handshake (rustls, ring) in
 //! [`crate::connections::serve`].
 
+use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -18,6 +19,25 @@ use tokio_rustls::rustls::pki_types::{CertificateDer, PrivateKeyDer};
 pub struct TlsError {
     dir: PathBuf,
     reason: String,
+}
+
+/// What identifies the certificate of a server in LAN mode (printed at start).
+#[derive(Debug, Clone)]
+pub struct TlsInfo {
+    /// SHA-256 of the certificate (hex pairs with `:`).
+    pub fingerprint: String,
+    /// Base64 SHA-256 of its public key (Chromium's `--ignore-certificate-errors-spki-list`).
+    pub spki_sha256: String,
+}
+
+/// HTTPS for a server bound to `addr` (`pawlink serve --lan`, `pawlink hub --lan`): the
+/// certificate kept in `dir`, valid for `localhost` and the bound IP address (the names the Host
+/// check lets through), the acceptor for its connections and what identifies it.
+pub fn lan_acceptor(dir: &Path, addr: SocketAddr) -> Result<(tokio_rustls::TlsAcceptor, TlsInfo), TlsError> {
+    let names = vec!["localhost".to_owned(), addr.ip().to_string()];
+    let identity = Identity::load_or_create(dir, &names)?;
+    let acceptor = identity.acceptor().map_err(|reason| TlsError { dir: dir.to_owned(), reason })?;
+    Ok((acceptor, TlsInfo { fingerprint: identity.fingerprint, spki_sha256: identity.spki_sha256 }))
 }
 
 /// The server's certificate and key, and what identifies them.

@@ -8,7 +8,7 @@ use std::time::Duration;
 
 use common::{Client, height, server_with};
 use pawlink_server::{Go1Config, RobotKind, ServerConfig};
-use pawlink_virtual_go1::{Faults, VirtualConfig, VirtualGo1};
+use pawlink_virtual_go1::{Faults, Start, VirtualConfig, VirtualGo1};
 
 async fn setup(faults: Faults) -> (VirtualGo1, pawlink_server::RunningServer) {
     setup_robot(VirtualConfig { faults, ..VirtualConfig::default() }).await
@@ -54,6 +54,37 @@ async fn stand_walk_stop_and_sit_through_the_udp_protocol() {
     let (state, sat) = op.until(4.0, |s| height(s) < 0.15).await;
     assert!(sat, "sits through mode 5: {}", height(&state));
     assert!(op.events.iter().all(|e| e["event"] != "fault"), "no fault on a clean link");
+}
+
+#[tokio::test]
+async fn a_go1_found_standing_is_standing_and_walks_without_a_stand_up() {
+    let (_robot, server) = setup_robot(VirtualConfig { start: Start::Standing, ..VirtualConfig::default() }).await;
+    let mut op = Client::operator(&server).await;
+    let mut seen = vec![op.state().await];
+    // While the link connects the driver leaves the dog as it is (idle), never damping it.
+    let wait = async {
+        loop {
+            let state = op.state().await;
+            let done = state["robot_link"] == "up" && state["mode"] == "standing";
+            seen.push(state);
+            if done {
+                return;
+            }
+        }
+    };
+    tokio::time::timeout(common::PATIENCE, wait).await.expect("the dog is reported standing once the link is up");
+    let lowest = seen.iter().map(height).fold(f64::INFINITY, f64::min);
+    assert!(lowest > 0.26, "the dog stayed up while the link connected: lowest {lowest:.3} m");
+    assert!(seen.iter().all(|s| s["mode"] != "fault"), "no fault");
+
+    let start = x(seen.last().unwrap());
+    op.accepted("MOVE_FWD").await;
+    let (state, walked) = op.until(5.0, |s| x(s) - start >= 0.3).await;
+    assert!(walked, "walks at once through mode 2: {:.3} m", x(&state) - start);
+    op.accepted("STOP").await;
+    op.accepted("SIT").await;
+    let (state, sat) = op.until(4.0, |s| s["mode"] == "lying" && height(s) < 0.15).await;
+    assert!(sat, "and sits down: {} at {:.3} m", state["mode"], height(&state));
 }
 
 #[tokio::test]

@@ -110,9 +110,16 @@ impl Physics {
 
     /// Place the base at `height` (level, at the origin) with joint angles `q`, at rest.
     pub fn place(&mut self, height: f64, q: &[f64; NUM_JOINTS]) {
+        self.place_rolled(height, 0.0, q);
+    }
+
+    /// Place the base at `height` at the origin, rolled `roll` rad about its forward axis
+    /// (+π/2: lying on its right side), with joint angles `q`, at rest.
+    pub fn place_rolled(&mut self, height: f64, roll: f64, q: &[f64; NUM_JOINTS]) {
         self.data.reset();
+        let (s, c) = (roll / 2.0).sin_cos();
         let qpos = self.data.qpos_mut();
-        qpos[..7].copy_from_slice(&[0.0, 0.0, height, 1.0, 0.0, 0.0, 0.0]);
+        qpos[..7].copy_from_slice(&[0.0, 0.0, height, c, s, 0.0, 0.0]);
         qpos[7..].copy_from_slice(q);
         self.data.forward();
     }

@@ -107,6 +107,12 @@ impl SimulatedGo1 {
         self.physics.hold_base(height);
     }
 
+    /// Lift the feet `height` m at the top of each swing when walking (the default is
+    /// [`pawlink_robot::gait::SWING_HEIGHT`]; see [`pawlink_robot::gait::SWING_HEIGHT_RANGE`]).
+    pub fn set_swing_height(&mut self, height: f64) {
+        self.controller.set_swing_height(height);
+    }
+
     /// The physics (read-only), for measurements.
     pub fn physics(&self) -> &Physics {
         &self.physics

@@ -56,7 +56,8 @@ pub enum Level {
     Low,
 }
 
-/// How the dog is found when the virtual Go1 starts.
+/// How the dog is found when the virtual Go1 starts. The library's default is lying, which the
+/// tests of stand-ups want; `pawlink virtual-go1` starts standing, as a booted Go1.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Start {
     /// Lying on the floor, motors damped (as after the remote's switch to a level).
@@ -374,6 +375,7 @@ fn run(
                     if let Some(command) = emulator.on_command(&cmd, &robot.snapshot()) {
                         robot.apply(command);
                     }
+                    robot.set_swing_height(emulator.swing_height());
                 }
             }
             Level::Low => {
@@ -409,6 +411,8 @@ fn run(
         let (packet, peer, socket) = match level {
             Level::High => {
                 let mut state = state::high_state(&snapshot, emulator.mode());
+                state.gait_type = emulator.gait_type();
+                state.foot_raise_height = emulator.foot_raise();
                 now.faults.distort_high(&mut state);
                 (state.encode(CrcForm::Encrypted), high_peer, &high_socket)
             }

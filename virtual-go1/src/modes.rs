@@ -2,6 +2,7 @@
 
 use pawlink_go1::HighCmd;
 use pawlink_go1::high::{gait, mode};
+use pawlink_robot::gait::SWING_HEIGHT;
 use pawlink_robot::{Activity, RobotCommand, RobotSnapshot};
 
 /// Turns the stream of HighCmds into behaviour changes: a behaviour starts when the mode (or,
@@ -9,6 +10,9 @@ use pawlink_robot::{Activity, RobotCommand, RobotSnapshot};
 #[derive(Debug, Default)]
 pub struct ModeEmulator {
     mode: u8,
+    /// The gait and the foot-raise delta (m) of the last walking command.
+    gait_type: u8,
+    foot_raise: f32,
     walk: Option<[f64; 3]>,
     /// The body pose last asked for in mode 1 (`None`: the plain stand).
     pose: Option<(f64, [f64; 3])>,
@@ -47,6 +51,10 @@ fn gait_limits(gait_type: u8) -> GaitLimits {
     }
 }
 
+/// The range of `footRaiseHeight`, a change of the swing height, m (PROTOCOL.md's notes: about
+/// the Go1's 0.09 m; here about the simulated trot's own [`SWING_HEIGHT`]).
+pub const FOOT_RAISE_RANGE: (f32, f32) = (-0.06, 0.03);
+
 /// A body pose that differs from the one held by less than this (m or rad) is the same pose.
 const POSE_RESOLUTION: f64 = 0.002;
 
@@ -54,6 +62,21 @@ impl ModeEmulator {
     /// The mode the robot reports.
     pub fn mode(&self) -> u8 {
         self.mode
+    }
+
+    /// The gait of the last walking command, as HighState reports it (0, idle, before any).
+    pub fn gait_type(&self) -> u8 {
+        self.gait_type
+    }
+
+    /// The foot-raise delta in effect, m, as HighState reports it.
+    pub fn foot_raise(&self) -> f32 {
+        self.foot_raise
+    }
+
+    /// The swing apex the walks use: the simulated trot's own plus the foot-raise delta, m.
+    pub fn swing_height(&self) -> f64 {
+        SWING_HEIGHT + f64::from(self.foot_raise)
     }
 
     /// The behaviour to start for this command, if any.
@@ -66,6 +89,10 @@ impl ModeEmulator {
         let previous = std::mem::replace(&mut self.mode, cmd.mode);
         match cmd.mode {
             mode::WALK => {
+                self.gait_type = cmd.gait_type;
+                if cmd.foot_raise_height.is_finite() {
+                    self.foot_raise = cmd.foot_raise_height.clamp(FOOT_RAISE_RANGE.0, FOOT_RAISE_RANGE.1);
+                }
                 let velocity = gait_limits(cmd.gait_type).clamp(cmd);
                 let standing = robot.activity != Activity::Damped;
                 if standing && self.walk != Some(velocity) {

@@ -10,6 +10,17 @@ use pawlink_virtual_go1::{Level, Start, Status, VirtualConfig, VirtualGo1};
 /// Send `cmd` every 2 ms for `seconds` of robot time (`corrupt_every`-th frame with a broken
 /// CRC); the last HighState and the status after it.
 fn drive(robot: &VirtualGo1, cmd: &HighCmd, seconds: f64, corrupt_every: Option<usize>) -> (HighState, Status) {
+    drive_watching(robot, cmd, seconds, corrupt_every, &mut |_| {})
+}
+
+/// [`drive`], showing `watch` every HighState that arrives.
+fn drive_watching(
+    robot: &VirtualGo1,
+    cmd: &HighCmd,
+    seconds: f64,
+    corrupt_every: Option<usize>,
+    watch: &mut dyn FnMut(&HighState),
+) -> (HighState, Status) {
     let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
     socket.set_read_timeout(Some(Duration::from_millis(50))).unwrap();
     let start = robot.status().t;
@@ -27,6 +38,7 @@ fn drive(robot: &VirtualGo1, cmd: &HighCmd, seconds: f64, corrupt_every: Option<
         socket.send_to(&frame, robot.high_addr()).unwrap();
         while let Ok((n, _)) = socket.recv_from(&mut buf) {
             if let Ok((state, _)) = HighState::decode(&buf[..n]) {
+                watch(&state);
                 last = Some(state);
             }
             socket.set_nonblocking(true).unwrap();
@@ -181,4 +193,39 @@ fn modes_10_and_11_leave_a_standing_dog_in_mode_1() {
         assert!((state.body_height - stand.body_height).abs() < 0.02, "mode {m}: still standing ({status})");
         assert!(state.foot_force.iter().all(|&f| f > 0), "mode {m}: four feet down: {:?}", state.foot_force);
     }
+}
+
+#[test]
+fn foot_raise_height_lifts_the_swinging_feet_higher_or_lower() {
+    use pawlink_go1::high::{gait, mode::WALK};
+    let header = pawlink_go1::Header::with_level(pawlink_go1::HIGH_LEVEL);
+    let robot = VirtualGo1::spawn(VirtualConfig { start: Start::Standing, ..VirtualConfig::default() }).unwrap();
+    // How high each foot rises in the body frame over two seconds of walking, the lowest of the four.
+    let lift = |raise: f32| {
+        let walk = HighCmd {
+            header,
+            mode: WALK,
+            gait_type: gait::TROT,
+            velocity: [0.3, 0.0],
+            foot_raise_height: raise,
+            ..HighCmd::default()
+        };
+        drive(&robot, &walk, 1.0, None);
+        let (mut low, mut high) = ([f32::INFINITY; 4], [f32::NEG_INFINITY; 4]);
+        let (state, status) = drive_watching(&robot, &walk, 2.0, None, &mut |s| {
+            for (i, p) in s.foot_position.iter().enumerate() {
+                low[i] = low[i].min(p[2]);
+                high[i] = high[i].max(p[2]);
+            }
+        });
+        assert_eq!(state.foot_raise_height, raise.clamp(-0.06, 0.03), "HighState reports the delta ({status})");
+        assert_eq!(state.gait_type, gait::TROT);
+        assert!(state.velocity[0] > 0.15, "still walking at foot raise {raise}: {:?} ({status})", state.velocity);
+        (0..4).map(|i| high[i] - low[i]).fold(f32::INFINITY, f32::min)
+    };
+    let (lower, usual, higher) = (lift(-0.03), lift(0.0), lift(0.03));
+    println!("swing lift: {lower:.3} m at -0.03, {usual:.3} m at 0, {higher:.3} m at +0.03");
+    assert!(usual > 0.05, "the usual trot lifts its feet ≈ 7 cm: {usual:.3} m");
+    assert!(higher - usual > 0.015, "+3 cm lifts higher: {higher:.3} against {usual:.3} m");
+    assert!(usual - lower > 0.015, "-3 cm lifts lower: {lower:.3} against {usual:.3} m");
 }

@@ -182,7 +182,9 @@ impl VirtualGo1Process {
     fn start(binary: &Path, level: &str, extra: &[&str]) -> Result<Self, String> {
         let consumer = extra.contains(&"--model");
         let mut child = Command::new(binary)
+            // Lying: every browser file starts by standing the dog up.
             .args(["virtual-go1", "--high", "127.0.0.1:0", "--low", "127.0.0.1:0", "--level", level])
+            .args(["--start", "lying"])
             .args(if consumer { &["--mqtt", "127.0.0.1:0"][..] } else { &[] })
             .args(extra)
             .stdout(Stdio::piped())

@@ -40,9 +40,6 @@ pub enum HubError {
     /// The LAN mode's certificate cannot be made or read.
     #[error(transparent)]
     Certificate(#[from] crate::tls::TlsError),
-    /// TLS cannot be set up with the certificate.
-    #[error("TLS: {0}")]
-    Tls(String),
     /// The token is too weak.
     #[error("{0}")]
     WeakToken(String),
@@ -79,7 +76,7 @@ pub struct RunningHub {
     /// The staff's token.
     pub token: String,
     /// In LAN mode, what identifies its certificate.
-    pub tls: Option<crate::app::TlsInfo>,
+    pub tls: Option<crate::tls::TlsInfo>,
     task: JoinHandle<()>,
 }
 
@@ -119,13 +116,8 @@ pub async fn start(config: HubConfig) -> Result<RunningHub, HubError> {
     let (acceptor, tls) = match &config.lan {
         None => (None, None),
         Some(lan) => {
-            let names = vec!["localhost".to_owned(), addr.ip().to_string()];
-            let identity = crate::tls::Identity::load_or_create(&lan.tls_dir, &names)?;
-            let info = crate::app::TlsInfo {
-                fingerprint: identity.fingerprint.clone(),
-                spki_sha256: identity.spki_sha256.clone(),
-            };
-            (Some(identity.acceptor().map_err(HubError::Tls)?), Some(info))
+            let (acceptor, info) = crate::tls::lan_acceptor(&lan.tls_dir, addr)?;
+            (Some(acceptor), Some(info))
         }
     };
     let pairing = config.lan.as_ref().map(|_| crate::pairing::Pairing::default());
