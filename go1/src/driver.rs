@@ -8,7 +8,7 @@
 //!
 //! | pawlink | HighCmd |
 //! |---|---|
-//! | stand up | mode 6 (stand up) until the body is up, then mode 1 (balanced stand) |
+//! | stand up | mode 6 (stand up) until the body is up, then mode 1 (balanced stand); mode 8 (recovery stand) for a dog found fallen |
 //! | lie down | mode 5 (stand down) |
 //! | balance stand, hold pose | mode 1 (high level cannot freeze a transition midway) |
 //! | body pose | mode 1 with `bodyHeight` and `euler` |
@@ -27,8 +27,9 @@
 //! sends what a lost link gets and reports no fault; the snapshot says `connecting`. On its
 //! own it stops the robot when the link is lost (up, then no valid state for 100 ms: mode 1),
 //! when the front range sensor sees an obstacle closer than 0.3 m while walking forward
-//! (mode 1), and when a state holds values no healthy robot reports (mode 7); each is reported as
-//! the snapshot's fault until the next command.
+//! (mode 1), and when a state holds values no healthy robot reports or the trunk of a commanded
+//! dog rolls or pitches past 0.9 rad outside a recovery stand (mode 7); each is reported as the
+//! snapshot's fault until the next command.
 
 use std::io;
 use std::net::{SocketAddr, UdpSocket};
@@ -54,6 +55,11 @@ const STOOD_UP: f32 = 0.26;
 const LAID_DOWN: f32 = 0.15;
 /// A transition that has not reached its height by then counts as done anyway, s.
 const TRANSITION_LIMIT: f64 = 4.0;
+/// The same for a recovery stand, which rights a fallen dog first, s.
+const RECOVERY_LIMIT: f64 = 10.0;
+/// Roll or pitch beyond which the dog counts as fallen: a stand-up is then a recovery stand
+/// (mode 8), rad.
+const FALLEN: f64 = pawlink_robot::righting::FALLEN;
 /// Forward walking stops when the front range sensor reads less than this, m.
 pub const OBSTACLE_STOP: f32 = 0.3;
 /// Cycles over which the link loss is counted (one second).
@@ -66,6 +72,8 @@ enum SafetyStop {
     Obstacle(f32),
     /// The robot reported values no healthy robot reports: damp.
     BadState(String),
+    /// The trunk rolled or pitched past [`FALLEN`] (roll, pitch) outside a recovery stand: damp.
+    Fell([f32; 2]),
 }
 
 /// Check a state for values no healthy robot reports.
@@ -115,6 +123,8 @@ struct Driver {
     started: Instant,
     command: Option<RobotCommand>,
     command_since: f64,
+    /// The stand-up under way found the dog fallen: it is a recovery stand (mode 8).
+    recovering: bool,
     commands_applied: u64,
     latency: Option<Duration>,
     state: Option<HighState>,
@@ -136,6 +146,7 @@ impl Driver {
             started: Instant::now(),
             command: None,
             command_since: 0.0,
+            recovering: false,
             commands_applied: 0,
             latency: None,
             state: None,
@@ -155,6 +166,10 @@ impl Driver {
         let mut pacer = Pacer::new(PERIOD);
         while !stop.load(Ordering::Relaxed) {
             self.receive();
+            if self.recovering && self.activity() == Activity::Holding {
+                // Up again: from now on a fall is a fall.
+                self.recovering = false;
+            }
             loop {
                 match self.end.commands.try_recv() {
                     Ok(stamped) => {
@@ -162,6 +177,7 @@ impl Driver {
                         self.safety_stop = None;
                         self.command = Some(stamped.command);
                         self.command_since = self.now();
+                        self.recovering = stamped.command == RobotCommand::StandUp && self.fallen();
                         self.commands_applied += 1;
                         self.latency = Some(stamped.received_at.elapsed());
                     }
@@ -238,6 +254,7 @@ impl Driver {
                                 self.state = Some(state);
                                 self.link.state_arrived(Instant::now());
                                 self.check_obstacle(&state);
+                                self.check_fall(&state);
                             }
                             Err(why) => self.safety_stop = Some(SafetyStop::BadState(why)),
                         }
@@ -264,6 +281,16 @@ impl Driver {
         }
     }
 
+    /// A commanded dog that falls is damped, as the simulation does; not while it is damped
+    /// already, never commanded, or righting itself in a recovery stand.
+    fn check_fall(&mut self, state: &HighState) {
+        let moving = !matches!(self.command, None | Some(RobotCommand::Damp));
+        let righting = self.recovering && self.command == Some(RobotCommand::StandUp);
+        if moving && !righting && self.safety_stop.is_none() && self.fallen() {
+            self.safety_stop = Some(SafetyStop::Fell([state.imu.rpy[0], state.imu.rpy[1]]));
+        }
+    }
+
     /// No steady states yet (the robot may still be starting), or no broker yet.
     fn connecting(&self) -> bool {
         self.link.state() == LinkState::Connecting || matches!(self.broker_state(), BrokerState::Connecting(_))
@@ -285,6 +312,11 @@ impl Driver {
         self.state.is_some_and(|s| !matches!(s.mode, mode::DAMPING | mode::STAND_DOWN) && s.body_height >= STOOD_UP)
     }
 
+    /// Whether the dog reports its trunk rolled or pitched past [`FALLEN`].
+    fn fallen(&self) -> bool {
+        self.state.is_some_and(|s| s.imu.rpy.iter().take(2).any(|a| f64::from(a.abs()) > FALLEN))
+    }
+
     /// How far the current command has got. Before the first command: holding for a dog that
     /// stands by itself ([`Self::found_standing`]), damped otherwise.
     fn activity(&self) -> Activity {
@@ -293,7 +325,7 @@ impl Driver {
             None if self.found_standing() => Activity::Holding,
             None | Some(RobotCommand::Damp) => Activity::Damped,
             Some(RobotCommand::Walk { .. }) => Activity::Walking,
-            Some(RobotCommand::StandUp) if self.body_height() < STOOD_UP && elapsed < TRANSITION_LIMIT => {
+            Some(RobotCommand::StandUp) if self.body_height() < STOOD_UP && elapsed < self.transition_limit() => {
                 Activity::Transition
             }
             Some(RobotCommand::LieDown) if self.body_height() > LAID_DOWN && elapsed < TRANSITION_LIMIT => {
@@ -303,11 +335,16 @@ impl Driver {
         }
     }
 
+    /// How long the current transition may take before it counts as done.
+    fn transition_limit(&self) -> f64 {
+        if self.recovering { RECOVERY_LIMIT } else { TRANSITION_LIMIT }
+    }
+
     /// The command to send this cycle.
     fn high_cmd(&self) -> HighCmd {
         let mut cmd = HighCmd { header: crate::Header::with_level(self.config.level_flag), ..HighCmd::default() };
         match self.safety_stop {
-            Some(SafetyStop::BadState(_)) => {
+            Some(SafetyStop::BadState(_) | SafetyStop::Fell(_)) => {
                 cmd.mode = mode::DAMPING;
                 return cmd;
             }
@@ -332,7 +369,9 @@ impl Driver {
             None => cmd.mode = mode::IDLE,
             Some(RobotCommand::Damp) => cmd.mode = mode::DAMPING,
             Some(RobotCommand::LieDown) => cmd.mode = mode::STAND_DOWN,
-            Some(RobotCommand::StandUp) if self.activity() == Activity::Transition => cmd.mode = mode::STAND_UP,
+            Some(RobotCommand::StandUp) if self.activity() == Activity::Transition => {
+                cmd.mode = if self.recovering { mode::RECOVERY } else { mode::STAND_UP };
+            }
             // Sport mode has no joint-level gestures (the server does not send one to this
             // driver): should one arrive, the robot keeps standing.
             Some(
@@ -359,6 +398,9 @@ impl Driver {
         let stop = self.safety_stop.as_ref().map(|stop| match stop {
             SafetyStop::Obstacle(range) => format!("obstacle {range:.2} m ahead: forward walking stopped"),
             SafetyStop::BadState(why) => format!("out-of-range state from the Go1 ({why}): motors damped"),
+            SafetyStop::Fell([roll, pitch]) => {
+                format!("fall detected (roll {roll:.2} rad, pitch {pitch:.2} rad): motors damped")
+            }
         });
         let now = Instant::now();
         let c = self.counters;

@@ -104,7 +104,8 @@ impl LowBackend {
             driver,
             end,
             robot,
-            controller: Controller::new(GO1_MASS),
+            // The righting moves were found in the simulation only: not on a real dog.
+            controller: Controller::new(GO1_MASS).without_righting(),
             gesture: None,
             command: None,
             commands_applied: 0,

@@ -1,5 +1,5 @@
-//! The joint-level behaviour controller: it turns high-level behaviours (stand up, lie down,
-//! balance, hold, damp, and trotting) into motor targets, the way the real Go1's firmware does
+//! The joint-level behaviour controller: it turns high-level behaviours (stand up, righting a
+//! fallen dog first, lie down, balance, hold, damp, and trotting) into motor targets, the way the real Go1's firmware does
 //! in high-level mode. Every behaviour is joint PD control with a feed-forward of the target
 //! velocity and gravity support on the feet; targets are clamped to the joint limits. The
 //! simulation applies it at every physics step; the Go1's low-level backend sends its targets
@@ -9,6 +9,7 @@ use crate::gait::Trot;
 use crate::joints::{clamp_to_limits, uniform_pose};
 use crate::kinematics::torques_for_foot_force;
 pub use crate::poses::{STAND_LEG_HEIGHT, stand_pose};
+use crate::righting::{Righting, RightingStep};
 use crate::{Activity, JointKind, Leg, NUM_JOINTS, RobotCommand};
 
 /// Proportional gain of the posture PD, N·m/rad.
@@ -70,6 +71,8 @@ enum Behaviour {
         support: f64,
     },
     Walk(Box<Trot>),
+    /// A fallen dog getting back onto its belly; then it stands up.
+    Righting(Box<Righting>),
 }
 
 /// Targets of one control step.
@@ -93,6 +96,8 @@ pub struct Controller {
     total_mass: f64,
     /// The swing apex walks use, m.
     swing_height: f64,
+    /// Whether a stand-up rights a fallen dog first.
+    righting: bool,
 }
 
 /// Quintic smoothstep and its derivative, for s in 0..1.
@@ -120,7 +125,20 @@ fn mean_leg_height(q: &[f64; NUM_JOINTS]) -> f64 {
 impl Controller {
     /// A controller for a robot of `total_mass` kg, starting damped.
     pub fn new(total_mass: f64) -> Self {
-        Controller { behaviour: Behaviour::Damp, command: None, total_mass, swing_height: crate::gait::SWING_HEIGHT }
+        Controller {
+            behaviour: Behaviour::Damp,
+            command: None,
+            total_mass,
+            swing_height: crate::gait::SWING_HEIGHT,
+            righting: true,
+        }
+    }
+
+    /// The same controller without the righting of a fallen dog ([`crate::righting`]): for a
+    /// real Go1 in joint mode, where the moves found in the simulation have not been tried.
+    pub fn without_righting(mut self) -> Self {
+        self.righting = false;
+        self
     }
 
     /// Lift the feet `height` m when walking, from the next swing on (clamped to
@@ -152,6 +170,7 @@ impl Controller {
             }
             Behaviour::Hold { .. } => Activity::Holding,
             Behaviour::Walk(_) => Activity::Walking,
+            Behaviour::Righting(_) => Activity::Transition,
         }
     }
 
@@ -170,26 +189,11 @@ impl Controller {
             RobotCommand::Damp => Behaviour::Damp,
             // Gestures are run by the caller (the runner); holding is this controller's part.
             RobotCommand::HoldPose | RobotCommand::Gesture(_) => Behaviour::Hold { q: q_now, support: support_now },
-            RobotCommand::StandUp => {
-                let mut segments = Vec::new();
-                let lying = lying_pose();
-                if mean_leg_height(&m.q) < mean_leg_height(&lying) + 0.04 {
-                    // Fold the legs under the hips first, then rise.
-                    segments.push(Segment {
-                        duration: (max_distance(&m.q, &lying) / TRANSITION_SPEED).max(0.6),
-                        to: lying,
-                        support_to: 0.5,
-                    });
-                }
-                let from = segments.last().map_or(m.q, |s| s.to);
-                let stand = stand_pose();
-                segments.push(Segment {
-                    duration: (max_distance(&from, &stand) / TRANSITION_SPEED).max(1.5),
-                    to: stand,
-                    support_to: 1.0,
-                });
-                Behaviour::Posture { start_t: m.t, from: m.q, support_from: support_now, segments }
+            // A fallen dog first rights itself (the Go1's recovery stand).
+            RobotCommand::StandUp if self.righting && crate::righting::fallen(m.quat) => {
+                Behaviour::Righting(Box::new(Righting::new(m)))
             }
+            RobotCommand::StandUp => Self::stand_up(m, m.q, support_now),
             RobotCommand::LieDown => {
                 let lying = lying_pose();
                 let duration = (max_distance(&m.q, &lying) / TRANSITION_SPEED).max(1.5);
@@ -219,6 +223,33 @@ impl Controller {
         };
     }
 
+    /// The stand-up from joint targets `from`: the legs folded under the hips first where they
+    /// are not yet, then the rise to the balanced stand.
+    fn stand_up(m: &Measured, from: [f64; NUM_JOINTS], support_from: f64) -> Behaviour {
+        let mut segments = Vec::new();
+        let lying = lying_pose();
+        if mean_leg_height(&from) < mean_leg_height(&lying) + 0.04 {
+            segments.push(Segment {
+                duration: (max_distance(&from, &lying) / TRANSITION_SPEED).max(0.6),
+                to: lying,
+                support_to: 0.5,
+            });
+        }
+        let rise_from = segments.last().map_or(from, |s| s.to);
+        let stand = stand_pose();
+        segments.push(Segment {
+            duration: (max_distance(&rise_from, &stand) / TRANSITION_SPEED).max(1.5),
+            to: stand,
+            support_to: 1.0,
+        });
+        Behaviour::Posture { start_t: m.t, from, support_from, segments }
+    }
+
+    /// Whether a fallen dog is righting itself (a fall is expected then, not a fault).
+    pub fn is_righting(&self) -> bool {
+        matches!(self.behaviour, Behaviour::Righting(_))
+    }
+
     /// A short move from where the joints are told to be now to the balanced stand.
     fn settle_to_stand(m: &Measured, from: [f64; NUM_JOINTS], support: f64) -> Behaviour {
         let stand = stand_pose();
@@ -245,7 +276,7 @@ impl Controller {
     /// Targets of a non-walking behaviour at the measured time (`None` when damped).
     fn posture_targets(&self, m: &Measured) -> Option<Targets> {
         match &self.behaviour {
-            Behaviour::Damp | Behaviour::Walk(_) => None,
+            Behaviour::Damp | Behaviour::Walk(_) | Behaviour::Righting(_) => None,
             Behaviour::Hold { q, support } => {
                 Some(Targets { q: *q, dq: [0.0; NUM_JOINTS], kp: KP, kd: KD, support: *support, stance: ALL_FEET })
             }
@@ -291,6 +322,19 @@ impl Controller {
                 }
                 Some(Targets { q: gait.q, dq: gait.dq, kp: KP, kd: KD, support: 1.0, stance: gait.stance })
             }
+            Behaviour::Righting(righting) => match righting.step(m) {
+                RightingStep::Targets(q) => {
+                    Some(Targets { q, dq: [0.0; NUM_JOINTS], kp: KP, kd: KD, support: 0.0, stance: ALL_FEET })
+                }
+                RightingStep::Upright => {
+                    self.behaviour = Self::stand_up(m, m.q, 0.0);
+                    self.posture_targets(m)
+                }
+                RightingStep::GaveUp => {
+                    self.behaviour = Behaviour::Damp;
+                    None
+                }
+            },
             _ => self.posture_targets(m),
         };
         let Some(mut targets) = targets else {

@@ -13,6 +13,7 @@ pub mod joints;
 pub mod kinematics;
 pub mod mjcf;
 pub mod poses;
+pub mod righting;
 pub mod urdf;
 pub mod worker;
 

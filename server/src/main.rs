@@ -32,6 +32,8 @@ enum StartArg {
     Lying,
     /// Standing and balancing in sport mode, as a booted Go1.
     Standing,
+    /// On its side, motors damped, as after a fall (mode 8 rights it and stands it up).
+    Side,
 }
 
 // Parsed once at start: the size of the `serve` variant costs nothing worth boxing it for.
@@ -212,8 +214,8 @@ enum CliCommand {
         /// scheduling, as a real Go1's loop has a computer of its own).
         #[arg(long)]
         no_realtime: bool,
-        /// How the dog is found at start: standing in sport mode, as a booted Go1, or lying
-        /// damped (joint mode always starts damped).
+        /// How the dog is found at start: standing in sport mode, as a booted Go1, lying
+        /// damped, or on its side after a fall (joint mode always starts damped).
         #[arg(long, value_enum, default_value_t = StartArg::Standing)]
         start: StartArg,
         /// Hang the dog in a stand: the trunk held in the air at 0.5 m, legs free (for the
@@ -460,6 +462,7 @@ fn main() -> ExitCode {
                 start: match start {
                     StartArg::Lying => pawlink_virtual_go1::Start::Lying,
                     StartArg::Standing => pawlink_virtual_go1::Start::Standing,
+                    StartArg::Side => pawlink_virtual_go1::Start::OnSide,
                 },
                 hung,
                 app_link,

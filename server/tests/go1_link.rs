@@ -88,6 +88,20 @@ async fn a_go1_found_standing_is_standing_and_walks_without_a_stand_up() {
 }
 
 #[tokio::test]
+async fn stand_up_on_a_fallen_go1_is_a_recovery_stand_that_rights_it() {
+    let (_robot, server) = setup_robot(VirtualConfig { start: Start::OnSide, ..VirtualConfig::default() }).await;
+    let mut op = Client::operator(&server).await;
+    let up = op.link_up().await;
+    assert!(up["base"]["rpy"][0].as_f64().unwrap().abs() > 1.0, "on its side: {}", up["base"]["rpy"]);
+    op.accepted("STAND").await;
+    let (state, stood) = op.until(9.0, |s| s["mode"] == "standing" && height(s) > 0.26).await;
+    assert!(stood, "mode 8 rights it and stands it up: {} at {:.3} m", state["mode"], height(&state));
+    let roll = state["base"]["rpy"][0].as_f64().unwrap();
+    assert!(roll.abs() < 0.1, "level: roll {roll}");
+    assert!(op.events.iter().all(|e| e["event"] != "fault"), "righting is no fall: {:?}", op.events);
+}
+
+#[tokio::test]
 async fn twenty_percent_loss_and_fifty_milliseconds_of_delay_are_ridden_out() {
     for faults in
         [Faults { loss: 0.2, ..Faults::default() }, Faults { delay: Duration::from_millis(50), ..Faults::default() }]

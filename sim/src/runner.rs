@@ -16,8 +16,11 @@ use crate::gesture_run::GestureRun;
 use crate::physics::{Physics, PhysicsError, PhysicsParams};
 use pawlink_robot::behaviour::{Controller, Measured, lying_pose};
 
+/// Height a fallen robot is dropped from, m (clear of the floor on its side or back).
+const FALLEN_PLACE_HEIGHT: f64 = 0.2;
+
 /// Roll or pitch beyond which the robot counts as fallen, rad.
-pub const FALL_ANGLE: f64 = 0.9;
+pub const FALL_ANGLE: f64 = pawlink_robot::righting::FALLEN;
 /// Height of the base frame when the simulation starts (legs folded, resting on the feet), m.
 const START_HEIGHT: f64 = 0.115;
 /// How far the simulation may lag the wall clock before it gives the time up, s.
@@ -98,6 +101,16 @@ impl SimulatedGo1 {
         self.fault = None;
         let m = self.measured();
         self.controller.apply(RobotCommand::HoldPose, &m);
+    }
+
+    /// Lay the robot down rolled `roll` rad about its forward axis (+π/2: on its right side,
+    /// π: on its back), legs in the stand pose and motors damped, as after a fall.
+    pub fn place_fallen(&mut self, roll: f64) {
+        self.physics.place_rolled(FALLEN_PLACE_HEIGHT, roll, &pawlink_robot::poses::stand_pose());
+        self.gesture = None;
+        self.fault = None;
+        let m = self.measured();
+        self.controller.apply(RobotCommand::Damp, &m);
     }
 
     /// Hang the robot in a stand: its base held level at `height` (legs free, feet off the
@@ -209,7 +222,9 @@ impl SimulatedGo1 {
         self.physics.step(&tau);
         self.hold_if_hung();
         self.battery.drain(&tau, &m.dq, self.physics.timestep());
-        if self.controller.command() != Some(RobotCommand::Damp) || self.gesture.is_some() {
+        // A dog righting itself is down on purpose; one that gave up is caught here.
+        let watched = self.controller.command() != Some(RobotCommand::Damp) || self.gesture.is_some();
+        if watched && !self.controller.is_righting() {
             let [roll, pitch, _] = self.physics.base().rpy;
             if roll.abs() > FALL_ANGLE || pitch.abs() > FALL_ANGLE {
                 self.fail(format!("fall detected (roll {roll:.2} rad, pitch {pitch:.2} rad): motors damped"));

@@ -62,3 +62,58 @@ fn hold_pose_freezes_a_transition_midway() {
     assert!(drift < 0.08, "joints drift {drift} rad while held");
     assert_eq!(robot.snapshot().activity, Activity::Holding);
 }
+
+/// A dog dropped rolled `roll` rad, damped for `lying` s, then told to stand up: the robot
+/// time it took to stand (body up, level, holding), or why it did not within `patience` s.
+fn get_up(roll: f64, lying: f64, params: PhysicsParams, patience: f64) -> Result<f64, String> {
+    let mut robot = SimulatedGo1::new(params).unwrap();
+    robot.place_fallen(roll);
+    run_for(&mut robot, lying);
+    let rpy = robot.snapshot().base.rpy;
+    if rpy[0].abs() < pawlink_robot::righting::FALLEN {
+        return Err(format!("not fallen at the start: roll {:.2}", rpy[0]));
+    }
+    robot.apply(RobotCommand::StandUp);
+    let start = robot.time();
+    while robot.time() < start + patience {
+        run_for(&mut robot, 0.05);
+        let s = robot.snapshot();
+        if let Some(fault) = s.fault {
+            return Err(fault);
+        }
+        let level = s.base.rpy[0].abs() < 0.05 && s.base.rpy[1].abs() < 0.05;
+        if s.activity == Activity::Holding && level && s.base.pos[2] > 0.26 {
+            return Ok(robot.time() - start);
+        }
+    }
+    Err(format!("still down after {patience} s: {:?}", robot.snapshot().base.rpy))
+}
+
+#[test]
+fn a_fallen_dog_rights_itself_then_stands_from_either_side_and_its_back() {
+    for roll in [1.57, -1.57, 1.1, -2.2, 3.1] {
+        let took = get_up(roll, 0.6, PhysicsParams::default(), 12.0).unwrap_or_else(|why| panic!("roll {roll}: {why}"));
+        println!("fallen at roll {roll:+.2}: standing after {took:.2} s");
+        assert!(took < 8.0, "roll {roll}: {took:.2} s");
+    }
+    let light = PhysicsParams { trunk_mass_scale: 0.85, ..PhysicsParams::default() };
+    assert!(get_up(1.57, 1.5, light, 12.0).is_ok(), "a lighter trunk");
+}
+
+#[test]
+fn righting_is_no_fall_damping_stops_it_and_a_dog_that_stays_down_is_a_fault() {
+    let mut robot = SimulatedGo1::new(PhysicsParams::default()).unwrap();
+    robot.place_fallen(1.57);
+    run_for(&mut robot, 0.6);
+    robot.apply(RobotCommand::StandUp);
+    run_for(&mut robot, 0.5);
+    assert!(robot.snapshot().fault.is_none(), "righting is no fall");
+    assert_eq!(robot.snapshot().activity, Activity::Transition);
+    robot.apply(RobotCommand::Damp);
+    run_for(&mut robot, 0.5);
+    assert_eq!(robot.snapshot().activity, Activity::Damped, "damping stops a righting at once");
+    // A trunk far too heavy to roll over: three tries, then the fall is reported.
+    let heavy = PhysicsParams { trunk_mass_scale: 4.0, ..PhysicsParams::default() };
+    let why = get_up(1.57, 0.6, heavy, 15.0).expect_err("too heavy to right");
+    assert!(why.contains("fall detected"), "{why}");
+}

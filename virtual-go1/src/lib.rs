@@ -65,6 +65,8 @@ pub enum Start {
     Lying,
     /// Standing and balancing in sport mode, as a booted Go1 (joint mode still starts damped).
     Standing,
+    /// On its right side, motors damped, as after a fall (for mode 8, the recovery stand).
+    OnSide,
 }
 
 /// Height the trunk is held at when hung, m.
@@ -189,9 +191,13 @@ impl VirtualGo1 {
         let sockets = [bind(config.high)?, bind(config.low)?];
         let (high, low) = (sockets[0].local_addr()?, sockets[1].local_addr()?);
         let mut robot = SimulatedGo1::new(config.physics).map_err(io::Error::other)?;
-        if config.start == Start::Standing {
-            robot.place_standing(STANDING_BASE_HEIGHT, &pawlink_robot::poses::stand_pose());
-            robot.apply(pawlink_robot::RobotCommand::BalanceStand);
+        match config.start {
+            Start::Lying => {}
+            Start::Standing => {
+                robot.place_standing(STANDING_BASE_HEIGHT, &pawlink_robot::poses::stand_pose());
+                robot.apply(pawlink_robot::RobotCommand::BalanceStand);
+            }
+            Start::OnSide => robot.place_fallen(std::f64::consts::FRAC_PI_2),
         }
         if config.hung {
             robot.hang(HUNG_HEIGHT);

@@ -109,6 +109,8 @@ impl ModeEmulator {
             }
             mode::FORCE_STAND => self.body_pose(cmd, robot),
             m if m == previous => None,
+            // Both rise, a fallen dog first righting itself: switching between them goes on.
+            mode::STAND_UP | mode::RECOVERY if matches!(previous, mode::STAND_UP | mode::RECOVERY) => None,
             mode::STAND_UP | mode::RECOVERY => self.start(RobotCommand::StandUp),
             mode::STAND_DOWN => self.start(RobotCommand::LieDown),
             mode::DAMPING => self.start(RobotCommand::Damp),

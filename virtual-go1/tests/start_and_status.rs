@@ -229,3 +229,18 @@ fn foot_raise_height_lifts_the_swinging_feet_higher_or_lower() {
     assert!(higher - usual > 0.015, "+3 cm lifts higher: {higher:.3} against {usual:.3} m");
     assert!(usual - lower > 0.015, "-3 cm lifts lower: {lower:.3} against {usual:.3} m");
 }
+
+#[test]
+fn mode_8_rights_a_dog_on_its_side_and_stands_it_up() {
+    use pawlink_go1::high::mode::{FORCE_STAND, RECOVERY};
+    let header = pawlink_go1::Header::with_level(pawlink_go1::HIGH_LEVEL);
+    let robot = VirtualGo1::spawn(VirtualConfig { start: Start::OnSide, ..VirtualConfig::default() }).unwrap();
+    let (down, _) = drive(&robot, &HighCmd { header, ..HighCmd::default() }, 0.5, None);
+    assert!(down.imu.rpy[0] > 1.0, "on its side: {:?}", down.imu.rpy);
+    let (up, status) = drive(&robot, &HighCmd { header, mode: RECOVERY, ..HighCmd::default() }, 7.0, None);
+    assert!(up.body_height > 0.26, "stood up after righting itself: {} m ({status})", up.body_height);
+    assert!(up.imu.rpy[0].abs() < 0.05 && up.imu.rpy[1].abs() < 0.05, "level: {:?}", up.imu.rpy);
+    assert!(up.foot_force.iter().all(|&f| f > 0), "on four feet: {:?}", up.foot_force);
+    let (stand, _) = drive(&robot, &HighCmd { header, mode: FORCE_STAND, ..HighCmd::default() }, 0.5, None);
+    assert_eq!(stand.mode, FORCE_STAND, "and mode 1 holds the stand");
+}
