@@ -132,7 +132,7 @@ async fn run(lan: bool) -> Result<Vec<Row>, String> {
         lan: lan.then(|| pawlink_server::app::LanConfig { tls_dir: scratch.join("tls") }),
         ..Default::default()
     };
-    let server = pawlink_server::start(config).await.map_err(|e| e.to_string())?;
+    let server = pawlink::serve(config, &pawlink::BackendConfig::default()).await.map_err(|e| e.to_string())?;
     let mut client = connect(&server).await?;
     let mut states = Vec::new();
     let mut round_trips = Vec::with_capacity(COMMANDS);

@@ -14,7 +14,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 /// Measure p50 and p99 over alternating walk commands.
 pub async fn measure() -> Result<Vec<Row>, String> {
     let config = pawlink_server::ServerConfig { bind: "127.0.0.1:0".parse().unwrap(), ..Default::default() };
-    let server = pawlink_server::start(config).await.map_err(|e| e.to_string())?;
+    let server = pawlink::serve(config, &pawlink::BackendConfig::default()).await.map_err(|e| e.to_string())?;
     let mut op = Client::connect(&server.addr.to_string(), "operator", Some(&server.tokens.operator)).await?;
     op.command("STAND").await?;
     op.until(|s| s["mode"] == "standing").await?;

@@ -15,7 +15,7 @@ const FREE_STEPS: usize = 100_000;
 /// Measure both figures.
 pub async fn measure() -> Result<Vec<Row>, String> {
     let config = pawlink_server::ServerConfig { bind: "127.0.0.1:0".parse().unwrap(), ..Default::default() };
-    let server = pawlink_server::start(config).await.map_err(|e| e.to_string())?;
+    let server = pawlink::serve(config, &pawlink::BackendConfig::default()).await.map_err(|e| e.to_string())?;
     let addr = server.addr.to_string();
     let mut op = Client::connect(&addr, "operator", Some(&server.tokens.operator)).await?;
     op.command("STAND").await?;

@@ -1,4 +1,4 @@
-//! Wiring: the robot backend, the control actor, the HTTP routes, and the listener.
+//! Wiring: the control actor over the backend it is given, the HTTP routes, and the listener.
 
 use std::net::SocketAddr;
 use std::sync::Mutex;
@@ -8,8 +8,6 @@ use std::time::{Instant, SystemTime};
 use axum::Router;
 use axum::http::{HeaderValue, header};
 use axum::routing::get;
-use pawlink_robot::GestureLibrary;
-use pawlink_sim::SimConfig;
 use tokio::task::JoinHandle;
 
 use crate::arbiter::{Arbiter, ArbiterConfig};
@@ -19,131 +17,15 @@ use crate::limits::{DETAIL_BYTES, clip};
 
 pub use crate::tls::TlsInfo;
 
-/// Which robot the server drives.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum RobotKind {
-    /// The MuJoCo simulation of the Go1.
-    Sim,
-    /// A Unitree Go1 (or a virtual one) over its UDP protocol.
-    Go1,
-}
-
-impl RobotKind {
-    /// The name clients see.
-    pub fn name(self) -> &'static str {
-        match self {
-            RobotKind::Sim => "sim",
-            RobotKind::Go1 => "go1",
-        }
-    }
-}
-
-/// Which of the Go1's two control levels the server drives (the robot is in one at a time; the
-/// remote control switches it).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
-pub enum Go1Level {
-    /// Sport mode: the robot's own walking, standing and sitting (HighCmd).
-    #[default]
-    High,
-    /// Joint mode: pawlink's own standing and the learned social gestures (LowCmd); no walking.
-    Low,
-}
-
-/// Which Go1 it is: the EDU obeys sport-mode UDP, the consumer models MQTT.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
-pub enum Go1Model {
-    /// Go1 EDU: sport mode and joint mode over UDP.
-    #[default]
-    Edu,
-    /// Go1 Air: motions over the dog's MQTT broker, state over UDP; no joint mode.
-    Air,
-    /// Go1 Pro: as the Air.
-    Pro,
-}
-
-impl Go1Model {
-    /// The model byte a consumer dog's firmware frame carries; `None` for the EDU, which pawlink
-    /// drives without MQTT.
-    pub fn mqtt_model(self) -> Option<pawlink_go1::mqtt::Model> {
-        match self {
-            Go1Model::Edu => None,
-            Go1Model::Air => Some(pawlink_go1::mqtt::Model::Air),
-            Go1Model::Pro => Some(pawlink_go1::mqtt::Model::Pro),
-        }
-    }
-
-    /// What the page shows for the robot.
-    pub fn label(self) -> &'static str {
-        match self {
-            Go1Model::Edu => "go1",
-            Go1Model::Air => "Go1 Air (MQTT)",
-            Go1Model::Pro => "Go1 Pro (MQTT)",
-        }
-    }
-}
-
-/// Why a consumer Go1 performs no social gestures (the page shows it with the refusal).
-const NO_GESTURES_ON_CONSUMER_GO1: &str = "the Go1 Air and Pro have no joint mode, which the social gestures need: \
-     they run on a Go1 EDU (--go1-model edu --go1-level low)";
-
-/// How to reach a Go1.
-#[derive(Debug, Clone, Copy)]
-pub struct Go1Config {
-    /// The level to drive.
-    pub level: Go1Level,
-    /// The model.
-    pub model: Go1Model,
-    /// A consumer model's MQTT broker.
-    pub mqtt: SocketAddr,
-    /// The robot's high-level controller.
-    pub high: SocketAddr,
-    /// The robot's motor controller (low level).
-    pub low: SocketAddr,
-    /// The local address the driver sends from.
-    pub local: SocketAddr,
-}
-
-impl Default for Go1Config {
-    fn default() -> Self {
-        Go1Config {
-            level: Go1Level::High,
-            model: Go1Model::Edu,
-            mqtt: pawlink_go1::DEFAULT_MQTT_ADDR.parse().expect("a valid default address"),
-            high: pawlink_go1::DEFAULT_HIGH_ADDR.parse().expect("a valid default address"),
-            low: pawlink_go1::DEFAULT_LOW_ADDR.parse().expect("a valid default address"),
-            local: SocketAddr::from(([0, 0, 0, 0], 8090)),
-        }
-    }
-}
-
-/// Why a Go1 in joint mode does not walk (the page shows it with the refusal).
-const NO_WALKING_IN_JOINT_MODE: &str = "the Go1 is in joint mode (--go1-level low), where pawlink runs the social \
-     gestures but cannot walk: lay the dog down, switch it to sport mode with the remote control, and restart \
-     pawlink with --go1-level high";
-
-/// Power guard factor of the low-level link: budget = factor × 100 W (the vendor's scale 1–10).
-const GO1_POWER_FACTOR: u32 = 6;
-/// Largest change of a position target per 2 ms cycle, rad (3 rad/s).
-const GO1_MAX_TARGET_STEP: f64 = 0.006;
-
 /// Everything `pawlink serve` can be told.
 #[derive(Debug, Clone)]
 pub struct ServerConfig {
     /// Address to listen on.
     pub bind: SocketAddr,
-    /// Robot backend.
-    pub robot: RobotKind,
     /// Operator token; generated when `None`.
     pub operator_token: Option<String>,
     /// Arbiter limits.
     pub arbiter: ArbiterConfig,
-    /// Simulation settings.
-    pub sim: SimConfig,
-    /// Go1 link settings.
-    pub go1: Go1Config,
-    /// Folder of gesture policies. `None`: the shipped ones in this checkout, if present;
-    /// a folder given explicitly must load.
-    pub policies: Option<std::path::PathBuf>,
     /// A robot description (URDF and meshes) for the 3D viewer; `None`: the built-in model.
     pub robot_description: Option<std::path::PathBuf>,
     /// The SQLite event log's file; `None`: no log.
@@ -179,12 +61,8 @@ impl Default for ServerConfig {
     fn default() -> Self {
         ServerConfig {
             bind: SocketAddr::from(([127, 0, 0, 1], 8080)),
-            robot: RobotKind::Sim,
             operator_token: None,
             arbiter: ArbiterConfig::default(),
-            sim: SimConfig::default(),
-            go1: Go1Config::default(),
-            policies: None,
             robot_description: None,
             event_log: None,
             event_log_max_bytes: None,
@@ -318,8 +196,8 @@ pub struct RunningServer {
     foxglove_task: Option<JoinHandle<()>>,
     fleet_task: Option<JoinHandle<()>>,
     recorder: Option<std::thread::JoinHandle<()>>,
-    /// The robot backend's thread handle: dropping it stops the backend.
-    _backend: Box<dyn std::any::Any + Send>,
+    /// The robot backend's worker: dropping it stops the backend.
+    _worker: crate::backend::Worker,
 }
 
 impl RunningServer {
@@ -364,22 +242,6 @@ impl Drop for RunningServer {
 /// Starting the server failed.
 #[derive(Debug, thiserror::Error)]
 pub enum StartError {
-    /// The simulation could not start.
-    #[error(transparent)]
-    Sim(#[from] pawlink_sim::PhysicsError),
-    /// The Go1 driver could not open its socket.
-    #[error("cannot open the Go1 link from {local} to {robot}: {source}")]
-    Go1 {
-        /// Local address.
-        local: SocketAddr,
-        /// Robot address.
-        robot: SocketAddr,
-        /// Why.
-        source: std::io::Error,
-    },
-    /// Gesture policies given explicitly could not be loaded.
-    #[error(transparent)]
-    Policies(#[from] pawlink_policies::policy::PolicyError),
     /// The robot description folder cannot be used.
     #[error(transparent)]
     RobotDescription(#[from] crate::robot_files::DescriptionError),
@@ -389,9 +251,6 @@ pub enum StartError {
     /// The operator token given is too weak to guard the robot.
     #[error("{0}")]
     WeakToken(String),
-    /// Joint mode was asked of a Go1 that has none.
-    #[error("the {0} has no joint mode (--go1-level low needs a Go1 EDU)")]
-    NoJointMode(&'static str),
     /// The LAN mode's certificate cannot be made or read.
     #[error(transparent)]
     Certificate(#[from] crate::tls::TlsError),
@@ -499,36 +358,8 @@ async fn check_host(
         .into_response()
 }
 
-/// The gestures a policy library offers, and the library as a backend takes it.
-type Policies = (Vec<pawlink_robot::Gesture>, Option<std::sync::Arc<dyn GestureLibrary>>);
-
-/// The gesture policies for a joint-level backend (the simulation, a Go1 in joint mode), with
-/// the gestures they offer: from `dir` (which must load), or the shipped ones (a checkout
-/// without them runs without gestures, with a warning).
-fn load_policies(dir: Option<&std::path::Path>) -> Result<Policies, StartError> {
-    let robot = pawlink_policies::RobotSpec::go1(Some(pawlink_sim::GO1_MJCF));
-    let library = match dir {
-        Some(dir) => pawlink_policies::PolicyLibrary::load_dir(dir, &robot)?,
-        None => {
-            match pawlink_policies::PolicyLibrary::load_dir(&pawlink_policies::library::shipped_models_dir(), &robot) {
-                Ok(library) => library,
-                Err(e) => {
-                    tracing::warn!("social gestures are off: {e}");
-                    return Ok((Vec::new(), None));
-                }
-            }
-        }
-    };
-    for warning in library.warnings() {
-        tracing::warn!("{warning}");
-    }
-    let gestures = library.available();
-    tracing::info!(?gestures, "gesture policies loaded");
-    Ok((gestures, Some(std::sync::Arc::new(library))))
-}
-
-/// Start the robot backend, the control actor and the listener.
-pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
+/// Start the control actor over `backend`, and the listener.
+pub async fn start(config: ServerConfig, backend: crate::backend::Backend) -> Result<RunningServer, StartError> {
     // Checked before anything starts: a bad folder must not leave a robot running.
     if let Some(token) = &config.operator_token {
         crate::auth::check_token_strength(token).map_err(StartError::WeakToken)?;
@@ -538,65 +369,18 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
     let event_log = config
         .event_log
         .as_deref()
-        .map(|path| crate::event_log::EventLog::open_within(path, config.robot.name(), config.event_log_max_bytes))
+        .map(|path| crate::event_log::EventLog::open_within(path, backend.kind, config.event_log_max_bytes))
         .transpose()?
         .map(std::sync::Arc::new);
-    let joint_mode = config.robot == RobotKind::Go1 && config.go1.level == Go1Level::Low;
-    let consumer = (config.robot == RobotKind::Go1).then(|| config.go1.model.mqtt_model()).flatten();
-    if joint_mode && consumer.is_some() {
-        return Err(StartError::NoJointMode(config.go1.model.label()));
-    }
-    let mut gestures = Vec::new();
-    let (robot, backend): (_, Box<dyn std::any::Any + Send>) =
-        match config.robot {
-            RobotKind::Sim => {
-                let (offered, library) = load_policies(config.policies.as_deref())?;
-                gestures = offered;
-                let (link, handle) = pawlink_sim::spawn_with_gestures(config.sim, library)?;
-                (link, Box::new(handle))
-            }
-            RobotKind::Go1 if joint_mode => {
-                let (offered, library) = load_policies(config.policies.as_deref())?;
-                gestures = offered;
-                let low = pawlink_go1::low_backend::LowBackendConfig {
-                    driver: pawlink_go1::low_driver::LowDriverConfig {
-                        robot: config.go1.low,
-                        local: config.go1.local,
-                        power_factor: GO1_POWER_FACTOR,
-                        max_step: GO1_MAX_TARGET_STEP,
-                        realtime: true,
-                    },
-                    gestures: library,
-                    timing: config.sim.gesture_timing,
-                };
-                let (link, handle, scheduling) = pawlink_go1::low_backend::spawn(low)
-                    .map_err(|source| StartError::Go1 { local: config.go1.local, robot: config.go1.low, source })?;
-                tracing::info!(%scheduling, "Go1 low-level link: 500 Hz loop");
-                (link, Box::new(handle))
-            }
-            RobotKind::Go1 => {
-                let driver = pawlink_go1::driver::DriverConfig {
-                    robot: config.go1.high,
-                    local: config.go1.local,
-                    level_flag: 0x00,
-                    realtime: true,
-                    app_broker: consumer.map(|_| config.go1.mqtt),
-                };
-                let (link, handle, scheduling) = pawlink_go1::driver::spawn(driver)
-                    .map_err(|source| StartError::Go1 { local: config.go1.local, robot: config.go1.high, source })?;
-                tracing::info!(%scheduling, "Go1 high-level link: 500 Hz loop");
-                (link, Box::new(handle))
-            }
-        };
-    let robot_name = if config.robot == RobotKind::Go1 { config.go1.model.label() } else { config.robot.name() };
+    let crate::backend::Backend { link, worker, kind: _, label, gestures, no_walking, no_gestures } = backend;
     let mut arbiter = Arbiter::new(config.arbiter).with_gestures(gestures.clone());
-    if joint_mode {
-        arbiter = arbiter.without_walking(NO_WALKING_IN_JOINT_MODE);
+    if let Some(why) = &no_walking {
+        arbiter = arbiter.without_walking(why);
     }
-    if consumer.is_some() {
-        arbiter = arbiter.without_gestures(NO_GESTURES_ON_CONSUMER_GO1);
+    if let Some(why) = &no_gestures {
+        arbiter = arbiter.without_gestures(why);
     }
-    let control = control::spawn(arbiter, robot, robot_name, event_log.clone());
+    let control = control::spawn(arbiter, link, &label, event_log.clone());
     let channels = std::sync::Arc::new(foxglove_channels(robot_description.as_ref()));
     let recorder = match &config.recordings {
         Some(dir) => {
@@ -641,7 +425,7 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
         connections: connections.clone(),
         control,
         tokens: tokens.clone(),
-        robot_name: robot_name.to_owned(),
+        robot_name: label,
         walk_timeout: config.arbiter.walk_timeout,
         static_dir: crate::assets::find_static_dir(),
         gestures: gestures.iter().map(|g| g.to_string()).collect(),
@@ -673,7 +457,7 @@ pub async fn start(config: ServerConfig) -> Result<RunningServer, StartError> {
     };
     let task = tokio::spawn(crate::connections::serve(listener, app, acceptor, connections));
     let (foxglove, foxglove_task) = foxglove.map_or((None, None), |(bound, task)| (Some(bound), Some(task)));
-    Ok(RunningServer { addr, tokens, tls, foxglove, task, foxglove_task, fleet_task, recorder, _backend: backend })
+    Ok(RunningServer { addr, tokens, tls, foxglove, task, foxglove_task, fleet_task, recorder, _worker: worker })
 }
 
 /// The channels of the recordings and the Foxglove server, for the robot description given

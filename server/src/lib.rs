@@ -1,9 +1,10 @@
 //! The pawlink server: serves the operator page, speaks protocol v1 on `/ws`, arbitrates
-//! control and drives a robot backend (the simulated Go1 by default).
+//! control and drives the robot backend it is given ([`Backend`]: a robot link and its
+//! worker; the `pawlink` binary builds the simulated or the real Go1's).
 //!
 //! Modules, one job each:
-//! - [`app`] wires the parts into a running server (configuration, backend choice, listeners),
-//!   and [`connections`] accepts and caps the connections;
+//! - [`app`] wires the parts into a running server (configuration, listeners), [`backend`] is
+//!   what it is given to drive, and [`connections`] accepts and caps the connections;
 //! - [`arbiter`] decides (one motion at a time, E-stop latched), and [`control`] is the actor
 //!   that owns it and the robot link, streaming states and events;
 //! - [`session`] reads one websocket connection, [`outbox`] writes it;
@@ -13,16 +14,15 @@
 //!   writes each run as MCAP and [`retention`] keeps the recordings within a budget;
 //! - [`assets`] serves the embedded page and [`robot_files`] the robot description;
 //! - [`fleet_member`] joins a fleet over Zenoh (`--fleet`), and [`hub`] is the staff's page
-//!   over the whole fleet (`pawlink hub`);
-//! - [`eval`] measures the learned gestures in the simulation (`pawlink eval`).
+//!   over the whole fleet (`pawlink hub`).
 
 pub mod app;
 pub mod arbiter;
 pub mod assets;
 pub mod auth;
+pub mod backend;
 pub mod connections;
 pub mod control;
-pub mod eval;
 pub mod event_log;
 pub mod fleet_member;
 pub mod foxglove;
@@ -38,4 +38,5 @@ pub mod robot_files;
 pub mod session;
 pub mod tls;
 
-pub use app::{AppState, Go1Config, Go1Level, Go1Model, RobotKind, RunningServer, ServerConfig, start};
+pub use app::{AppState, RunningServer, ServerConfig, start};
+pub use backend::{Backend, Worker};

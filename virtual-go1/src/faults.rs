@@ -21,6 +21,8 @@ pub struct Faults {
     pub obstacle: Option<f32>,
     /// Send states with a valid CRC but a broken IMU reading.
     pub garbage: bool,
+    /// Report the trunk rolled this far, rad, whatever it does (an IMU that says the dog fell).
+    pub rolled: Option<f32>,
 }
 
 impl Faults {
@@ -31,6 +33,11 @@ impl Faults {
         }
         if self.garbage {
             state.imu.quaternion = [f32::NAN; 4];
+        }
+        if let Some(roll) = self.rolled {
+            state.imu.rpy[0] = roll;
+            let (s, c) = (roll / 2.0).sin_cos();
+            state.imu.quaternion = [c, s, 0.0, 0.0];
         }
     }
 

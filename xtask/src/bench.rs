@@ -41,7 +41,7 @@ fn machine() -> String {
 pub fn bench(root: &Path) -> Result<(), String> {
     crate::setup::setup(root, crate::setup::Scope::Tests)?;
     let python = python(root)?;
-    run(root, "cargo", &["build", "--release", "-p", "pawlink-server", "-p", "pawlink-bench"])?;
+    run(root, "cargo", &["build", "--release", "-p", "pawlink", "-p", "pawlink-bench"])?;
     let (mut rows, ok) =
         capture(root, "target/release/pawlink-bench", &["--pawlink", "target/release/pawlink", "--python", &python])?;
     if !ok {

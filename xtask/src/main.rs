@@ -37,7 +37,7 @@ fn repo_root() -> PathBuf {
 
 fn demo(root: &Path, args: &[String]) -> Result<(), String> {
     setup::setup(root, setup::Scope::Runtime)?;
-    shell::run(root, "cargo", &["build", "--release", "-p", "pawlink-server"])?;
+    shell::run(root, "cargo", &["build", "--release", "-p", "pawlink"])?;
     let mut serve = vec!["serve".to_owned()];
     serve.extend_from_slice(args);
     let serve: Vec<&str> = serve.iter().map(String::as_str).collect();

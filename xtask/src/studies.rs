@@ -64,7 +64,7 @@ fn number(report: &serde_json::Value, key: &str) -> f64 {
 
 /// `cargo xtask ablation`.
 pub fn ablation(root: &Path) -> Result<(), String> {
-    run(root, "cargo", &["build", "--release", "-p", "pawlink-server"])?;
+    run(root, "cargo", &["build", "--release", "-p", "pawlink"])?;
     train(root, &["--stage", "all", "--until", "2", "--run-dir", "policies/runs/g1", "--seed", "1"])?;
     train(root, &["--stage", "2", "--from-scratch", "--run-dir", "policies/runs/ablation_direct", "--seed", "1"])?;
     let direct = export_and_eval(
@@ -104,7 +104,7 @@ pub fn seeds(root: &Path, args: &[String]) -> Result<(), String> {
         Some(n) => n.parse().ok().filter(|n| *n > 0).ok_or(format!("seeds: {n} is not a number of seeds"))?,
         None => 5,
     };
-    run(root, "cargo", &["build", "--release", "-p", "pawlink-server"])?;
+    run(root, "cargo", &["build", "--release", "-p", "pawlink"])?;
     train(root, &["--stage", "all", "--until", "1", "--run-dir", "policies/runs/g1", "--seed", "1"])?;
     let mut rows = Vec::new();
     for k in 1..=count {

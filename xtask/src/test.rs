@@ -250,7 +250,7 @@ pub fn test(root: &Path) -> Result<(), String> {
         run(root, "cargo", &["clean", "--profile", "dev"])?;
     }
     report_free_disk(root);
-    run(root, "cargo", &["build", "--release", "-p", "pawlink-server"])?;
+    run(root, "cargo", &["build", "--release", "-p", "pawlink"])?;
     let policies = policy_pipeline(root)?;
     total.passed += policies.passed;
     total.failed += policies.failed;

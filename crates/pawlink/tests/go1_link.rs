@@ -6,8 +6,9 @@ mod common;
 
 use std::time::Duration;
 
-use common::{Client, height, server_with};
-use pawlink_server::{Go1Config, RobotKind, ServerConfig};
+use common::{Client, height, server_on};
+use pawlink::{BackendConfig, Go1Config, RobotKind};
+use pawlink_server::ServerConfig;
 use pawlink_virtual_go1::{Faults, Start, VirtualConfig, VirtualGo1};
 
 async fn setup(faults: Faults) -> (VirtualGo1, pawlink_server::RunningServer) {
@@ -16,12 +17,12 @@ async fn setup(faults: Faults) -> (VirtualGo1, pawlink_server::RunningServer) {
 
 async fn setup_robot(config: VirtualConfig) -> (VirtualGo1, pawlink_server::RunningServer) {
     let robot = VirtualGo1::spawn(config).unwrap();
-    let config = ServerConfig {
+    let backend = BackendConfig {
         robot: RobotKind::Go1,
         go1: Go1Config { high: robot.high_addr(), local: "127.0.0.1:0".parse().unwrap(), ..Go1Config::default() },
-        ..ServerConfig::default()
+        ..BackendConfig::default()
     };
-    let server = server_with(config).await;
+    let server = server_on(ServerConfig::default(), &backend).await;
     (robot, server)
 }
 
@@ -99,6 +100,22 @@ async fn stand_up_on_a_fallen_go1_is_a_recovery_stand_that_rights_it() {
     let roll = state["base"]["rpy"][0].as_f64().unwrap();
     assert!(roll.abs() < 0.1, "level: roll {roll}");
     assert!(op.events.iter().all(|e| e["event"] != "fault"), "righting is no fall: {:?}", op.events);
+}
+
+#[tokio::test]
+async fn a_commanded_go1_that_falls_is_damped_and_the_fall_reported() {
+    let (robot, server) = setup(Faults::default()).await;
+    let mut op = Client::operator(&server).await;
+    op.link_up().await;
+    op.accepted("STAND").await;
+    assert!(op.until(5.0, |s| s["mode"] == "standing" && height(s) > 0.27).await.1);
+    robot.set_faults(Faults { rolled: Some(1.3), ..Faults::default() });
+    let (state, faulted) = op.until(1.0, |s| s["mode"] == "fault").await;
+    assert!(faulted, "a fall is a fault: {}", state["mode"]);
+    let fault = op.events.iter().find(|e| e["event"] == "fault").expect("a fault event");
+    assert!(fault["detail"].as_str().unwrap().contains("fall detected"), "{fault}");
+    let (state, down) = op.until(3.0, |s| height(s) < 0.2).await;
+    assert!(down, "damped motors let the body down: {}", height(&state));
 }
 
 #[tokio::test]

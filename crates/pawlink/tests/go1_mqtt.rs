@@ -10,9 +10,10 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-use common::{Client, height, server_with};
+use common::{Client, height, server_on};
+use pawlink::{BackendConfig, Go1Config, Go1Level, Go1Model, RobotKind};
 use pawlink_go1::mqtt::Model;
-use pawlink_server::{Go1Config, Go1Model, RobotKind, ServerConfig};
+use pawlink_server::ServerConfig;
 use pawlink_virtual_go1::app_link::AppLinkConfig;
 use pawlink_virtual_go1::{VirtualConfig, VirtualGo1};
 use tokio::net::{TcpListener, TcpStream};
@@ -28,7 +29,7 @@ fn virtual_consumer(model: Model) -> VirtualGo1 {
 }
 
 async fn serve_pro(robot: &VirtualGo1, mqtt: SocketAddr) -> pawlink_server::RunningServer {
-    let config = ServerConfig {
+    let backend = BackendConfig {
         robot: RobotKind::Go1,
         go1: Go1Config {
             model: Go1Model::Pro,
@@ -37,9 +38,9 @@ async fn serve_pro(robot: &VirtualGo1, mqtt: SocketAddr) -> pawlink_server::Runn
             local: "127.0.0.1:0".parse().unwrap(),
             ..Go1Config::default()
         },
-        ..ServerConfig::default()
+        ..BackendConfig::default()
     };
-    server_with(config).await
+    server_on(ServerConfig::default(), &backend).await
 }
 
 fn x(state: &serde_json::Value) -> f64 {
@@ -148,12 +149,12 @@ async fn a_lost_broker_is_a_fault_and_reset_works_once_it_is_back() {
 
 #[tokio::test]
 async fn joint_mode_is_refused_for_a_consumer_go1_before_anything_starts() {
-    let config = ServerConfig {
+    let backend = BackendConfig {
         robot: RobotKind::Go1,
-        go1: Go1Config { model: Go1Model::Air, level: pawlink_server::Go1Level::Low, ..Go1Config::default() },
-        ..ServerConfig::default()
+        go1: Go1Config { model: Go1Model::Air, level: Go1Level::Low, ..Go1Config::default() },
+        ..BackendConfig::default()
     };
-    let error = pawlink_server::start(config).await.err().expect("a consumer Go1 has no joint mode");
+    let error = pawlink::backend::start(&backend).err().expect("a consumer Go1 has no joint mode");
     assert!(error.to_string().contains("no joint mode"), "{error}");
 }
 

@@ -1,12 +1,13 @@
-//! `pawlink`: the server binary.
+//! `pawlink`: the command line (`serve`, `hub`, `eval`, `virtual-go1`).
 
 use std::io::Write;
 use std::net::SocketAddr;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use pawlink::{BackendConfig, Go1Level, Go1Model, RobotKind};
+use pawlink_server::ServerConfig;
 use pawlink_server::arbiter::ArbiterConfig;
-use pawlink_server::{RobotKind, ServerConfig};
 
 /// pawlink: gesture control of a Unitree Go1, real or simulated, from a web page.
 #[derive(Debug, Parser)]
@@ -59,12 +60,12 @@ enum CliCommand {
         go1_high: SocketAddr,
         /// With `--robot go1`: the control level the robot is in (high: sport mode; low: joint
         /// mode, for the learned social gestures; the remote control switches it).
-        #[arg(long, value_enum, default_value_t = pawlink_server::Go1Level::High)]
-        go1_level: pawlink_server::Go1Level,
+        #[arg(long, value_enum, default_value_t = Go1Level::High)]
+        go1_level: Go1Level,
         /// With `--robot go1`: the model. The EDU obeys sport-mode UDP; the consumer Air and Pro
         /// take their motions over MQTT (`--go1-mqtt`) and have no joint mode.
-        #[arg(long, value_enum, default_value_t = pawlink_server::Go1Model::Edu)]
-        go1_model: pawlink_server::Go1Model,
+        #[arg(long, value_enum, default_value_t = Go1Model::Edu)]
+        go1_model: Go1Model,
         /// With `--go1-model air|pro`: the dog's MQTT broker.
         #[arg(long, default_value = pawlink_go1::DEFAULT_MQTT_ADDR)]
         go1_mqtt: SocketAddr,
@@ -224,8 +225,8 @@ enum CliCommand {
         hung: bool,
         /// Play a consumer model (air, pro): motions over MQTT from a broker inside the virtual
         /// dog (`--mqtt`); HighCmds are answered but their motion fields ignored. Default: edu.
-        #[arg(long, value_enum, default_value_t = pawlink_server::Go1Model::Edu)]
-        model: pawlink_server::Go1Model,
+        #[arg(long, value_enum, default_value_t = Go1Model::Edu)]
+        model: Go1Model,
         /// With `--model air|pro`: where the MQTT broker listens (port 0 picks a free port).
         #[arg(long, default_value = "127.0.0.1:1883")]
         mqtt: SocketAddr,
@@ -301,7 +302,8 @@ fn lan_config(
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "pawlink_server=info".into()),
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| "pawlink=info,pawlink_server=info".into()),
         )
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
@@ -366,7 +368,7 @@ fn main() -> ExitCode {
                     }
                 },
             };
-            let go1 = pawlink_server::Go1Config {
+            let go1 = pawlink::Go1Config {
                 level: go1_level,
                 model: go1_model,
                 mqtt: go1_mqtt,
@@ -482,14 +484,11 @@ fn main() -> ExitCode {
     }
     let mut sim = pawlink_sim::SimConfig::default();
     sim.gesture_timing.active = gesture_seconds;
+    let backend = BackendConfig { robot, sim, go1, policies };
     let config = ServerConfig {
         bind,
-        robot,
         operator_token,
         arbiter: ArbiterConfig { walk_timeout, ..ArbiterConfig::default() },
-        go1,
-        sim,
-        policies,
         robot_description,
         event_log,
         event_log_max_bytes: event_log_max_mb.map(|mb| mb.saturating_mul(1_000_000)),
@@ -505,7 +504,7 @@ fn main() -> ExitCode {
     };
     let runtime = tokio::runtime::Runtime::new().expect("a tokio runtime");
     let (code, recorder) = runtime.block_on(async move {
-        let mut server = match pawlink_server::start(config).await {
+        let mut server = match pawlink::serve(config, &backend).await {
             Ok(server) => server,
             Err(e) => {
                 eprintln!("pawlink: {e}");
@@ -683,7 +682,7 @@ fn eval(gesture: &str, options: EvalOptions, dir: Option<std::path::PathBuf>) ->
         pawlink_robot::Leg::FrontLeft
     } as usize;
     let rest_policy = (gesture == pawlink_robot::Gesture::G4).then(|| pawlink_policies::library::STANCE.to_owned());
-    let config = pawlink_server::eval::EvalConfig {
+    let config = pawlink::eval::EvalConfig {
         gesture,
         episodes,
         seconds,
@@ -696,7 +695,7 @@ fn eval(gesture: &str, options: EvalOptions, dir: Option<std::path::PathBuf>) ->
     };
     let library: std::sync::Arc<dyn pawlink_robot::GestureLibrary> = std::sync::Arc::new(library);
     if let Some(path) = trace {
-        let written = pawlink_server::eval::trace(library.clone(), &config).and_then(|points| {
+        let written = pawlink::eval::trace(library.clone(), &config).and_then(|points| {
             let lines: Vec<String> =
                 points.iter().map(|p| serde_json::to_string(p).expect("a trace point serialises")).collect();
             std::fs::write(&path, lines.join("\n") + "\n").map_err(|e| format!("cannot write {}: {e}", path.display()))
@@ -706,11 +705,11 @@ fn eval(gesture: &str, options: EvalOptions, dir: Option<std::path::PathBuf>) ->
             return ExitCode::FAILURE;
         }
     }
-    match pawlink_server::eval::evaluate(library, &config) {
+    match pawlink::eval::evaluate(library, &config) {
         Ok((report, _)) => {
             let mut out = std::io::stdout();
             if !json {
-                let _ = writeln!(out, "{}", pawlink_server::eval::table(&report));
+                let _ = writeln!(out, "{}", pawlink::eval::table(&report));
             }
             let _ = writeln!(out, "{}", serde_json::to_string(&report).expect("a report serialises"));
             ExitCode::SUCCESS

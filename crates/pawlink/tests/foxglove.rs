@@ -265,8 +265,15 @@ async fn other_hosts_foreign_origins_other_protocols_and_writes_are_refused() {
     assert!(next_text(&mut admitted).await["message"].as_str().unwrap().contains("no channel 99"));
     drop(server);
     let lan = ServerConfig { foxglove: Some("0.0.0.0:0".parse().unwrap()), ..ServerConfig::default() };
-    let refused = pawlink_server::start(ServerConfig { bind: "127.0.0.1:0".parse().unwrap(), ..lan }).await;
-    assert!(matches!(refused, Err(pawlink_server::app::StartError::Foxglove(_))), "loopback only");
+    let refused = pawlink::serve(
+        ServerConfig { bind: "127.0.0.1:0".parse().unwrap(), ..lan },
+        &pawlink::BackendConfig::default(),
+    )
+    .await;
+    assert!(
+        matches!(refused, Err(pawlink::ServeError::Server(pawlink_server::app::StartError::Foxglove(_)))),
+        "loopback only"
+    );
 }
 
 #[tokio::test]

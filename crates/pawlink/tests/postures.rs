@@ -81,9 +81,9 @@ async fn losing_the_operator_stops_a_walk() {
 
 #[tokio::test]
 async fn a_critical_battery_refuses_to_stand_and_says_why() {
-    let mut config = pawlink_server::ServerConfig::default();
-    config.sim.battery_percent = 9.0;
-    let server = common::server_with(config).await;
+    let mut backend = pawlink::BackendConfig::default();
+    backend.sim.battery_percent = 9.0;
+    let server = common::server_on(pawlink_server::ServerConfig::default(), &backend).await;
     let mut op = Client::operator(&server).await;
     let (state, reported) = op.until(1.0, |s| s["health"]["battery_percent"].as_f64().is_some_and(|p| p < 10.0)).await;
     assert!(reported, "the state carries the battery: {}", state["health"]);

@@ -7,6 +7,7 @@ pub mod process;
 use std::time::Duration;
 
 use futures_util::{SinkExt, StreamExt};
+use pawlink::BackendConfig;
 use pawlink_server::{RunningServer, ServerConfig};
 use serde_json::{Value, json};
 use tokio::net::TcpStream;
@@ -21,10 +22,16 @@ pub async fn server() -> RunningServer {
     server_with(ServerConfig::default()).await
 }
 
-pub async fn server_with(mut config: ServerConfig) -> RunningServer {
+/// A server with `config` over the simulated Go1.
+pub async fn server_with(config: ServerConfig) -> RunningServer {
+    server_on(config, &BackendConfig::default()).await
+}
+
+/// A server with `config` over the backend `backend` asks for.
+pub async fn server_on(mut config: ServerConfig, backend: &BackendConfig) -> RunningServer {
     config.bind = "127.0.0.1:0".parse().unwrap();
     config.operator_token = Some("operator-secret-of-the-server-tests".into());
-    pawlink_server::start(config).await.expect("server starts")
+    pawlink::serve(config, backend).await.expect("server starts")
 }
 
 /// A protocol client. A background task keeps reading the socket (so pings are answered

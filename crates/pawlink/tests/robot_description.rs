@@ -70,7 +70,7 @@ async fn a_folder_without_a_urdf_stops_the_server_from_starting() {
     let dir = std::env::temp_dir().join(format!("pawlink-empty-description-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let config = ServerConfig { robot_description: Some(dir.clone()), ..ServerConfig::default() };
-    let error = pawlink_server::start(config).await.err().expect("refused").to_string();
+    let error = pawlink::serve(config, &pawlink::BackendConfig::default()).await.err().expect("refused").to_string();
     assert!(error.contains("no .urdf file"), "{error}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
