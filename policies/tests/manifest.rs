@@ -9,7 +9,7 @@ use pawlink_policies::{ManifestError, Policy, PolicyLibrary, RobotSpec};
 use serde_json::Value;
 
 fn robot() -> RobotSpec {
-    RobotSpec::go1(Some(include_str!("../../sim/models/go1.xml")))
+    RobotSpec::go1(Some(include_str!("../../crates/sim/models/go1.xml")))
 }
 
 fn shipped() -> (PathBuf, Value) {

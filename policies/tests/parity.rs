@@ -72,7 +72,7 @@ fn check(parity: &Path) {
 }
 
 fn pawlink_sim_mjcf() -> &'static str {
-    include_str!("../../sim/models/go1.xml")
+    include_str!("../../crates/sim/models/go1.xml")
 }
 
 #[test]

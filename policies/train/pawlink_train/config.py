@@ -13,7 +13,7 @@ from pathlib import Path
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
 #: The project's Go1 MJCF: the very file the Rust simulation embeds.
-MJCF_PATH = REPO_ROOT / "sim" / "models" / "go1.xml"
+MJCF_PATH = REPO_ROOT / "crates" / "sim" / "models" / "go1.xml"
 
 #: Leg order of the Unitree SDK (and of every array here).
 LEGS = ("FR", "FL", "RR", "RL")
@@ -24,11 +24,11 @@ LIFT_LEG = 1
 #: The three support legs when FL is lifted: FR, RR, RL.
 SUPPORT_LEGS = (0, 2, 3)
 
-# Robot geometry (the same figures as robot/src/description.rs).
+# Robot geometry (the same figures as crates/robot/src/description.rs).
 LEG_SEGMENT_LENGTH = 0.213
 THIGH_OFFSET_Y = 0.08
 FOOT_RADIUS = 0.022
-#: Hip-to-foot height of the default (balanced stand) pose, m: sim/src/controller.rs STAND_LEG_HEIGHT.
+#: Hip-to-foot height of the default (balanced stand) pose, m: crates/sim/src/controller.rs STAND_LEG_HEIGHT.
 STAND_LEG_HEIGHT = 0.28
 #: Position limits the policy's targets are clamped to (the SDK's safe limits), per joint kind.
 POSITION_LIMITS = {"hip": (-0.863, 0.863), "thigh": (-0.663, 2.966), "calf": (-2.721, -0.888)}

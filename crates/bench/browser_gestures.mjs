@@ -2,9 +2,9 @@
 // lite) and face inference per frame, the rules (wasm) per frame, and camera frame → command
 // sent for a hand gesture (the open-palm photo) and a head gesture (the nod video). Practice mode
 // is off, so every recognised gesture sends.
-// Usage: node bench/browser_gestures.mjs PAWLINK_BINARY PALM.y4m NOD.y4m SECONDS
+// Usage: node crates/bench/browser_gestures.mjs PAWLINK_BINARY PALM.y4m NOD.y4m SECONDS
 // Prints Markdown rows `| benchmark | figure | notes |`.
-import { launchChromium, startServer } from '../tests/browser/harness.mjs';
+import { launchChromium, startServer } from '../../tests/browser/harness.mjs';
 
 const [bin, palm, nod, seconds = '20'] = process.argv.slice(2);
 const { server, link } = await startServer(bin, ['--walk-timeout', '1']);

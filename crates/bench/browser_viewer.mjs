@@ -1,11 +1,11 @@
 // Benchmark rows for the 3D viewer in headless Chromium (WebGL2 on SwiftShader): time per
 // viewer.frame() call (scene, kinematics, overlays, GPU commands) and between drawn frames at a
 // 1280×720 drawing size with the robot standing, and the wasm module's size.
-// Usage: node bench/browser_viewer.mjs PAWLINK_BINARY VIEWER_WASM SECONDS
+// Usage: node crates/bench/browser_viewer.mjs PAWLINK_BINARY VIEWER_WASM SECONDS
 // Prints Markdown rows `| benchmark | figure | notes |`.
 import { readFileSync } from 'node:fs';
 import { gzipSync } from 'node:zlib';
-import { launchChromium, startServer, stopServer } from '../tests/browser/harness.mjs';
+import { launchChromium, startServer, stopServer } from '../../tests/browser/harness.mjs';
 
 const [bin, wasm, seconds = '10'] = process.argv.slice(2);
 const { server, link } = await startServer(bin);

@@ -6,7 +6,7 @@ use mujoco_rs::prelude::*;
 use pawlink_robot::{JointKind, NUM_JOINTS};
 
 fn urdf() -> urdf_rs::Robot {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../static/robots/go1/go1.urdf");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../static/robots/go1/go1.urdf");
     urdf_rs::read_file(path).expect("the URDF parses")
 }
 
@@ -62,7 +62,7 @@ fn mjcf_and_urdf_agree_on_tree_origins_limits_and_masses() {
 #[test]
 fn committed_model_files_are_what_the_description_renders() {
     let robot = pawlink_robot::go1();
-    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     for (path, expected) in [
         (pawlink_robot::MJCF_PATH, pawlink_robot::mjcf::to_mjcf(&robot)),
         (pawlink_robot::URDF_PATH, pawlink_robot::urdf::to_urdf(&robot)),
@@ -75,7 +75,7 @@ fn committed_model_files_are_what_the_description_renders() {
 /// Unitree's own URDF in `../shared` (reference data, not part of the repository).
 fn vendor_urdf() -> Option<urdf_rs::Robot> {
     let path =
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/go1/reference/unitree_ros_go1_description/urdf/go1.urdf");
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/go1/reference/unitree_ros_go1_description/urdf/go1.urdf");
     if !std::path::Path::new(path).exists() {
         eprintln!("skipped: {path} is absent (reference data lives in ../shared)");
         return None;

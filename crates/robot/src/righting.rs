@@ -6,7 +6,7 @@
 //! the side nearer the ground ("lower") and the others ("upper"), with the hip angle counted
 //! outwards, so that one table serves a dog lying on either side; a dog on its back takes the
 //! side its roll leans to. They were found by a random search over three-move sequences in the
-//! simulation (`sim/tests/postures.rs` holds the checks) and kept because they right the
+//! simulation (`crates/sim/tests/postures.rs` holds the checks) and kept because they right the
 //! simulated dog from every roll between 0.9 rad and on its back, on either side, with the
 //! trunk 15 % lighter or heavier and the feet's friction 30 % lower or higher.
 //!

@@ -9,7 +9,7 @@ use pawlink_go1::{CrcForm, HighCmd, LowCmd, LowState, MotorCmd};
 use serde_json::Value;
 
 fn vectors() -> Option<Value> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/go1/vectors.json");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/go1/vectors.json");
     match std::fs::read_to_string(path) {
         Ok(text) => Some(serde_json::from_str(&text).expect("vectors.json parses")),
         Err(_) => {

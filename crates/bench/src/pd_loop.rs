@@ -32,10 +32,10 @@ fn rust_steps_per_second() -> Result<f64, String> {
 }
 
 fn python_steps_per_second(python: &Path) -> Result<f64, String> {
-    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     let target: Vec<String> = stand_pose().iter().map(f64::to_string).collect();
     let output = Command::new(python)
-        .arg(format!("{root}/bench/pd_loop.py"))
+        .arg(format!("{root}/crates/bench/pd_loop.py"))
         .arg(format!("{root}/{}", pawlink_robot::MJCF_PATH))
         .arg(STEPS.to_string())
         .arg(target.join(","))
@@ -60,7 +60,7 @@ pub fn measure(python: &Path) -> Result<Vec<Row>, String> {
         Row {
             name: "Go1 PD loop, Python (mujoco 3.17.0)".into(),
             figure: format!("{py:.0} steps/s ({:.0}× real time)", py * 0.002),
-            notes: "the same loop and MJCF in bench/pd_loop.py; best of 3".into(),
+            notes: "the same loop and MJCF in crates/bench/pd_loop.py; best of 3".into(),
         },
         Row { name: "Go1 PD loop, Rust / Python".into(), figure: format!("{:.2}×", rust / py), notes: String::new() },
     ])

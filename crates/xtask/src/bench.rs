@@ -51,7 +51,7 @@ pub fn bench(root: &Path) -> Result<(), String> {
     let (browser_rows, ok) = capture(
         root,
         "node",
-        &["bench/browser_gestures.mjs", "target/release/pawlink", crate::setup::PALM_CAMERA, &nod, "20"],
+        &["crates/bench/browser_gestures.mjs", "target/release/pawlink", crate::setup::PALM_CAMERA, &nod, "20"],
     )?;
     if !ok {
         return Err("the browser gesture benchmark failed".into());
@@ -60,7 +60,7 @@ pub fn bench(root: &Path) -> Result<(), String> {
     let (viewer_rows, ok) = capture(
         root,
         "node",
-        &["bench/browser_viewer.mjs", "target/release/pawlink", "static/viz/pawlink_viz_bg.wasm", "10"],
+        &["crates/bench/browser_viewer.mjs", "target/release/pawlink", "static/viz/pawlink_viz_bg.wasm", "10"],
     )?;
     if !ok {
         return Err("the browser viewer benchmark failed".into());
@@ -94,7 +94,7 @@ pub fn bench(root: &Path) -> Result<(), String> {
         .collect();
     let document = format!(
         "# Benchmarks\n\n\
-         Measured by `cargo xtask bench` (release build; `bench/` holds the measurements). Figures are\n\
+         Measured by `cargo xtask bench` (release build; `crates/bench/` holds the measurements). Figures are\n\
          from one run on a shared, possibly loaded machine: compare runs on the same machine only.\n\n\
          | benchmark | figure | notes | machine | command | date |\n|---|---|---|---|---|---|\n{table}"
     );

@@ -9,7 +9,7 @@ use pawlink_gestures::{GestureConfig, Recognizer};
 
 use crate::Row;
 
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/data/hand_landmarks/real_hands_dev.jsonl");
+const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/hand_landmarks/real_hands_dev.jsonl");
 const ROUNDS: usize = 20;
 
 /// Measure µs per frame.

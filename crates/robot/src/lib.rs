@@ -27,6 +27,6 @@ pub use pawlink_protocol::LinkState;
 pub use worker::Worker;
 
 /// Path of the generated MJCF, relative to the repository root.
-pub const MJCF_PATH: &str = "sim/models/go1.xml";
+pub const MJCF_PATH: &str = "crates/sim/models/go1.xml";
 /// Path of the generated URDF, relative to the repository root.
 pub const URDF_PATH: &str = "static/robots/go1/go1.urdf";
