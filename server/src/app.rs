@@ -77,14 +77,6 @@ impl Default for ServerConfig {
     }
 }
 
-/// Who holds the operator role.
-#[derive(Debug, Clone)]
-struct OperatorSlot {
-    client: u64,
-    peer: SocketAddr,
-    since: SystemTime,
-}
-
 /// State shared by every request handler.
 pub struct AppState {
     /// The control actor.
@@ -105,13 +97,10 @@ pub struct AppState {
     pub event_log: Option<std::sync::Arc<crate::event_log::EventLog>>,
     /// LAN mode's pairing (every viewer must pair); `None` on loopback.
     pub pairing: Option<crate::pairing::Pairing>,
-    /// Requests to hand control over, and the sessions' channels for them.
-    pub handovers: crate::handover::Handovers,
     /// The recordings folder, when runs are recorded.
     pub recordings: Option<std::path::PathBuf>,
     /// The open connections and their caps.
     pub connections: std::sync::Arc<crate::connections::Connections>,
-    operator: Mutex<Option<OperatorSlot>>,
     next_client: AtomicU64,
     refusal_rows: Mutex<crate::limits::RefusalRows>,
 }
@@ -141,44 +130,6 @@ impl AppState {
     /// A fresh connection id.
     pub fn next_client_id(&self) -> u64 {
         self.next_client.fetch_add(1, Ordering::Relaxed) + 1
-    }
-
-    /// Take the operator slot, or say who holds it.
-    pub fn claim_operator(&self, client: u64, peer: SocketAddr) -> Result<(), String> {
-        let mut slot = self.operator.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(holder) = slot.as_ref() {
-            let held_for = holder.since.elapsed().map(|d| d.as_secs()).unwrap_or(0);
-            return Err(format!(
-                "control is held by client {} from {} for {held_for} s; watch as a viewer or ask them to close their page",
-                holder.client,
-                holder.peer.ip()
-            ));
-        }
-        *slot = Some(OperatorSlot { client, peer, since: SystemTime::now() });
-        Ok(())
-    }
-
-    /// The client holding the operator slot.
-    pub fn operator_client(&self) -> Option<u64> {
-        self.operator.lock().unwrap_or_else(|e| e.into_inner()).as_ref().map(|s| s.client)
-    }
-
-    /// Move the operator slot from `from` to `to` (at `peer`); `false` if `from` does not hold it.
-    pub fn transfer_operator(&self, from: u64, to: u64, peer: SocketAddr) -> bool {
-        let mut slot = self.operator.lock().unwrap_or_else(|e| e.into_inner());
-        if slot.as_ref().is_none_or(|s| s.client != from) {
-            return false;
-        }
-        *slot = Some(OperatorSlot { client: to, peer, since: SystemTime::now() });
-        true
-    }
-
-    /// Free the operator slot if `client` holds it.
-    pub fn release_operator(&self, client: u64) {
-        let mut slot = self.operator.lock().unwrap_or_else(|e| e.into_inner());
-        if slot.as_ref().is_some_and(|s| s.client == client) {
-            *slot = None;
-        }
     }
 }
 
@@ -432,9 +383,7 @@ pub async fn start(config: ServerConfig, backend: crate::backend::Backend) -> Re
         robot_description,
         event_log,
         pairing: config.lan.as_ref().map(|_| crate::pairing::Pairing::default()),
-        handovers: crate::handover::Handovers::default(),
         recordings: config.recordings.clone(),
-        operator: Mutex::new(None),
         next_client: AtomicU64::new(0),
         refusal_rows: Mutex::new(crate::limits::RefusalRows::default()),
     });

@@ -1,7 +1,8 @@
-//! The control actor: the one task that owns the arbiter and the robot link. Sessions send it
-//! requests; it answers each command, streams the state at 50 Hz and broadcasts events, so that
-//! every client sees one ordered story.
+//! The control actor: the one task that owns the arbiter, the robot link and the operator seat
+//! (who holds control, and handovers). Sessions send it requests; it answers each command,
+//! streams the state at 50 Hz and broadcasts events, so that every client sees one ordered story.
 
+use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -15,6 +16,7 @@ use tokio::sync::{broadcast, mpsc, oneshot};
 
 use crate::arbiter::{Arbiter, Decision, Rejection};
 use crate::event_log::{Category, Entry, EventLog};
+use crate::handover::{Asked, Directive, HandoverError, OperatorSeat};
 
 /// If the robot's time stands still this long, the robot counts as lost.
 const ROBOT_SILENCE: Duration = Duration::from_millis(500);
@@ -39,11 +41,38 @@ enum Request {
         received_at: Instant,
         reply: oneshot::Sender<Verdict>,
     },
+    /// A session started: its inbox for directives.
+    Register {
+        client: u64,
+        reply: oneshot::Sender<mpsc::UnboundedReceiver<Directive>>,
+    },
+    /// A session ended: if it held control, the robot stops.
+    Unregister {
+        client: u64,
+    },
+    /// An operator's hello: take the seat, or say who holds it.
+    Claim {
+        client: u64,
+        peer: SocketAddr,
+        reply: oneshot::Sender<Result<(), String>>,
+    },
+    /// The operator's page has its welcome: announce it.
     OperatorConnected {
         client: u64,
     },
-    OperatorLost {
+    /// A page with the operator link asks for control.
+    AskControl {
         client: u64,
+        peer: SocketAddr,
+        reply: oneshot::Sender<Result<Asked, HandoverError>>,
+    },
+    /// The operator's answer to a request for control.
+    AnswerHandover {
+        from: u64,
+        to: u64,
+        accept: bool,
+        received_at: Instant,
+        reply: oneshot::Sender<Result<(), HandoverError>>,
     },
     /// The operator's page declared a heartbeat and it stopped.
     HeartbeatLost {
@@ -123,14 +152,56 @@ impl ControlHandle {
         let _ = self.requests.send(Request::GestureSeen { seen }).await;
     }
 
-    /// An operator has taken control.
+    /// Session `client` started: its inbox for what the operator seat tells it.
+    pub async fn register(&self, client: u64) -> Result<mpsc::UnboundedReceiver<Directive>, ControlGone> {
+        let (reply, answer) = oneshot::channel();
+        self.requests.send(Request::Register { client, reply }).await.map_err(|_| ControlGone)?;
+        answer.await.map_err(|_| ControlGone)
+    }
+
+    /// Session `client` ended: if it held control, the robot stops; a request it made is
+    /// forgotten.
+    pub async fn unregister(&self, client: u64) {
+        let _ = self.requests.send(Request::Unregister { client }).await;
+    }
+
+    /// Take control for `client` (an operator's hello), or say who holds it.
+    pub async fn claim(&self, client: u64, peer: SocketAddr) -> Result<Result<(), String>, ControlGone> {
+        let (reply, answer) = oneshot::channel();
+        self.requests.send(Request::Claim { client, peer, reply }).await.map_err(|_| ControlGone)?;
+        answer.await.map_err(|_| ControlGone)
+    }
+
+    /// The operator `client` has its welcome: announce it to everyone.
     pub async fn operator_connected(&self, client: u64) {
         let _ = self.requests.send(Request::OperatorConnected { client }).await;
     }
 
-    /// The operator's connection is gone: the robot must stop.
-    pub async fn operator_lost(&self, client: u64) {
-        let _ = self.requests.send(Request::OperatorLost { client }).await;
+    /// `client`, with the operator link, asks for control: granted if nobody holds it, else
+    /// the operator's page is asked.
+    pub async fn ask_control(
+        &self,
+        client: u64,
+        peer: SocketAddr,
+    ) -> Result<Result<Asked, HandoverError>, ControlGone> {
+        let (reply, answer) = oneshot::channel();
+        self.requests.send(Request::AskControl { client, peer, reply }).await.map_err(|_| ControlGone)?;
+        answer.await.map_err(|_| ControlGone)
+    }
+
+    /// `from` answers `to`'s request for control: handed over (whatever moves stops first) or
+    /// kept.
+    pub async fn answer_handover(
+        &self,
+        from: u64,
+        to: u64,
+        accept: bool,
+        received_at: Instant,
+    ) -> Result<Result<(), HandoverError>, ControlGone> {
+        let (reply, answer) = oneshot::channel();
+        let request = Request::AnswerHandover { from, to, accept, received_at, reply };
+        self.requests.send(request).await.map_err(|_| ControlGone)?;
+        answer.await.map_err(|_| ControlGone)
     }
 
     /// The page of operator `client` stopped its heartbeat: stop any running motion.
@@ -156,7 +227,7 @@ struct Actor {
     updates: broadcast::Sender<Update>,
     snapshot: RobotSnapshot,
     last_progress: Instant,
-    operator: Option<u64>,
+    seat: OperatorSeat,
     log: Option<Arc<EventLog>>,
     /// Why this run's recording stopped, once it has.
     recording_failure: Option<String>,
@@ -175,7 +246,7 @@ pub fn spawn(arbiter: Arbiter, robot: RobotLink, robot_name: &str, log: Option<A
         robot_name: robot_name.to_owned(),
         updates: updates.clone(),
         last_progress: Instant::now(),
-        operator: None,
+        seat: OperatorSeat::default(),
         log,
         recording_failure: None,
         model_warned: false,
@@ -226,16 +297,32 @@ impl Actor {
                 self.carry_out(decision, received_at);
                 let _ = reply.send(verdict);
             }
-            Request::OperatorConnected { client } => {
-                self.operator = Some(client);
-                self.publish_event(EventKind::OperatorConnected, None, Some(format!("client {client}")));
+            Request::Register { client, reply } => {
+                let _ = reply.send(self.seat.register(client));
             }
-            Request::OperatorLost { client } => {
-                if self.operator == Some(client) {
-                    self.operator = None;
+            Request::Unregister { client } => {
+                if self.seat.unregister(client) {
                     let decision = self.arbiter.operator_lost();
                     self.carry_out(decision, Instant::now());
                 }
+            }
+            Request::Claim { client, peer, reply } => {
+                let _ = reply.send(self.seat.claim(client, peer));
+            }
+            Request::OperatorConnected { client } => {
+                if self.seat.holder_client() == Some(client) {
+                    self.announce_operator(client);
+                }
+            }
+            Request::AskControl { client, peer, reply } => {
+                let asked = self.seat.ask(client, peer);
+                if asked == Ok(Asked::Granted) {
+                    self.announce_operator(client);
+                }
+                let _ = reply.send(asked);
+            }
+            Request::AnswerHandover { from, to, accept, received_at, reply } => {
+                let _ = reply.send(self.answer_handover(from, to, accept, received_at));
             }
             Request::GestureSeen { seen } => {
                 let t = self.snapshot.t;
@@ -248,12 +335,30 @@ impl Actor {
                 self.recording_failure = Some(why);
             }
             Request::HeartbeatLost { client } => {
-                if self.operator == Some(client) {
+                if self.seat.holder_client() == Some(client) {
                     let decision = self.arbiter.heartbeat_lost();
                     self.carry_out(decision, Instant::now());
                 }
             }
         }
+    }
+
+    fn announce_operator(&self, client: u64) {
+        self.publish_event(EventKind::OperatorConnected, None, Some(format!("client {client}")));
+    }
+
+    /// A controlled change of hands: whatever moves stops first, then `to` holds control.
+    fn answer_handover(&mut self, from: u64, to: u64, accept: bool, received_at: Instant) -> Result<(), HandoverError> {
+        if !accept {
+            return self.seat.refuse(to);
+        }
+        self.seat.check_hand_over(from, to)?;
+        self.refresh();
+        let stop = self.arbiter.command(Command::Stop, Role::Operator, self.snapshot.t);
+        self.carry_out(stop, received_at);
+        self.seat.hand_over(from, to)?;
+        self.announce_operator(to);
+        Ok(())
     }
 
     /// Read the robot's latest snapshot and note whether its clock moves.
@@ -294,7 +399,7 @@ impl Actor {
                 phase: g.phase.name().to_owned(),
                 foot_target_body: g.foot_target_body,
             }),
-            operator_connected: self.operator.is_some(),
+            operator_connected: self.seat.holder_client().is_some(),
             robot: self.robot_label(),
             command_latency_ms: self.snapshot.last_command_latency.map(|d| d.as_secs_f64() * 1e3),
             health: self.snapshot.health,

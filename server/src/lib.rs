@@ -6,10 +6,11 @@
 //! - [`app`] wires the parts into a running server (configuration, listeners), [`backend`] is
 //!   what it is given to drive, and [`connections`] accepts and caps the connections;
 //! - [`arbiter`] decides (one motion at a time, E-stop latched), and [`control`] is the actor
-//!   that owns it and the robot link, streaming states and events;
+//!   that owns it, the robot link and the operator seat ([`handover`]: who holds control and
+//!   handing it between pages), streaming states and events;
 //! - [`session`] reads one websocket connection, [`outbox`] writes it;
-//! - [`auth`] checks tokens, [`limits`] guards the edge (Origin, message rate), [`handover`]
-//!   passes control between pages, [`pairing`] and [`tls`] make LAN mode;
+//! - [`auth`] checks tokens, [`limits`] guards the edge (Origin, message rate), [`pairing`]
+//!   and [`tls`] make LAN mode;
 //! - [`event_log`] commits what happened (SQLite) and [`history`] shows it; [`recorder`]
 //!   writes each run as MCAP and [`retention`] keeps the recordings within a budget;
 //! - [`assets`] serves the embedded page and [`robot_files`] the robot description;

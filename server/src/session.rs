@@ -23,8 +23,9 @@ use pawlink_protocol::{
 use crate::AppState;
 use crate::arbiter::{Rejection, SPEED_LEVELS};
 use crate::connections::Slot;
+use crate::control::ControlGone;
 use crate::event_log::{Category, Entry};
-use crate::handover::Directive;
+use crate::handover::{Asked, Directive, HandoverError};
 use crate::limits::{CLOSE_REASON_BYTES, DETAIL_BYTES, RateLimit, clip, origin_allowed};
 use crate::outbox::Outbox;
 
@@ -139,9 +140,19 @@ impl Session {
 
     async fn run(mut self) {
         self.client = self.app.next_client_id();
-        let Some(role) = self.handshake().await else { return };
-        self.role = role;
-        let (client, peer) = (self.client, self.peer.to_string());
+        // The inbox exists before the seat can be claimed, so the operator can always be asked.
+        let Ok(mut directives) = self.app.control.register(self.client).await else { return };
+        if let Some(role) = self.handshake().await {
+            self.role = role;
+            self.serve_logged(&mut directives).await;
+        }
+        // Control held by this session is released, and the robot stops.
+        self.app.control.unregister(self.client).await;
+    }
+
+    /// Serve a connection past its hello, with its rows in the event log.
+    async fn serve_logged(&mut self, directives: &mut tokio::sync::mpsc::UnboundedReceiver<Directive>) {
+        let (client, role, peer) = (self.client, self.role, self.peer.to_string());
         let connection = move |kind: &str| Entry {
             kind: kind.to_owned(),
             client: Some(client),
@@ -150,13 +161,9 @@ impl Session {
             ..Entry::default()
         };
         self.app.log(Category::Client, connection("connected"));
-        let mut directives = self.app.handovers.register(self.client);
-        self.serve(&mut directives).await;
-        self.app.handovers.unregister(self.client);
+        self.serve(directives).await;
         self.app.log(Category::Client, connection("disconnected"));
         if self.role == Role::Operator {
-            self.app.release_operator(self.client);
-            self.app.control.operator_lost(self.client).await;
             tracing::info!(client = self.client, "operator disconnected");
         }
     }
@@ -244,11 +251,15 @@ impl Session {
             self.refuse(ErrorCode::TooManySessions, "the server holds as many viewers as it takes");
             return None;
         }
-        if role == Role::Operator
-            && let Err(holder) = self.app.claim_operator(self.client, self.peer)
-        {
-            self.refuse(ErrorCode::ControlHeld, &holder);
-            return None;
+        if role == Role::Operator {
+            match self.app.control.claim(self.client, self.peer).await {
+                Ok(Ok(())) => {}
+                Ok(Err(holder)) => {
+                    self.refuse(ErrorCode::ControlHeld, &holder);
+                    return None;
+                }
+                Err(ControlGone) => return None,
+            }
         }
         let welcome = ServerMessage::Welcome(Welcome {
             protocol: PROTOCOL_VERSION,
@@ -260,7 +271,6 @@ impl Session {
             gestures: self.app.gestures.clone(),
         });
         if !self.send(to_text(&welcome)) || !self.out.follow(self.app.control.subscribe()) {
-            self.app.release_operator(self.client);
             return None;
         }
         tracing::info!(client = self.client, peer = %self.peer, ?role, "client connected");
@@ -476,17 +486,15 @@ impl Session {
             );
             return self.send_error(ErrorCode::Unauthorized, "missing or wrong operator token");
         }
-        if self.app.claim_operator(self.client, self.peer).is_ok() {
-            self.app.control.operator_connected(self.client).await;
-            return self.change_role(Role::Operator, "nobody had control: this page has it now");
+        match self.app.control.ask_control(self.client, self.peer).await {
+            Err(ControlGone) => false,
+            Ok(Ok(Asked::Granted)) => self.change_role(Role::Operator, "nobody had control: this page has it now"),
+            Ok(Ok(Asked::Forwarded { holder })) => {
+                tracing::info!(client = self.client, holder, "control requested");
+                true
+            }
+            Ok(Err(e)) => self.send_handover_error(&e),
         }
-        let Some(holder) = self.app.operator_client() else { return true };
-        self.app.handovers.ask(self.client);
-        if !self.app.handovers.tell(holder, Directive::Asked { from: self.client, peer: self.peer }) {
-            return self.send_error(ErrorCode::ControlHeld, "the operator's page cannot be asked right now");
-        }
-        tracing::info!(client = self.client, holder, "control requested");
-        true
     }
 
     /// The operator's answer to a request: hand over (the robot stops first) or keep control.
@@ -494,29 +502,25 @@ impl Session {
         if self.role != Role::Operator {
             return self.send_error(ErrorCode::NotAllowed, "only the operator hands control over");
         }
-        if !self.app.handovers.take(to) {
-            return self.send_error(ErrorCode::BadMessage, format!("client {to} has not asked for control"));
+        match self.app.control.answer_handover(self.client, to, accept, received_at).await {
+            Err(ControlGone) => false,
+            Ok(Ok(())) if accept => {
+                tracing::info!(from = self.client, to, "control handed over");
+                self.change_role(Role::Viewer, &format!("control handed over to client {to}; this page now watches"))
+            }
+            Ok(Ok(())) => true,
+            Ok(Err(e)) => self.send_handover_error(&e),
         }
-        if !accept {
-            self.app.handovers.tell(to, Directive::Refused);
-            return true;
-        }
-        // A controlled change of hands: whatever moves stops first.
-        if self.app.control.command(pawlink_protocol::Command::Stop, Role::Operator, received_at).await.is_err() {
-            return false;
-        }
-        if !self.app.transfer_operator(self.client, to, self.peer) {
-            return true;
-        }
-        self.app.control.operator_connected(to).await;
-        if !self.app.handovers.tell(to, Directive::BecomeOperator) {
-            // The requester left meanwhile: take control back.
-            let _ = self.app.transfer_operator(to, self.client, self.peer);
-            self.app.control.operator_connected(self.client).await;
-            return self.send_error(ErrorCode::BadMessage, format!("client {to} left before taking over"));
-        }
-        tracing::info!(from = self.client, to, "control handed over");
-        self.change_role(Role::Viewer, &format!("control handed over to client {to}; this page now watches"))
+    }
+
+    /// Tell the page why its request for control or its answer to one went nowhere.
+    fn send_handover_error(&self, e: &HandoverError) -> bool {
+        let code = match e {
+            HandoverError::NotOperator => ErrorCode::NotAllowed,
+            HandoverError::NotAsked(_) | HandoverError::Left(_) => ErrorCode::BadMessage,
+            HandoverError::Unreachable => ErrorCode::ControlHeld,
+        };
+        self.send_error(code, e.to_string())
     }
 
     /// Act on what another session told this one.
@@ -526,10 +530,8 @@ impl Session {
                 self.send(to_text(&ServerMessage::HandoverRequest { from, peer: peer.to_string() }))
             }
             Directive::Asked { from, .. } => {
-                // No longer the operator: the request goes nowhere.
-                self.app.handovers.take(from);
-                self.app.handovers.tell(from, Directive::Refused);
-                true
+                // No longer the operator: the request is turned down.
+                self.app.control.answer_handover(self.client, from, false, Instant::now()).await.is_ok()
             }
             Directive::BecomeOperator => self.change_role(Role::Operator, "the operator handed control to this page"),
             Directive::Refused => self.send_error(ErrorCode::ControlHeld, "the operator kept control"),
