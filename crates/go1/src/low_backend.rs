@@ -1,8 +1,7 @@
 //! The Go1 in low-level (joint) mode, behind the same [`RobotLink`] as the simulation: standing
-//! up, lying down, holding and damping come from the joint-level behaviour controller
-//! ([`pawlink_robot::behaviour`], the one the simulation runs), the social gestures from a
-//! [`GestureLibrary`] (the learned policies), and their motor targets go to the robot through
-//! the low-level driver ([`crate::low_driver`]: LowCmd at 500 Hz, joint limits, rate limits, the
+//! up, lying down, holding, damping and the social gestures (a [`GestureLibrary`]: the learned
+//! policies) come from the joint-level executive ([`pawlink_robot::executive`], the one the
+//! simulation runs), and its motor targets go to the robot through the low-level driver ([`crate::low_driver`]: LowCmd at 500 Hz, joint limits, rate limits, the
 //! power guard, damping when the link is lost). Every gesture runs settle → active → return;
 //! STOP or a new command returns it to the stand first; a fault damps.
 //!
@@ -18,10 +17,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use pawlink_protocol::{BaseState, JointState};
-use pawlink_robot::behaviour::{Controller, Measured, MotorTargets};
+use pawlink_robot::behaviour::{Controller, Measured};
+use pawlink_robot::executive::Executive;
 use pawlink_robot::{
-    Activity, BackendEnd, GestureController, GestureLibrary, GestureTiming, JointSensors, NUM_JOINTS, RobotCommand,
-    RobotLink, RobotSnapshot, Worker,
+    Activity, BackendEnd, GestureLibrary, GestureTiming, JointSensors, NUM_JOINTS, RobotCommand, RobotLink,
+    RobotSnapshot, Worker,
 };
 
 use crate::low::LowState;
@@ -62,26 +62,15 @@ pub fn spawn(config: LowBackendConfig) -> io::Result<(RobotLink, Worker, Schedul
     Ok((link, worker, scheduling))
 }
 
-/// A gesture that is running, and the command to carry out once it has returned.
-struct Running {
-    controller: Box<dyn GestureController>,
-    targets: Option<MotorTargets>,
-    next_call: f64,
-    then: Option<RobotCommand>,
-}
+/// Why the Go1 in joint mode does not walk.
+const NO_WALKING: &str = "walking needs the Go1 in sport mode (high level); it is in joint mode";
 
 struct LowBackend {
-    gestures: Option<Arc<dyn GestureLibrary>>,
-    timing: GestureTiming,
     driver: LowLink,
     end: BackendEnd,
     robot: String,
-    controller: Controller,
-    gesture: Option<Running>,
-    command: Option<RobotCommand>,
-    commands_applied: u64,
+    executive: Executive,
     latency: Option<Duration>,
-    fault: Option<String>,
     /// Robot time of the latest state, s.
     t: f64,
     /// Until when the driver's damping reason is stale (a new command released it).
@@ -98,23 +87,12 @@ impl LowBackend {
         end: BackendEnd,
         robot: String,
     ) -> Self {
-        LowBackend {
-            gestures,
-            timing,
-            driver,
-            end,
-            robot,
-            // The righting moves were found in the simulation only: not on a real dog.
-            controller: Controller::new(GO1_MASS).without_righting(),
-            gesture: None,
-            command: None,
-            commands_applied: 0,
-            latency: None,
-            fault: None,
-            t: 0.0,
-            released_at: None,
-            driver_damped: false,
+        // The righting moves were found in the simulation only: not on a real dog.
+        let mut executive = Executive::new(Controller::new(GO1_MASS).without_righting()).without_walking(NO_WALKING);
+        if let Some(library) = gestures {
+            executive = executive.with_gestures(library, timing);
         }
+        LowBackend { driver, end, robot, executive, latency: None, t: 0.0, released_at: None, driver_damped: false }
     }
 
     fn run(mut self, stop: &AtomicBool) {
@@ -131,16 +109,14 @@ impl LowBackend {
             loop {
                 match self.end.commands.try_recv() {
                     Ok(stamped) => {
-                        self.commands_applied += 1;
                         self.latency = Some(stamped.received_at.elapsed());
                         match &now {
                             Some((state, m)) => self.apply(stamped.command, m, state),
                             // Before the first state the motors are damped anyway (the arbiter
                             // sends no motion to a connecting link).
-                            None if stamped.command == RobotCommand::Damp => self.command = Some(RobotCommand::Damp),
-                            None => {
-                                self.fault = Some(format!("no state from the Go1's low level at {} yet", self.robot))
-                            }
+                            None => self.executive.refuse_before_state(stamped.command, || {
+                                format!("no state from the Go1's low level at {} yet", self.robot)
+                            }),
                         }
                     }
                     Err(std::sync::mpsc::TryRecvError::Empty) => break,
@@ -150,10 +126,10 @@ impl LowBackend {
             let stale = self.released_at.is_some_and(|at| at.elapsed() < RELEASE_GRACE);
             // The driver damps by itself while connecting, without a reason: that is no fault.
             if let Some(reason) = low.damped.as_ref().filter(|_| !stale) {
-                self.fault_damp(reason_text(reason), now.as_ref().map(|(_, m)| m));
+                self.fault_damp(reason_text(reason));
             }
             if let Some((state, m)) = &now {
-                let targets = self.targets(m, state);
+                let targets = self.executive.targets(m, &|| sensors(state, m.t), PERIOD.as_secs_f64());
                 self.driver.set(targets);
             }
             self.end.publish(&self.snapshot(now.as_ref(), &low));
@@ -163,121 +139,35 @@ impl LowBackend {
 
     /// Carry out a command from the arbiter.
     fn apply(&mut self, command: RobotCommand, m: &Measured, state: &LowState) {
-        if command != RobotCommand::Damp && (self.fault.is_some() || self.driver_damped) {
+        if command != RobotCommand::Damp && (self.executive.fault().is_some() || self.driver_damped) {
             // A new command after RESET (or the first one): the driver follows targets again.
             self.driver.release();
             self.released_at = Some(Instant::now());
         }
-        self.fault = None;
-        if let Some(running) = &mut self.gesture {
-            if command == RobotCommand::Damp {
-                self.gesture = None;
-            } else {
-                // Return to the stand first, then do what was asked.
-                running.controller.finish();
-                running.then = Some(command);
-                self.command = Some(command);
-                return;
-            }
-        }
-        self.start(command, m, state);
+        self.executive.apply(command, m, &|| sensors(state, m.t));
     }
 
-    fn start(&mut self, command: RobotCommand, m: &Measured, state: &LowState) {
-        self.command = Some(command);
-        match command {
-            RobotCommand::Walk { .. } => {
-                self.fault = Some("walking needs the Go1 in sport mode (high level); it is in joint mode".into());
-                self.controller.apply(RobotCommand::BalanceStand, m);
-            }
-            RobotCommand::Gesture(gesture) => {
-                let Some(library) = &self.gestures else {
-                    self.fault = Some(format!("no policy for {}", gesture.name()));
-                    return;
-                };
-                match library.start(gesture, self.timing, &sensors(state, m.t)) {
-                    Ok(controller) => {
-                        self.controller.apply(RobotCommand::HoldPose, m);
-                        self.gesture = Some(Running { controller, targets: None, next_call: m.t, then: None });
-                    }
-                    Err(e) => self.fault_damp(format!("{} could not start: {e}", gesture.name()), Some(m)),
-                }
-            }
-            other => self.controller.apply(other, m),
+    /// Damp the robot and say why (once: the driver repeats its reason every cycle).
+    fn fault_damp(&mut self, why: String) {
+        if self.executive.fault() != Some(why.as_str()) {
+            self.executive.fail(why);
         }
-    }
-
-    /// The motor targets of this period.
-    fn targets(&mut self, m: &Measured, state: &LowState) -> MotorTargets {
-        if let Some(running) = &mut self.gesture {
-            if running.targets.is_none() || m.t + 0.5 * PERIOD.as_secs_f64() >= running.next_call {
-                match running.controller.step(&sensors(state, m.t)) {
-                    Ok(Some(command)) => {
-                        running.targets = Some(MotorTargets {
-                            q: command.q,
-                            dq: [0.0; NUM_JOINTS],
-                            kp: [command.kp; NUM_JOINTS],
-                            kd: [command.kd; NUM_JOINTS],
-                            tau: [0.0; NUM_JOINTS],
-                        });
-                        running.next_call += running.controller.period();
-                    }
-                    Ok(None) => {
-                        let then = running.then.take();
-                        self.gesture = None;
-                        self.controller.apply(RobotCommand::BalanceStand, m);
-                        self.command = Some(RobotCommand::BalanceStand);
-                        if let Some(command) = then {
-                            self.start(command, m, state);
-                        }
-                        return self.controller.motor_targets(m, PERIOD.as_secs_f64());
-                    }
-                    Err(e) => {
-                        self.fault_damp(format!("gesture failed: {e}"), Some(m));
-                        return MotorTargets::damping(m.q);
-                    }
-                }
-            }
-            if let Some(targets) = running.targets {
-                return targets;
-            }
-        }
-        self.controller.motor_targets(m, PERIOD.as_secs_f64())
-    }
-
-    /// Damp the robot and say why (once).
-    fn fault_damp(&mut self, why: String, m: Option<&Measured>) {
-        if self.fault.as_deref() == Some(why.as_str()) {
-            return;
-        }
-        self.gesture = None;
-        if let Some(m) = m {
-            self.controller.apply(RobotCommand::Damp, m);
-        }
-        self.command = Some(RobotCommand::Damp);
-        self.fault = Some(why);
     }
 
     fn snapshot(&self, now: Option<&(&LowState, Measured)>, low: &LowSnapshot) -> RobotSnapshot {
         let t = self.t;
         let stale = self.released_at.is_some_and(|at| at.elapsed() < RELEASE_GRACE);
-        let activity = if low.damped.is_some() && !stale {
-            Activity::Damped
-        } else if self.gesture.is_some() {
-            Activity::Gesturing
-        } else {
-            self.controller.activity(t)
-        };
+        let activity = if low.damped.is_some() && !stale { Activity::Damped } else { self.executive.activity(t) };
         let mut snapshot = RobotSnapshot {
             t,
-            command: self.command,
+            command: self.executive.command(),
             activity,
-            fault: self.fault.clone(),
+            fault: self.executive.fault().map(str::to_owned),
             link: low.link,
             link_note: low.link_note.clone(),
-            commands_applied: self.commands_applied,
+            commands_applied: self.executive.commands_applied(),
             last_command_latency: self.latency,
-            gesture: self.gesture.as_ref().map(|g| g.controller.status()),
+            gesture: self.executive.gesture(),
             ..RobotSnapshot::default()
         };
         if let Some((state, m)) = now {

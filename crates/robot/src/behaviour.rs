@@ -174,6 +174,13 @@ impl Controller {
         }
     }
 
+    /// Damp the motors now: the same as applying [`RobotCommand::Damp`], with no measurement
+    /// needed (a fault may come before the robot's first state).
+    pub fn damp(&mut self) {
+        self.command = Some(RobotCommand::Damp);
+        self.behaviour = Behaviour::Damp;
+    }
+
     /// Start executing `command` from the measured state.
     pub fn apply(&mut self, command: RobotCommand, m: &Measured) {
         self.command = Some(command);

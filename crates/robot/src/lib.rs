@@ -1,11 +1,13 @@
 //! The Go1 as the rest of pawlink knows it: one description of its body (from which the MJCF
 //! for the simulation and the URDF for the viewer are rendered), its joint order and limits, leg
 //! kinematics, the reference poses (stand, body pose), the joint-level behaviour controller and
-//! its trot, and the interface every robot backend offers the server.
+//! its trot, the executive that runs them and the gestures for every joint-level backend, and
+//! the interface every robot backend offers the server.
 
 pub mod backend;
 pub mod behaviour;
 pub mod description;
+pub mod executive;
 pub mod gait;
 pub mod geometry;
 pub mod gesture;

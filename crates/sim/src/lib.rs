@@ -1,15 +1,14 @@
 //! The simulated Go1: MuJoCo physics of the project's MJCF (`models/go1.xml`, generated from
-//! `pawlink-robot`'s description) and the joint-level behaviour controller
-//! (`pawlink_robot::behaviour`), run in real time on its own thread behind the same [`pawlink_robot::RobotLink`] as the real
-//! robot. Social gestures run as joint-level controllers from a
-//! [`pawlink_robot::GestureLibrary`] (the learned policies), at their own period, with PD
-//! torques at every physics step (`gesture_run`).
+//! `pawlink-robot`'s description) under the joint-level executive
+//! (`pawlink_robot::executive`: the behaviour controller and the social gestures from a
+//! [`pawlink_robot::GestureLibrary`], the one the Go1 in joint mode runs too), its motor targets
+//! turned into PD torques at every physics step; run in real time on its own thread behind the
+//! same [`pawlink_robot::RobotLink`] as the real robot.
 //!
 //! MuJoCo's shared library comes from its PyPI wheel (`cargo xtask setup`); the build links it
 //! through `MUJOCO_DYNAMIC_LINK_DIR` and records an rpath.
 
 pub mod battery;
-pub mod gesture_run;
 pub mod physics;
 pub mod runner;
 

@@ -6,15 +6,14 @@ use std::time::{Duration, Instant};
 use std::sync::Arc;
 
 use pawlink_protocol::Health;
+use pawlink_robot::behaviour::{Controller, Measured, lying_pose};
+use pawlink_robot::executive::Executive;
 use pawlink_robot::{
-    Activity, BackendEnd, Gesture, GestureLibrary, GestureTiming, NUM_JOINTS, RobotCommand, RobotLink, RobotSnapshot,
-    Worker,
+    BackendEnd, GestureLibrary, GestureTiming, NUM_JOINTS, RobotCommand, RobotLink, RobotSnapshot, Worker,
 };
 
 use crate::battery::Battery;
-use crate::gesture_run::GestureRun;
 use crate::physics::{Physics, PhysicsError, PhysicsParams};
-use pawlink_robot::behaviour::{Controller, Measured, lying_pose};
 
 /// Height a fallen robot is dropped from, m (clear of the floor on its side or back).
 const FALLEN_PLACE_HEIGHT: f64 = 0.2;
@@ -50,18 +49,12 @@ impl Default for SimConfig {
     }
 }
 
-/// The simulated Go1: physics plus its controller, stepped by the caller.
+/// The simulated Go1: physics under the joint-level executive (the behaviour controller and the
+/// gestures), its targets turned into torques at every physics step; stepped by the caller.
 pub struct SimulatedGo1 {
     physics: Physics,
-    controller: Controller,
-    fault: Option<String>,
-    commands_applied: u64,
+    executive: Executive,
     battery: Battery,
-    gestures: Option<Arc<dyn GestureLibrary>>,
-    gesture_timing: GestureTiming,
-    gesture: Option<GestureRun>,
-    /// A gesture waiting for the robot to reach the stand (it came while walking).
-    queued_gesture: Option<Gesture>,
     /// Hung in a stand: the base held at this height.
     hung_at: Option<f64>,
 }
@@ -71,25 +64,13 @@ impl SimulatedGo1 {
     pub fn new(params: PhysicsParams) -> Result<Self, PhysicsError> {
         let mut physics = Physics::new(params)?;
         physics.place(START_HEIGHT, &lying_pose());
-        let controller = Controller::new(physics.total_mass());
-        Ok(SimulatedGo1 {
-            physics,
-            controller,
-            fault: None,
-            commands_applied: 0,
-            battery: Battery::new(100.0),
-            gestures: None,
-            gesture_timing: GestureTiming::default(),
-            gesture: None,
-            queued_gesture: None,
-            hung_at: None,
-        })
+        let executive = Executive::new(Controller::new(physics.total_mass()));
+        Ok(SimulatedGo1 { physics, executive, battery: Battery::new(100.0), hung_at: None })
     }
 
     /// The same robot able to run the gestures of `library`, with phases lasting `timing`.
     pub fn with_gestures(mut self, library: Arc<dyn GestureLibrary>, timing: GestureTiming) -> Self {
-        self.gestures = Some(library);
-        self.gesture_timing = timing;
+        self.executive = self.executive.with_gestures(library, timing);
         self
     }
 
@@ -97,20 +78,16 @@ impl SimulatedGo1 {
     /// a start for tests and evaluations that skips standing up.
     pub fn place_standing(&mut self, height: f64, q: &[f64; NUM_JOINTS]) {
         self.physics.place(height, q);
-        self.gesture = None;
-        self.fault = None;
         let m = self.measured();
-        self.controller.apply(RobotCommand::HoldPose, &m);
+        self.executive.restart_with(RobotCommand::HoldPose, &m);
     }
 
     /// Lay the robot down rolled `roll` rad about its forward axis (+π/2: on its right side,
     /// π: on its back), legs in the stand pose and motors damped, as after a fall.
     pub fn place_fallen(&mut self, roll: f64) {
         self.physics.place_rolled(FALLEN_PLACE_HEIGHT, roll, &pawlink_robot::poses::stand_pose());
-        self.gesture = None;
-        self.fault = None;
         let m = self.measured();
-        self.controller.apply(RobotCommand::Damp, &m);
+        self.executive.restart_with(RobotCommand::Damp, &m);
     }
 
     /// Hang the robot in a stand: its base held level at `height` (legs free, feet off the
@@ -123,7 +100,7 @@ impl SimulatedGo1 {
     /// Lift the feet `height` m at the top of each swing when walking (the default is
     /// [`pawlink_robot::gait::SWING_HEIGHT`]; see [`pawlink_robot::gait::SWING_HEIGHT_RANGE`]).
     pub fn set_swing_height(&mut self, height: f64) {
-        self.controller.set_swing_height(height);
+        self.executive.set_swing_height(height);
     }
 
     /// The physics (read-only), for measurements.
@@ -150,84 +127,25 @@ impl SimulatedGo1 {
     /// Start executing a command. While a gesture runs, any command but `Damp` first returns
     /// the gesture to the stand and then takes effect.
     pub fn apply(&mut self, command: RobotCommand) {
-        if command != RobotCommand::Damp {
-            self.fault = None;
-        }
-        self.commands_applied += 1;
-        self.queued_gesture = None;
-        if let Some(run) = &mut self.gesture {
-            if command != RobotCommand::Damp {
-                run.finish_then(command);
-                return;
-            }
-            self.gesture = None;
-        }
-        self.start(command);
-    }
-
-    fn start(&mut self, command: RobotCommand) {
         let m = self.measured();
-        if let RobotCommand::Gesture(gesture) = command {
-            if self.controller.activity(m.t) != Activity::Holding {
-                // Gestures start from the stand: get there first.
-                self.controller.apply(RobotCommand::BalanceStand, &m);
-                self.queued_gesture = Some(gesture);
-                return;
-            }
-            let started = match &self.gestures {
-                Some(library) => library.start(gesture, self.gesture_timing, &self.physics.joint_sensors()),
-                None => Err("this simulation has no gesture policies".to_owned()),
-            };
-            match started {
-                Ok(controller) => self.gesture = Some(GestureRun::new(controller, m.t)),
-                // The fault damps the motors; holding the pose must not undo that.
-                Err(why) => return self.fail(format!("gesture {gesture} could not start ({why}): motors damped")),
-            }
-        }
-        self.controller.apply(command, &m);
+        self.executive.apply(command, &m, &|| self.physics.joint_sensors());
     }
 
-    fn fail(&mut self, why: String) {
-        self.fault = Some(why);
-        self.gesture = None;
-        self.queued_gesture = None;
-        let m = self.measured();
-        self.controller.apply(RobotCommand::Damp, &m);
-    }
-
-    /// One physics step (2 ms) under the controller or the running gesture; damps the robot
-    /// if it has fallen.
+    /// One physics step (2 ms) under the executive's targets; damps the robot if it has fallen.
     pub fn step(&mut self) {
-        if let Some(gesture) = self.queued_gesture
-            && self.controller.activity(self.physics.time()) == Activity::Holding
-        {
-            self.queued_gesture = None;
-            self.start(RobotCommand::Gesture(gesture));
-        }
         let m = self.measured();
-        let tau = match self.gesture.as_mut().map(|run| run.torques(&self.physics)) {
-            Some(Ok(Some(tau))) => tau,
-            Some(Ok(None)) => {
-                // The gesture has returned to the stand: the behaviour controller takes over.
-                let next = self.gesture.take().and_then(GestureRun::into_pending).unwrap_or(RobotCommand::BalanceStand);
-                self.start(next);
-                self.controller.torques(&m, self.physics.timestep())
-            }
-            Some(Err(why)) => {
-                self.fail(format!("gesture failed ({why}): motors damped"));
-                self.controller.torques(&m, self.physics.timestep())
-            }
-            None => self.controller.torques(&m, self.physics.timestep()),
-        };
+        let dt = self.physics.timestep();
+        let targets = self.executive.targets(&m, &|| self.physics.joint_sensors(), dt);
+        let tau = targets.torques(&m);
         self.physics.step(&tau);
         self.hold_if_hung();
         self.battery.drain(&tau, &m.dq, self.physics.timestep());
         // A dog righting itself is down on purpose; one that gave up is caught here.
-        let watched = self.controller.command() != Some(RobotCommand::Damp) || self.gesture.is_some();
-        if watched && !self.controller.is_righting() {
+        if self.executive.drives_the_joints() && !self.executive.is_righting() {
             let [roll, pitch, _] = self.physics.base().rpy;
             if roll.abs() > FALL_ANGLE || pitch.abs() > FALL_ANGLE {
-                self.fail(format!("fall detected (roll {roll:.2} rad, pitch {pitch:.2} rad): motors damped"));
+                let why = format!("fall detected (roll {roll:.2} rad, pitch {pitch:.2} rad): motors damped");
+                self.executive.fail(why);
             }
         }
     }
@@ -259,19 +177,11 @@ impl SimulatedGo1 {
             base: self.physics.base(),
             joints: self.physics.joints(),
             foot_force: self.physics.foot_forces(),
-            command: match (&self.gesture, self.queued_gesture) {
-                (Some(run), _) => Some(run.command()),
-                (None, Some(gesture)) => Some(RobotCommand::Gesture(gesture)),
-                (None, None) => self.controller.command(),
-            },
-            activity: if self.gesture.is_some() || self.queued_gesture.is_some() {
-                Activity::Gesturing
-            } else {
-                self.controller.activity(self.physics.time())
-            },
-            gesture: self.gesture.as_ref().map(GestureRun::status),
-            fault: self.fault.clone(),
-            commands_applied: self.commands_applied,
+            command: self.executive.command(),
+            activity: self.executive.activity(self.physics.time()),
+            gesture: self.executive.gesture(),
+            fault: self.executive.fault().map(str::to_owned),
+            commands_applied: self.executive.commands_applied(),
             last_command_latency: None,
             health: Health {
                 battery_percent: Some(self.battery.percent()),
