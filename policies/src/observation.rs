@@ -23,19 +23,9 @@ pub fn check_layout(spec: &ObservationSpec) -> Result<(), &'static str> {
     if same { Ok(()) } else { Err("observation layout differs from the runtime's") }
 }
 
-/// Rotate world vector `v` into the body frame of unit quaternion `q` (w, x, y, z).
-pub fn rotate_inverse(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
-    let (w, u) = (q[0], [q[1], q[2], q[3]]);
-    let cross =
-        |a: [f64; 3], b: [f64; 3]| [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
-    let t = cross(u, v).map(|x| 2.0 * x);
-    let ut = cross(u, t);
-    [0, 1, 2].map(|i| v[i] - w * t[i] + ut[i])
-}
-
 /// Gravity's direction in the body frame ((0, 0, −1) when level).
 pub fn projected_gravity(quat: [f64; 4]) -> [f64; 3] {
-    rotate_inverse(quat, [0.0, 0.0, -1.0])
+    pawlink_robot::geometry::rotate_inverse(quat, [0.0, 0.0, -1.0])
 }
 
 /// The observation vector for `sensors`, the default pose and the last clipped action.

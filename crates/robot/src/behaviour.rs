@@ -352,7 +352,7 @@ impl Controller {
         // trunk frame.
         let feet = targets.stance.iter().filter(|&&s| s).count().max(1) as f64;
         let weight = targets.support * self.total_mass * GRAVITY / feet;
-        let down = crate::geometry::rotate(conjugate(m.quat), [0.0, 0.0, -weight]);
+        let down = crate::geometry::rotate_inverse(m.quat, [0.0, 0.0, -weight]);
         let mut tau = [0.0; NUM_JOINTS];
         for leg in Leg::ALL {
             let i = 3 * leg.index();
@@ -413,10 +413,6 @@ impl MotorTargets {
             (pd + self.tau[k]).clamp(-limit, limit)
         })
     }
-}
-
-fn conjugate(q: [f64; 4]) -> [f64; 4] {
-    [q[0], -q[1], -q[2], -q[3]]
 }
 
 #[cfg(test)]

@@ -176,7 +176,7 @@ impl Trot {
         self.command[0] = approach(self.command[0], self.target[0], acceleration * dt);
         self.command[1] = approach(self.command[1], self.target[1], acceleration * dt);
         self.command[2] = approach(self.command[2], self.target[2], yaw_acceleration * dt);
-        let rot = |v: [f64; 3]| crate::geometry::rotate([m.quat[0], -m.quat[1], -m.quat[2], -m.quat[3]], v);
+        let rot = |v: [f64; 3]| crate::geometry::rotate_inverse(m.quat, v);
         let v_body = rot(m.vel);
         let yaw = crate::geometry::quat_to_rpy(m.quat)[2];
         let heading = self.heading.get_or_insert(yaw);

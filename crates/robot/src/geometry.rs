@@ -1,16 +1,26 @@
-//! Small rotation helpers shared by the model renderers (quaternions are w, x, y, z).
+//! Rotation helpers for the whole robot crate and its users, on glam's `DQuat` and `DVec3`
+//! (quaternions here are arrays in w, x, y, z order, as MuJoCo and the protocol carry them).
 
-/// Cross product.
-pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+use glam::{DQuat, DVec3, EulerRot};
+
+/// The glam quaternion of a (w, x, y, z) array.
+fn to_glam(q: [f64; 4]) -> DQuat {
+    DQuat::from_xyzw(q[1], q[2], q[3], q[0])
+}
+
+/// The (w, x, y, z) array of a glam quaternion.
+fn from_glam(q: DQuat) -> [f64; 4] {
+    [q.w, q.x, q.y, q.z]
 }
 
 /// Euclidean norm.
 pub fn norm(a: [f64; 3]) -> f64 {
-    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+    DVec3::from(a).length()
 }
 
 /// Roll, pitch, yaw (rotation R = Rz(yaw)·Ry(pitch)·Rx(roll), as URDF's `rpy`) of a unit quaternion.
+/// Written out rather than glam's `to_euler`, which at a pitch of ±π/2 picks another of the
+/// equivalent triples than URDF files conventionally carry.
 pub fn quat_to_rpy(q: [f64; 4]) -> [f64; 3] {
     let [w, x, y, z] = q;
     let roll = (2.0 * (w * x + y * z)).atan2(1.0 - 2.0 * (x * x + y * y));
@@ -22,32 +32,31 @@ pub fn quat_to_rpy(q: [f64; 4]) -> [f64; 3] {
 /// The unit quaternion of roll, pitch, yaw (R = Rz(yaw)·Ry(pitch)·Rx(roll)); the inverse of
 /// [`quat_to_rpy`].
 pub fn rpy_to_quat(rpy: [f64; 3]) -> [f64; 4] {
-    let [(sr, cr), (sp, cp), (sy, cy)] = rpy.map(|a| (a / 2.0).sin_cos());
-    [cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy]
+    from_glam(DQuat::from_euler(EulerRot::ZYX, rpy[2], rpy[1], rpy[0]))
 }
 
-/// The shortest rotation that turns the z axis onto the direction `d` (need not be unit).
+/// The shortest rotation that turns the z axis onto the direction `d` (need not be unit); a
+/// half turn about x for −z.
 pub fn quat_z_to(d: [f64; 3]) -> [f64; 4] {
-    let n = norm(d);
-    let u = [d[0] / n, d[1] / n, d[2] / n];
-    let axis = cross([0.0, 0.0, 1.0], u);
-    let s = norm(axis);
-    let c = u[2];
+    let d = DVec3::from(d);
+    let u = d / d.length();
+    let axis = DVec3::Z.cross(u);
+    let s = axis.length();
     if s < 1e-12 {
-        return if c > 0.0 { [1.0, 0.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0, 0.0] };
+        return if u.z > 0.0 { [1.0, 0.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0, 0.0] };
     }
-    let angle = s.atan2(c);
-    let (sh, ch) = (angle / 2.0).sin_cos();
-    [ch, sh * axis[0] / s, sh * axis[1] / s, sh * axis[2] / s]
+    let (sh, ch) = (s.atan2(u.z) / 2.0).sin_cos();
+    [ch, sh * axis.x / s, sh * axis.y / s, sh * axis.z / s]
 }
 
-/// Rotate a vector by a unit quaternion.
+/// Rotate a vector by a unit quaternion (body frame → world frame for the base's orientation).
 pub fn rotate(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
-    let [w, x, y, z] = q;
-    let u = [x, y, z];
-    let t = cross(u, v).map(|c| 2.0 * c);
-    let ut = cross(u, t);
-    [v[0] + w * t[0] + ut[0], v[1] + w * t[1] + ut[1], v[2] + w * t[2] + ut[2]]
+    (to_glam(q) * DVec3::from(v)).into()
+}
+
+/// Rotate a vector by the inverse of a unit quaternion (world frame → body frame).
+pub fn rotate_inverse(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
+    (to_glam(q).conjugate() * DVec3::from(v)).into()
 }
 
 #[cfg(test)]
@@ -80,6 +89,16 @@ mod tests {
 
     fn close4(a: [f64; 4], b: [f64; 4]) -> bool {
         a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-9)
+    }
+
+    #[test]
+    fn rotating_back_undoes_a_rotation() {
+        let q = rpy_to_quat([0.4, -0.3, 1.2]);
+        let v = [0.3, -1.1, 0.7];
+        assert!(close(rotate_inverse(q, rotate(q, v)), v));
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        assert!(close(rotate([h, 0.0, 0.0, h], [1.0, 0.0, 0.0]), [0.0, 1.0, 0.0]), "a quarter turn about z");
+        assert!(close(rotate_inverse([h, 0.0, 0.0, h], [0.0, 1.0, 0.0]), [1.0, 0.0, 0.0]));
     }
 
     #[test]
