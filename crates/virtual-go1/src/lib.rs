@@ -1,8 +1,11 @@
 //! A virtual Go1: it listens where the robot's sport-mode controller listens, answers every
-//! HighCmd with a HighState from the MuJoCo simulation at 500 Hz, and emulates the high-level
-//! modes with the simulated Go1's own behaviours (stand up, stand down, balance, trot,
-//! damping). Low-level frames (levelFlag 0xFF) are ignored, as the real robot in high-level
-//! mode ignores them. As a consumer Go1 (Air, Pro: [`VirtualConfig::app_link`]) it runs an MQTT
+//! HighCmd with a HighState (sealed with the encrypted CRC the vendor's library expects) from
+//! the MuJoCo simulation at 500 Hz, and emulates the sport modes with the simulated Go1's own
+//! behaviours (`modes.rs`: stand up and down, body height and attitude, trot with side steps and
+//! gaits, recovery stand, damping). In high level, low-level frames (levelFlag 0xFF) are
+//! ignored, as the real robot ignores them; started in joint mode ([`Level::Low`]) it answers
+//! LowCmds with LowStates instead, its motors following each LowCmd's PD targets (`motors.rs`),
+//! and can be hung in the air ([`VirtualConfig::hung`]). As a consumer Go1 (Air, Pro: [`VirtualConfig::app_link`]) it runs an MQTT
 //! broker and obeys the phone app's actions and sticks instead ([`app_link`]), still answering
 //! HighCmds with HighStates but ignoring their motion fields. Faults can be injected to test the driver: packet loss, delay, corrupted
 //! CRCs and silence.
