@@ -66,3 +66,38 @@ async fn with_nobody_in_control_the_request_is_granted_at_once() {
     assert_eq!(next_of(&mut page, "role_changed").await["role"], "operator");
     page.accepted("STAND").await;
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_requester_that_leaves_is_no_handover_and_a_former_operator_that_leaves_stops_nothing() {
+    let server = server().await;
+    let mut first = Client::operator(&server).await;
+    first.accepted("STAND").await;
+    assert!(first.until(4.0, |s| s["mode"] == "standing").await.1);
+
+    // Asked, then gone before the answer: the answer finds no request, and control stays.
+    let (mut leaving, welcome) = Client::hello(&server, "viewer", None).await;
+    let leaving_id = welcome["client_id"].as_u64().unwrap();
+    leaving.send_json(&json!({"type": "request_control", "token": "operator-secret-of-the-server-tests"})).await;
+    assert_eq!(next_of(&mut first, "handover_request").await["from"], leaving_id);
+    drop(leaving);
+    first.until(0.3, |_| false).await;
+    first.send_json(&json!({"type": "handover", "to": leaving_id, "accept": true})).await;
+    let error = next_of(&mut first, "error").await;
+    assert_eq!(error["code"], "bad_message", "{error}");
+    first.accepted("MOVE_FWD").await;
+    assert!(first.until(1.0, |s| s["mode"] == "walking").await.1, "still the operator");
+
+    // Handed over for real: the old operator's page closing no longer stops the robot.
+    let (mut second, welcome) = Client::hello(&server, "viewer", None).await;
+    let second_id = welcome["client_id"].as_u64().unwrap();
+    second.send_json(&json!({"type": "request_control", "token": "operator-secret-of-the-server-tests"})).await;
+    assert_eq!(next_of(&mut first, "handover_request").await["from"], second_id);
+    first.send_json(&json!({"type": "handover", "to": second_id, "accept": true})).await;
+    assert_eq!(next_of(&mut second, "role_changed").await["role"], "operator");
+    second.accepted("MOVE_FWD").await;
+    assert!(second.until(1.0, |s| s["mode"] == "walking").await.1);
+    drop(first);
+    let (state, stopped) =
+        second.until(1.0, |s| s["mode"] != "walking" || !s["operator_connected"].as_bool().unwrap()).await;
+    assert!(!stopped, "a viewer's page closing stops nothing: {}", state["mode"]);
+}
