@@ -7,7 +7,7 @@ mod common;
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};
 
-use common::{Client, server, server_with};
+use common::{Client, healthz, server, server_with};
 use pawlink_server::ServerConfig;
 use pawlink_server::app::LanConfig;
 use pawlink_server::connections::{PER_ADDRESS, REQUEST_TIMEOUT, SESSIONS_PER_ADDRESS};
@@ -31,17 +31,6 @@ async fn closed_by(mut stream: TcpStream, since: Instant, deadline: Instant) -> 
             Ok(Ok(_)) => {}
         }
     }
-}
-
-/// `GET /healthz` on a connection of its own.
-async fn healthz(server: SocketAddr) -> serde_json::Value {
-    let mut stream = TcpStream::connect(server).await.unwrap();
-    let request = format!("GET /healthz HTTP/1.1\r\nHost: {server}\r\nConnection: close\r\n\r\n");
-    stream.write_all(request.as_bytes()).await.unwrap();
-    let mut answer = String::new();
-    stream.read_to_string(&mut answer).await.unwrap();
-    assert!(answer.starts_with("HTTP/1.1 200"), "{answer}");
-    serde_json::from_str(answer.split("\r\n\r\n").nth(1).unwrap()).unwrap()
 }
 
 /// Connections that never send a complete request head — trickling one, sending nothing, or

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{Client, server};
+use common::{Client, healthz, server};
 use serde_json::{Value, json};
 
 async fn next_of(client: &mut Client, kind: &str) -> Value {
@@ -80,7 +80,10 @@ async fn a_requester_that_leaves_is_no_handover_and_a_former_operator_that_leave
     leaving.send_json(&json!({"type": "request_control", "token": "operator-secret-of-the-server-tests"})).await;
     assert_eq!(next_of(&mut first, "handover_request").await["from"], leaving_id);
     drop(leaving);
-    first.until(0.3, |_| false).await;
+    // Its session has ended (and so left the seat) once only `first` and this request are open.
+    while healthz(server.addr).await["connections"]["open"] != 2 {
+        tokio::time::sleep(std::time::Duration::from_millis(10)).await;
+    }
     first.send_json(&json!({"type": "handover", "to": leaving_id, "accept": true})).await;
     let error = next_of(&mut first, "error").await;
     assert_eq!(error["code"], "bad_message", "{error}");

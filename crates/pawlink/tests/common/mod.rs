@@ -34,6 +34,18 @@ pub async fn server_on(mut config: ServerConfig, backend: &BackendConfig) -> Run
     pawlink::serve(config, backend).await.expect("server starts")
 }
 
+/// `GET /healthz` on a connection of its own.
+pub async fn healthz(server: std::net::SocketAddr) -> Value {
+    use tokio::io::{AsyncReadExt, AsyncWriteExt};
+    let mut stream = TcpStream::connect(server).await.unwrap();
+    let request = format!("GET /healthz HTTP/1.1\r\nHost: {server}\r\nConnection: close\r\n\r\n");
+    stream.write_all(request.as_bytes()).await.unwrap();
+    let mut answer = String::new();
+    stream.read_to_string(&mut answer).await.unwrap();
+    assert!(answer.starts_with("HTTP/1.1 200"), "{answer}");
+    serde_json::from_str(answer.split("\r\n\r\n").nth(1).unwrap()).unwrap()
+}
+
 /// A protocol client. A background task keeps reading the socket (so pings are answered
 /// however slowly the test reads) and forwards what arrives.
 pub struct Client {
