@@ -148,7 +148,7 @@ pub struct RunningServer {
     fleet_task: Option<JoinHandle<()>>,
     recorder: Option<std::thread::JoinHandle<()>>,
     /// The robot backend's worker: dropping it stops the backend.
-    _worker: crate::backend::Worker,
+    _worker: pawlink_robot::Worker,
 }
 
 impl RunningServer {

@@ -2,26 +2,14 @@
 //! can and cannot do. The server never chooses or builds a backend (the `pawlink` binary does:
 //! the simulation, a Go1 over UDP or MQTT), so it builds without a simulator or ONNX Runtime.
 
-use pawlink_robot::{Gesture, RobotLink};
-
-/// Whatever runs the robot behind a [`RobotLink`] (a simulation thread, a UDP loop): kept
-/// alive while the server runs, and dropped, which stops it, when the server is.
-pub struct Worker {
-    _guard: Box<dyn std::any::Any + Send>,
-}
-
-impl Worker {
-    /// Keep `handle` (a thread's or a loop's guard) for as long as the server runs.
-    pub fn new(handle: impl std::any::Any + Send) -> Self {
-        Worker { _guard: Box::new(handle) }
-    }
-}
+use pawlink_robot::{Gesture, RobotLink, Worker};
 
 /// A robot ready to be driven.
 pub struct Backend {
     /// Commands in, states out.
     pub link: RobotLink,
-    /// What runs the robot.
+    /// The thread that runs the robot (the simulation, a UDP loop): kept while the server
+    /// runs, and dropped, which stops it, with the server.
     pub worker: Worker,
     /// The backend's kind as the event log records it (`sim`, `go1`).
     pub kind: &'static str,

@@ -127,8 +127,8 @@ impl OperatorSeat {
         Ok(Asked::Forwarded { holder })
     }
 
-    /// `from` keeps control and turns `to`'s request down (any session may turn down a request
-    /// that reached it, so that one that was asked and then lost control answers it too).
+    /// Turn `to`'s request down (the holder keeps control). Whoever a request reached may turn
+    /// it down, so that a session that was asked and then lost control answers it too.
     pub fn refuse(&mut self, to: u64) -> Result<(), HandoverError> {
         self.take_request(to)?;
         self.tell(to, Directive::Refused);

@@ -41,4 +41,4 @@ pub mod session;
 pub mod tls;
 
 pub use app::{AppState, RunningServer, ServerConfig, start};
-pub use backend::{Backend, Worker};
+pub use backend::Backend;

@@ -5,7 +5,7 @@
 use std::net::SocketAddr;
 
 use pawlink_robot::GestureLibrary;
-use pawlink_server::{Backend, Worker};
+use pawlink_server::Backend;
 use pawlink_sim::SimConfig;
 
 /// Which robot `pawlink serve` drives.
@@ -194,7 +194,7 @@ pub fn start(config: &BackendConfig) -> Result<Backend, BackendError> {
         RobotKind::Sim => {
             let (gestures, library) = load_policies(config.policies.as_deref())?;
             let (link, handle) = pawlink_sim::spawn_with_gestures(config.sim, library)?;
-            Ok(Backend::new(link, Worker::new(handle), RobotKind::Sim.name(), gestures))
+            Ok(Backend::new(link, handle, RobotKind::Sim.name(), gestures))
         }
         RobotKind::Go1 if joint_mode => {
             let (gestures, library) = load_policies(config.policies.as_deref())?;
@@ -212,7 +212,7 @@ pub fn start(config: &BackendConfig) -> Result<Backend, BackendError> {
             let (link, handle, scheduling) = pawlink_go1::low_backend::spawn(low)
                 .map_err(|source| BackendError::Go1 { local: go1.local, robot: go1.low, source })?;
             tracing::info!(%scheduling, "Go1 low-level link: 500 Hz loop");
-            let mut backend = Backend::new(link, Worker::new(handle), RobotKind::Go1.name(), gestures);
+            let mut backend = Backend::new(link, handle, RobotKind::Go1.name(), gestures);
             backend.no_walking = Some(NO_WALKING_IN_JOINT_MODE.to_owned());
             Ok(backend)
         }
@@ -227,7 +227,7 @@ pub fn start(config: &BackendConfig) -> Result<Backend, BackendError> {
             let (link, handle, scheduling) = pawlink_go1::driver::spawn(driver)
                 .map_err(|source| BackendError::Go1 { local: go1.local, robot: go1.high, source })?;
             tracing::info!(%scheduling, "Go1 high-level link: 500 Hz loop");
-            let mut backend = Backend::new(link, Worker::new(handle), RobotKind::Go1.name(), Vec::new());
+            let mut backend = Backend::new(link, handle, RobotKind::Go1.name(), Vec::new());
             backend.label = go1.model.label().to_owned();
             if consumer.is_some() {
                 backend.no_gestures = Some(NO_GESTURES_ON_CONSUMER_GO1.to_owned());

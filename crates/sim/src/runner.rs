@@ -139,7 +139,7 @@ impl SimulatedGo1 {
         let tau = targets.torques(&m);
         self.physics.step(&tau);
         self.hold_if_hung();
-        self.battery.drain(&tau, &m.dq, self.physics.timestep());
+        self.battery.drain(&tau, &m.dq, dt);
         // A dog righting itself is down on purpose; one that gave up is caught here.
         if self.executive.drives_the_joints() && !self.executive.is_righting() {
             let [roll, pitch, _] = self.physics.base().rpy;
