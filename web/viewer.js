@@ -29,6 +29,21 @@ const status = el('viewer-status');
 const staleBadge = el('viewer-stale');
 const messagesList = el('viewer-messages');
 
+// A parsed state's numbers in the order the viewer's pushPose reads them (wasm_viz
+// Sample::from_packed): time, base position, base quaternion (w, x, y, z), 12 joint angles,
+// 4 foot forces, the lifted foot's target (NaN when none). The page parses each state once.
+function packPose(state) {
+  const packed = new Float64Array(27).fill(NaN);
+  packed[0] = state.t;
+  packed.set(state.base.pos, 1);
+  packed.set(state.base.quat, 4);
+  packed.set(state.joints.q, 8);
+  packed.set(state.foot_force, 20);
+  const target = state.gesture?.foot_target_body;
+  if (target) packed.set(target, 24);
+  return packed;
+}
+
 function showStatus(text, kind = 'info') {
   if (!status) return;
   status.textContent = text;
@@ -233,7 +248,8 @@ async function start() {
   window.addEventListener('pawlink-state', (e) => {
     if (handle.replaying) return;
     try {
-      viewer.pushState(e.detail.text, performance.now());
+      const state = e.detail.state;
+      viewer.pushPose(packPose(state), state.gesture?.gesture, state.gesture?.phase, String(state.mode ?? ''), performance.now());
       record(e.detail.text, e.detail.state.t);
     } catch (err) {
       handle.error = String(err);

@@ -14,7 +14,8 @@
 //! - [`event_log`] commits what happened (SQLite) and [`history`] shows it; [`recorder`]
 //!   writes each run as MCAP, [`retention`] keeps the recordings within a budget, and
 //!   [`foxglove`] serves the live session to Foxglove and Lichtblick;
-//! - [`assets`] serves the embedded page and [`robot_files`] the robot description;
+//! - [`assets`] serves the embedded page and the generated assets (and keeps the file-path
+//!   policy), [`robot_files`] the robot description;
 //! - [`fleet_member`] joins a fleet over Zenoh (`--fleet`), and [`hub`] is the staff's page
 //!   over the whole fleet (`pawlink hub`).
 

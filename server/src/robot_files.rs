@@ -93,18 +93,12 @@ impl RobotDescription {
         }
     }
 
-    /// The file at `path` (a plain relative name) of the folder, once resolved still inside it.
-    fn inside(&self, path: &str) -> Option<PathBuf> {
-        if !crate::assets::safe_relative(path) {
-            return None;
-        }
-        let real = self.root.join(path).canonicalize().ok()?;
-        (real.starts_with(&self.root) && real.is_file()).then_some(real)
-    }
-
     /// A file of the folder named as the URDF names meshes, if it is inside the folder.
     pub async fn asset(&self, uri: &str) -> Option<Vec<u8>> {
-        tokio::fs::read(self.inside(&self.mesh_path(uri))?).await.ok()
+        match crate::assets::locate(&self.root, &self.mesh_path(uri)) {
+            crate::assets::Lookup::File(real) => tokio::fs::read(real).await.ok(),
+            crate::assets::Lookup::Unsafe | crate::assets::Lookup::Missing => None,
+        }
     }
 }
 
@@ -170,21 +164,23 @@ pub async fn description(State(app): State<std::sync::Arc<AppState>>) -> Respons
 }
 
 /// `GET /robot/files/{*path}`: a file of the description folder (a mesh), or 404. Plain
-/// relative names only; nothing outside the folder.
-pub async fn file(State(app): State<std::sync::Arc<AppState>>, UrlPath(path): UrlPath<String>) -> Response {
+/// relative names only; nothing outside the folder, links followed.
+pub async fn file(
+    State(app): State<std::sync::Arc<AppState>>,
+    UrlPath(path): UrlPath<String>,
+    request: axum::extract::Request,
+) -> Response {
     let not_found = || (StatusCode::NOT_FOUND, "not found").into_response();
     let Some(description) = app.robot_description.as_ref() else { return not_found() };
-    if !crate::assets::safe_relative(&path) {
-        app.refusal("bad_path", None, None, format!("/robot/files/{}", path.chars().take(200).collect::<String>()));
-        return not_found();
-    }
-    match description.inside(&path) {
-        Some(real) => match tokio::fs::read(&real).await {
-            Ok(body) => ([(header::CONTENT_TYPE, mesh_content_type(&path)), (header::CACHE_CONTROL, "no-cache")], body)
-                .into_response(),
-            Err(_) => not_found(),
-        },
-        None => not_found(),
+    match crate::assets::locate(&description.root, &path) {
+        crate::assets::Lookup::File(real) => {
+            crate::assets::send_file(&real, Some(mesh_content_type(&path)), request).await
+        }
+        crate::assets::Lookup::Unsafe => {
+            app.refusal("bad_path", None, None, format!("/robot/files/{}", path.chars().take(200).collect::<String>()));
+            not_found()
+        }
+        crate::assets::Lookup::Missing => not_found(),
     }
 }
 

@@ -30,25 +30,67 @@ pub fn lifted_leg(gesture: &str) -> usize {
     if gesture == "G3" { 0 } else { 1 }
 }
 
+/// How many numbers a packed pose holds ([`Sample::from_packed`]).
+pub const PACKED_LEN: usize = 27;
+
+/// The discrete part of a pose: the running gesture and its phase, and the control mode.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Labels {
+    /// The running social gesture (`G1` … `G5`), if any.
+    pub gesture: Option<String>,
+    /// Its phase (`settle`, `active`, `return`).
+    pub phase: Option<String>,
+    /// The control mode's name.
+    pub mode: String,
+}
+
 impl Sample {
     /// The pose of a state message.
     pub fn from_state(state: &StateMessage) -> Sample {
-        let [w, x, y, z] = state.base.quat.map(|v| v as f32);
-        let rotation = Quat::from_xyzw(x, y, z, w);
-        let length = rotation.length();
+        let mut packed = [f64::NAN; PACKED_LEN];
+        packed[0] = state.t;
+        packed[1..4].copy_from_slice(&state.base.pos);
+        packed[4..8].copy_from_slice(&state.base.quat);
+        packed[8..20].copy_from_slice(&state.joints.q);
+        packed[20..24].copy_from_slice(&state.foot_force);
         let gesture = state.gesture.as_ref();
-        Sample {
-            t: state.t,
-            base_pos: Vec3::from_array(state.base.pos.map(|v| v as f32)),
-            base_rot: if length.is_finite() && length > 1e-6 { rotation / length } else { Quat::IDENTITY },
-            q: state.joints.q.map(|v| v as f32),
-            foot_force: state.foot_force.map(|v| v as f32),
-            gesture: gesture.map(|g| (g.gesture.clone(), g.phase.clone())),
-            foot_target: gesture.and_then(|g| {
-                g.foot_target_body.map(|p| (lifted_leg(&g.gesture), Vec3::from_array(p.map(|v| v as f32))))
-            }),
-            mode: serde_json::to_value(state.mode).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default(),
+        if let Some(target) = gesture.and_then(|g| g.foot_target_body) {
+            packed[24..27].copy_from_slice(&target);
         }
+        let labels = Labels {
+            gesture: gesture.map(|g| g.gesture.clone()),
+            phase: gesture.map(|g| g.phase.clone()),
+            mode: state.mode.as_str().to_owned(),
+        };
+        Sample::from_packed(&packed, labels).expect("a state message's time is finite")
+    }
+
+    /// The pose of a state the page has already parsed, packed as [`PACKED_LEN`] numbers: robot
+    /// time; base position (3); base orientation w, x, y, z; the 12 joint positions in SDK
+    /// order; the 4 vertical foot forces; the lifted foot's target in the body frame (3, NaN
+    /// when the state has none). Refused when the count is wrong or the time is not finite.
+    pub fn from_packed(packed: &[f64], labels: Labels) -> Result<Sample, String> {
+        if packed.len() != PACKED_LEN {
+            return Err(format!("a packed pose has {PACKED_LEN} numbers, not {}", packed.len()));
+        }
+        if !packed[0].is_finite() {
+            return Err("a pose needs a finite robot time".into());
+        }
+        let f = |i: usize| packed[i] as f32;
+        let rotation = Quat::from_xyzw(f(5), f(6), f(7), f(4));
+        let length = rotation.length();
+        let target = Vec3::new(f(24), f(25), f(26));
+        let leg = labels.gesture.as_deref().map(lifted_leg);
+        Ok(Sample {
+            t: packed[0],
+            base_pos: Vec3::new(f(1), f(2), f(3)),
+            base_rot: if length.is_finite() && length > 1e-6 { rotation / length } else { Quat::IDENTITY },
+            q: std::array::from_fn(|i| f(8 + i)),
+            foot_force: std::array::from_fn(|i| f(20 + i)),
+            foot_target: leg.filter(|_| target.is_finite()).map(|leg| (leg, target)),
+            gesture: labels.gesture.zip(labels.phase),
+            mode: labels.mode,
+        })
     }
 
     /// Whether `other` would draw the same picture: every joint within 2e-4 rad, the base
@@ -79,5 +121,47 @@ impl Sample {
             foot_target: nearer.foot_target,
             mode: nearer.mode.clone(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn packed() -> [f64; PACKED_LEN] {
+        let mut p = [0.0; PACKED_LEN];
+        p[0] = 12.5;
+        p[1..4].copy_from_slice(&[0.1, -0.2, 0.3]);
+        p[4..8].copy_from_slice(&[2.0, 0.0, 0.0, 0.0]);
+        for i in 0..12 {
+            p[8 + i] = 0.1 * i as f64;
+        }
+        p[20..24].copy_from_slice(&[40.0, 41.0, 42.0, 43.0]);
+        p[24..27].copy_from_slice(&[f64::NAN; 3]);
+        p
+    }
+
+    #[test]
+    fn a_packed_pose_reads_in_its_documented_order() {
+        let labels = Labels { gesture: Some("G3".into()), phase: Some("active".into()), mode: "gesture".into() };
+        let mut p = packed();
+        let s = Sample::from_packed(&p, labels.clone()).unwrap();
+        assert_eq!((s.t, s.base_pos, s.base_rot), (12.5, Vec3::new(0.1, -0.2, 0.3), Quat::IDENTITY));
+        assert!((s.q[11] - 1.1).abs() < 1e-6 && s.foot_force == [40.0, 41.0, 42.0, 43.0]);
+        assert_eq!(
+            (s.foot_target, s.gesture.clone(), s.mode.as_str()),
+            (None, Some(("G3".into(), "active".into())), "gesture")
+        );
+        p[24..27].copy_from_slice(&[0.2, 0.1, -0.1]);
+        let lifted = Sample::from_packed(&p, labels).unwrap();
+        assert_eq!(lifted.foot_target, Some((0, Vec3::new(0.2, 0.1, -0.1))), "G3 lifts the front right leg");
+    }
+
+    #[test]
+    fn a_short_pack_or_a_time_that_is_not_a_number_is_refused() {
+        assert!(Sample::from_packed(&packed()[..26], Labels::default()).is_err());
+        let mut p = packed();
+        p[0] = f64::NAN;
+        assert!(Sample::from_packed(&p, Labels::default()).is_err());
     }
 }

@@ -121,17 +121,23 @@ impl Viewer {
         self.messages.push(format!("mesh {filename} not loaded ({reason}): drawn as its collision shapes"));
     }
 
-    /// A live `state` message (JSON) arrived at `now_ms` (performance.now()). Switches a replay
-    /// back to live.
-    #[wasm_bindgen(js_name = pushState)]
-    pub fn push_state(&mut self, json: &str, now_ms: f64) -> Result<(), JsValue> {
-        let state: pawlink_protocol::StateMessage =
-            serde_json::from_str(json).map_err(|e| js_error(format!("not a state message: {e}")))?;
+    /// A live state, already parsed by the page, arrived at `now_ms` (performance.now()):
+    /// its numbers packed as [`crate::sample::Sample::from_packed`] reads them, its gesture,
+    /// phase and mode. Switches a replay back to live.
+    #[wasm_bindgen(js_name = pushPose)]
+    pub fn push_pose(
+        &mut self,
+        packed: &[f64],
+        gesture: Option<String>,
+        phase: Option<String>,
+        mode: String,
+        now_ms: f64,
+    ) -> Result<(), JsValue> {
+        let sample = Sample::from_packed(packed, crate::sample::Labels { gesture, phase, mode }).map_err(js_error)?;
         if let Source::Replay { .. } = self.source {
             self.source = Source::Live { timeline: Timeline::live(), clock: LiveClock::default() };
         }
         if let Source::Live { timeline, clock } = &mut self.source {
-            let sample = Sample::from_state(&state);
             let t = sample.t;
             if timeline.push(sample) {
                 clock.arrived(t, now_ms);

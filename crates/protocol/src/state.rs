@@ -60,6 +60,34 @@ pub enum Mode {
     Fault,
 }
 
+impl Mode {
+    /// Every mode.
+    pub const ALL: [Mode; 8] = [
+        Mode::Damped,
+        Mode::Lying,
+        Mode::Transition,
+        Mode::Standing,
+        Mode::Walking,
+        Mode::Gesturing,
+        Mode::Estop,
+        Mode::Fault,
+    ];
+
+    /// The name on the wire (as serde writes it).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Mode::Damped => "damped",
+            Mode::Lying => "lying",
+            Mode::Transition => "transition",
+            Mode::Standing => "standing",
+            Mode::Walking => "walking",
+            Mode::Gesturing => "gesturing",
+            Mode::Estop => "estop",
+            Mode::Fault => "fault",
+        }
+    }
+}
+
 /// How the link between the server and the robot stands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]

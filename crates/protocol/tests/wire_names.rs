@@ -1,6 +1,6 @@
 //! Each enum's `as_str` is the name serde puts on the wire, for every variant.
 
-use pawlink_protocol::{ErrorCode, EventKind, Motion};
+use pawlink_protocol::{ErrorCode, EventKind, Mode, Motion};
 
 fn wire<T: serde::Serialize>(value: T) -> String {
     serde_json::to_value(value).unwrap().as_str().unwrap().to_owned()
@@ -16,5 +16,8 @@ fn as_str_is_the_wire_name_of_every_variant() {
     }
     for motion in Motion::ALL {
         assert_eq!(motion.as_str(), wire(motion));
+    }
+    for mode in Mode::ALL {
+        assert_eq!(mode.as_str(), wire(mode));
     }
 }

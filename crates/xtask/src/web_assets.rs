@@ -19,7 +19,35 @@ pub fn ensure(root: &Path) -> Result<(), String> {
     tasks_vision(root)?;
     face_mesh(root)?;
     uplot(root)?;
-    models(root)
+    models(root)?;
+    precompress(&root.join("static"))
+}
+
+/// A gzip copy (`NAME.wasm.gz`) beside every `.wasm` under `dir` that lacks a current one: the
+/// server sends it to browsers that accept gzip (MediaPipe's runtime shrinks from 10 MB to 3).
+fn precompress(dir: &Path) -> Result<(), String> {
+    for entry in std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))? {
+        let path = entry.map_err(|e| e.to_string())?.path();
+        if path.is_dir() {
+            precompress(&path)?;
+            continue;
+        }
+        if path.extension().is_none_or(|e| e != "wasm") {
+            continue;
+        }
+        let packed = path.with_extension("wasm.gz");
+        let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+        if modified(&packed).is_some_and(|g| modified(&path).is_some_and(|w| g >= w)) {
+            continue;
+        }
+        let body = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut encoder = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+        std::io::Write::write_all(&mut encoder, &body).map_err(|e| e.to_string())?;
+        let gz = encoder.finish().map_err(|e| e.to_string())?;
+        std::fs::write(&packed, &gz).map_err(|e| format!("{}: {e}", packed.display()))?;
+        println!("{}: {:.2} MB, gzipped {:.2} MB", path.display(), body.len() as f64 / 1e6, gz.len() as f64 / 1e6);
+    }
+    Ok(())
 }
 
 fn wasm_bindgen_cli(root: &Path) -> Result<(), String> {
