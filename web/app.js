@@ -8,10 +8,12 @@ const viewerToken = params.get('viewer');
 const STALE_MS = 1000;
 /** How often the page's script tells the server it runs, when the hello declares it. */
 const HEARTBEAT_MS = 100;
-/** The heartbeat is opt-in (`#…&heartbeat=1` in the link) for now: on a 2-core machine with the
- * camera on, this page's script stalls past the server's 500 ms (measured in the browser tests:
- * 30 such stalls in 9 minutes), which would stop gesture walks at random; see docs/security.md. */
-const heartbeat = params.get('heartbeat') === '1';
+/** The page declares a heartbeat unless its link says `heartbeat=0` (for a machine too slow to
+ * keep it): the landmark models run in a worker (landmarks-worker.js), so this script keeps
+ * beating while they work. `window.pawlinkHeartbeat` counts the beats and the longest gap. */
+const heartbeat = params.get('heartbeat') !== '0';
+const beats = { sent: 0, longestGapMs: 0, gapsOver500: 0, last: null };
+window.pawlinkHeartbeat = beats;
 
 const ui = {
   connection: document.getElementById('connection'),
@@ -119,6 +121,7 @@ function connect() {
   ws.addEventListener('close', (e) => {
     if (socket !== ws) return;
     role = null;
+    beats.last = null;
     pending.clear();
     updateButtons();
     const reason = e.reason ? `: ${e.reason}` : '';
@@ -324,7 +327,16 @@ document.addEventListener('keydown', (e) => {
 
 if (heartbeat) {
   setInterval(() => {
-    if (socket && socket.readyState === WebSocket.OPEN && role) socket.send('{"type":"beat"}');
+    if (!(socket && socket.readyState === WebSocket.OPEN && role)) return;
+    socket.send('{"type":"beat"}');
+    const now = performance.now();
+    if (beats.last !== null) {
+      const gap = now - beats.last;
+      beats.longestGapMs = Math.max(beats.longestGapMs, gap);
+      if (gap > 500) beats.gapsOver500 += 1;
+    }
+    beats.last = now;
+    beats.sent += 1;
   }, HEARTBEAT_MS);
 }
 

@@ -1,7 +1,6 @@
-// Gesture control: webcam → MediaPipe hand and face landmarks (on this machine, offline) →
-// pawlink's gesture rules (Rust, wasm) → commands over the page's websocket. Camera frames never
-// leave the browser.
-import { FilesetResolver, HandLandmarker, FaceDetector } from '/assets/mediapipe/vision_bundle.mjs';
+// Gesture control: webcam → MediaPipe hand and face landmarks (on this machine, offline, in a
+// worker: landmarks-worker.js) → pawlink's gesture rules (Rust, wasm) → commands over the page's
+// websocket. Camera frames never leave the browser.
 import init, { GestureEngine } from '/assets/pkg/pawlink_gestures.js';
 import { settings, apply, bind } from '/gesture-settings.js';
 import * as faceMesh from '/face-mesh.js';
@@ -48,8 +47,9 @@ probe.width = 16;
 probe.height = 12;
 let dark = false;
 
-let hands = null;
-let faces = null;
+/** The landmark models' worker, once loaded; a frame is posted only when the last is answered. */
+let models = null;
+let inFlight = false;
 let engine = null;
 let running = false;
 let lastVideoTime = -1;
@@ -61,20 +61,31 @@ function newEngine() {
   apply(engine);
 }
 
+/** Start the landmark worker and wait until its models are loaded. */
+function loadModels() {
+  const worker = new Worker('/landmarks-worker.js');
+  const handModel = settings.handModel === 'lite' ? 'hand_landmarker_lite.task' : 'hand_landmarker.task';
+  return new Promise((resolve, reject) => {
+    worker.onmessage = ({ data }) => {
+      if (data.type === 'loaded') resolve(worker);
+      else if (data.type === 'error') reject(new Error(data.message));
+    };
+    worker.onerror = (e) => reject(new Error(e.message || 'the landmark worker failed'));
+    worker.postMessage({ type: 'load', handModel });
+  });
+}
+
 async function load() {
   await init();
   newEngine();
-  const files = await FilesetResolver.forVisionTasks('/assets/mediapipe/wasm');
-  const handModel = settings.handModel === 'lite' ? 'hand_landmarker_lite.task' : 'hand_landmarker.task';
-  hands = await HandLandmarker.createFromOptions(files, {
-    baseOptions: { modelAssetPath: `/assets/models/${handModel}`, delegate: 'CPU' },
-    runningMode: 'VIDEO', numHands: 1,
-  });
+  const worker = await loadModels();
+  worker.onmessage = ({ data }) => {
+    inFlight = false;
+    if (data.type === 'landmarks') onLandmarks(data);
+    else if (data.type === 'error') ui.hint.textContent = `Hand and face models failed: ${data.message}`;
+  };
+  models = worker;
   stats.handModel = settings.handModel;
-  faces = await FaceDetector.createFromOptions(files, {
-    baseOptions: { modelAssetPath: '/assets/models/face_detection_short_range.tflite', delegate: 'CPU' },
-    runningMode: 'VIDEO',
-  });
   if (settings.headSource === 'mesh') await faceMesh.load();
 }
 
@@ -115,51 +126,54 @@ function hintFor(hand, face) {
   return '';
 }
 
-/** The face for the rules: FaceDetector's 6 keypoints, or the newest 478-point mesh. */
-function detectFace(video, t) {
-  if (settings.headSource === 'mesh') return faceMesh.latest(video);
-  return faces.detectForVideo(video, t).detections[0]?.keypoints || null;
-}
-
+/** Post the camera's newest frame to the landmark worker, unless it is still busy. */
 function frame() {
   if (!running) return;
   const video = ui.video;
-  if (video.readyState >= 2 && video.currentTime !== lastVideoTime) {
+  if (!inFlight && video.readyState >= 2 && video.currentTime !== lastVideoTime) {
     lastVideoTime = video.currentTime;
     const t = performance.now();
-    const handResult = hands.detectForVideo(video, t);
-    const tHand = performance.now();
-    const face = detectFace(video, t);
-    const t1 = performance.now();
-    record(stats.hand, tHand - t);
-    record(stats.face, t1 - tHand);
-    const hand = handResult.landmarks[0];
-    stats.frames += 1;
-    if (stats.frames % BRIGHTNESS_EVERY === 1) measureBrightness(video);
-    if (hand) stats.handFrames += 1;
-    if (face) {
-      stats.faceFrames += 1;
-      record(stats.faceTrace, { t_ms: t, face: face.map((p) => [p.x, p.y]), image_size: [video.videoWidth, video.videoHeight] });
-    }
-    const handFlat = new Float32Array(hand ? hand.flatMap((p) => [p.x, p.y, p.z]) : []);
-    const faceFlat = new Float32Array(face ? face.flatMap((p) => [p.x, p.y]) : []);
-    const out = JSON.parse(engine.push(t, handFlat, 3, faceFlat, 2, video.videoWidth / video.videoHeight));
-    const t2 = performance.now();
-    record(stats.rules, t2 - t1);
-    ui.infer.textContent = (t1 - t).toFixed(0);
-    ui.rules.textContent = (t2 - t1).toFixed(2);
-    ui.seen.textContent = out.candidate ? out.candidate.replace('_', ' ').toLowerCase() : (face ? 'face' : 'nothing');
-    ui.seen.dataset.gesture = out.candidate || '';
-    showWhy(out.why);
-    ui.hold.value = out.hold;
-    ui.cooldown.textContent = out.cooldown_ms > 0 ? `wait ${(out.cooldown_ms / 1000).toFixed(1)} s` : '';
-    ui.hint.textContent = hintFor(hand, face);
-    ui.hint.dataset.dark = dark ? 'true' : '';
-    draw(hand, face);
-    calibration.update(t, out.candidate, video, ui.overlay);
-    for (const e of out.emitted) emit(e, t);
+    inFlight = true;
+    createImageBitmap(video).then((bitmap) => {
+      models.postMessage({ type: 'frame', bitmap, t, withFace: settings.headSource !== 'mesh' }, [bitmap]);
+    }, () => { inFlight = false; });
   }
   requestAnimationFrame(frame);
+}
+
+/** A frame's landmarks from the worker (taken at `t`): the face (FaceDetector's 6 keypoints, or
+ * the newest 478-point mesh) and the hand through the rules, the panel, and any command. */
+function onLandmarks({ t, hand, face: detected, handMs, faceMs }) {
+  if (!running) return;
+  const video = ui.video;
+  const face = settings.headSource === 'mesh' ? faceMesh.latest(video) : detected;
+  const t1 = performance.now();
+  record(stats.hand, handMs);
+  record(stats.face, faceMs);
+  stats.frames += 1;
+  if (stats.frames % BRIGHTNESS_EVERY === 1) measureBrightness(video);
+  if (hand) stats.handFrames += 1;
+  if (face) {
+    stats.faceFrames += 1;
+    record(stats.faceTrace, { t_ms: t, face: face.map((p) => [p.x, p.y]), image_size: [video.videoWidth, video.videoHeight] });
+  }
+  const handFlat = new Float32Array(hand ? hand.flatMap((p) => [p.x, p.y, p.z]) : []);
+  const faceFlat = new Float32Array(face ? face.flatMap((p) => [p.x, p.y]) : []);
+  const out = JSON.parse(engine.push(t, handFlat, 3, faceFlat, 2, video.videoWidth / video.videoHeight));
+  const t2 = performance.now();
+  record(stats.rules, t2 - t1);
+  ui.infer.textContent = (handMs + faceMs).toFixed(0);
+  ui.rules.textContent = (t2 - t1).toFixed(2);
+  ui.seen.textContent = out.candidate ? out.candidate.replace('_', ' ').toLowerCase() : (face ? 'face' : 'nothing');
+  ui.seen.dataset.gesture = out.candidate || '';
+  showWhy(out.why);
+  ui.hold.value = out.hold;
+  ui.cooldown.textContent = out.cooldown_ms > 0 ? `wait ${(out.cooldown_ms / 1000).toFixed(1)} s` : '';
+  ui.hint.textContent = hintFor(hand, face);
+  ui.hint.dataset.dark = dark ? 'true' : '';
+  draw(hand, face);
+  calibration.update(t, out.candidate, video, ui.overlay);
+  for (const e of out.emitted) emit(e, t);
 }
 
 const DIGIT_NAMES = ['index', 'middle', 'ring', 'little', 'thumb'];
@@ -237,9 +251,9 @@ bind({
   lang: $('set-lang'), speak: ui.speak, reset: $('set-reset'), outputs: document.querySelectorAll('output[data-key]'),
 }, (key) => {
   stats.headSource = settings.headSource;
-  if (key === 'handModel' && hands) ui.hint.textContent = 'The hand model changes when the page is next loaded.';
+  if (key === 'handModel' && models) ui.hint.textContent = 'The hand model changes when the page is next loaded.';
   if (key === 'headSource' || key === 'all') {
-    if (settings.headSource === 'mesh' && hands) {
+    if (settings.headSource === 'mesh' && models) {
       ui.hint.textContent = 'Loading Face Mesh…';
       faceMesh.load().then(() => { ui.hint.textContent = ''; }, (e) => { ui.hint.textContent = `Face Mesh unavailable: ${e.message || e}`; });
     }

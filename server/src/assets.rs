@@ -195,6 +195,13 @@ fn gzip_is_current(real: &Path) -> bool {
     }
 }
 
+/// The type of a script file whose extension the MIME table does not read as a script
+/// (`.cjs`, the bundle the landmark worker loads, would be `application/octet-stream`, which a
+/// browser refuses to run under `nosniff`).
+fn script_type(path: &str) -> Option<&'static str> {
+    matches!(path.rsplit('.').next(), Some("js" | "mjs" | "cjs")).then_some("text/javascript; charset=utf-8")
+}
+
 /// `GET /assets/{*path}`: a generated file from the static folder, or 404.
 pub async fn generated(
     State(app): State<std::sync::Arc<crate::AppState>>,
@@ -203,7 +210,7 @@ pub async fn generated(
 ) -> Response {
     let Some(root) = app.static_dir.as_ref() else { return not_found() };
     match locate(root, &path) {
-        Lookup::File(real) => send_file(&real, None, request).await,
+        Lookup::File(real) => send_file(&real, script_type(&path), request).await,
         Lookup::Unsafe => {
             app.refusal("bad_path", None, None, format!("/assets/{}", path.chars().take(200).collect::<String>()));
             not_found()
@@ -249,6 +256,14 @@ mod tests {
         other.insert(header::IF_NONE_MATCH, HeaderValue::from_static("\"0\""));
         assert_eq!(page_file("app.js", &other).status(), StatusCode::OK);
         assert_eq!(page_file("absent.js", &HeaderMap::new()).status(), StatusCode::NOT_FOUND);
+    }
+
+    #[test]
+    fn every_script_is_sent_as_javascript() {
+        for name in ["mediapipe/vision_bundle.cjs", "m.mjs", "pkg/pawlink_gestures.js"] {
+            assert_eq!(script_type(name), Some("text/javascript; charset=utf-8"), "{name}");
+        }
+        assert_eq!(script_type("pkg/pawlink_gestures_bg.wasm"), None);
     }
 
     #[test]

@@ -4,7 +4,7 @@
 import { test, before, after, afterEach } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { closeContexts, launchChromium, originOnlyContext, standUp, startServer, stopServer } from './harness.mjs';
+import { closeContexts, launchChromium, originOnlyContext, reportHeartbeat, standUp, startServer, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 const CAMERA = process.env.PAWLINK_PALM_CAMERA;
@@ -62,5 +62,6 @@ test('an open palm on the camera walks the simulated dog forward', async () => {
   assert.ok(Number.isFinite(ack) && ack >= 0, `the page reports the command's send → ack time (${ack})`);
   if (SHOTS) await page.screenshot({ path: join(SHOTS, 'gestures.png'), fullPage: true });
   assert.deepEqual(foreign, []);
+  await reportHeartbeat(page);
   await context.close();
 });

@@ -99,7 +99,20 @@ export async function originOnlyContext(browser, link, viewport = { width: 1280,
 /** Close every page of `browser` (after each test, whatever its outcome): an operator page that
  * a failed test left open would keep control and fail the next test too. */
 export async function closeContexts(browser) {
-  for (const context of browser?.contexts() ?? []) await context.close().catch(() => {});
+  for (const context of browser?.contexts() ?? []) {
+    for (const page of context.pages()) await reportHeartbeat(page);
+    await context.close().catch(() => {});
+  }
+}
+
+/** Print how steadily a page's script beat (its heartbeat's longest gap, and how many gaps
+ * passed the server's 500 ms): the figure docs/security.md keeps for slow machines. */
+export async function reportHeartbeat(page) {
+  const beats = await page.evaluate(() => window.pawlinkHeartbeat).catch(() => null);
+  if (beats?.sent) {
+    const gap = Math.round(beats.longestGapMs);
+    process.stderr.write(`heartbeat of ${new URL(page.url()).pathname}: ${beats.sent} beats, longest gap ${gap} ms, ${beats.gapsOver500} over 500 ms\n`);
+  }
 }
 
 /** Wait until the page shows the robot's link up (a real or virtual Go1 is "connecting" for its

@@ -6,7 +6,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { launchChromium, originOnlyContext, robotConnected, standUp, startServer, stopServer } from './harness.mjs';
+import { launchChromium, originOnlyContext, reportHeartbeat, robotConnected, standUp, startServer, stopServer } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 const MEDIA = process.env.PAWLINK_HEAD_MEDIA;
@@ -36,6 +36,7 @@ async function withCamera(video, body) {
   try {
     await body(opened);
   } finally {
+    await reportHeartbeat(opened.page);
     await opened.browser.close();
   }
 }

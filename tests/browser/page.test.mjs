@@ -220,8 +220,8 @@ test('closing the operator\'s tab mid-walk stops the robot within half a second 
 });
 
 test('a frozen operator tab mid-walk stops the robot within half a second of its heartbeat, and keeps control', async () => {
-  // The heartbeat is opt-in for now (web/app.js says why).
-  const operator = await openPage(`${operatorLink}&heartbeat=1`);
+  // The operator page declares its heartbeat by default.
+  const operator = await openPage(operatorLink);
   await operator.waitForFunction(() => window.pawlink.isOperator(), null, { timeout: 20000 });
   const states = [];
   const events = [];
@@ -258,6 +258,25 @@ test('a frozen operator tab mid-walk stops the robot within half a second of its
   assert.ok(events.some((e) => e.event === 'heartbeat_lost'), 'the page is told why');
   assert.equal(await operator.evaluate(() => window.pawlink.isOperator()), true);
   await operator.context().close();
+});
+
+test('the operator page declares a heartbeat unless its link says heartbeat=0', async () => {
+  const hellos = async (link) => {
+    const sent = [];
+    const page = await openPage('about:blank');
+    page.on('websocket', (ws) => ws.on('framesent', ({ payload }) => sent.push(JSON.parse(payload))));
+    await page.goto(link);
+    await page.waitForFunction(() => window.pawlink.isOperator(), null, { timeout: 20000 });
+    await page.waitForTimeout(300);
+    await page.context().close();
+    return sent;
+  };
+  const beating = await hellos(operatorLink);
+  assert.equal(beating.find((m) => m.type === 'hello').heartbeat, true);
+  assert.ok(beating.some((m) => m.type === 'beat'), 'beats follow the hello');
+  const quiet = await hellos(`${operatorLink}&heartbeat=0`);
+  assert.equal(quiet.find((m) => m.type === 'hello').heartbeat, false);
+  assert.ok(!quiet.some((m) => m.type === 'beat'), 'no beats without the declaration');
 });
 
 test('no request left the page\'s own origin', () => {

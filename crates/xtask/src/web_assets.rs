@@ -125,7 +125,7 @@ fn viewer_wasm(root: &Path) -> Result<(), String> {
 
 fn tasks_vision(root: &Path) -> Result<(), String> {
     let target = root.join("static/mediapipe");
-    if target.join("wasm/vision_wasm_internal.wasm").exists() && target.join("vision_bundle.mjs").exists() {
+    if target.join("wasm/vision_wasm_internal.wasm").exists() && target.join("vision_bundle.cjs").exists() {
         return Ok(());
     }
     let web = root.join("web");
@@ -134,8 +134,9 @@ fn tasks_vision(root: &Path) -> Result<(), String> {
     }
     let package = web.join("node_modules/@mediapipe/tasks-vision");
     std::fs::create_dir_all(target.join("wasm")).map_err(|e| e.to_string())?;
+    // The CommonJS bundle is the one the page's landmark worker (a classic worker) loads.
     for file in [
-        "vision_bundle.mjs",
+        "vision_bundle.cjs",
         "wasm/vision_wasm_internal.js",
         "wasm/vision_wasm_internal.wasm",
         "wasm/vision_wasm_nosimd_internal.js",
