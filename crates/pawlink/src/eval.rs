@@ -45,6 +45,14 @@ pub const SUPPORT_FORCE: f64 = 10.0;
 pub const RAISED_HEIGHT: f64 = 0.03;
 /// A foot is in contact above this force, N.
 pub const CONTACT_FORCE: f64 = 5.0;
+/// The stand the return is judged against: the last this long of the stand before the command, s.
+pub const STAND_WINDOW: f64 = 0.3;
+/// The return is watched until this long after its blend ends, s (the stand settling).
+pub const AFTER_RETURN: f64 = 1.5;
+/// A smooth return keeps roll and pitch within this of the stand's, degrees.
+pub const RETURN_TILT_DEG: f64 = 3.0;
+/// A smooth return loads no foot above this multiple of its load in the stand.
+pub const RETURN_LOAD_RATIO: f64 = 1.5;
 
 /// The figures of one episode.
 #[derive(Debug, Clone, Copy, Serialize, Default)]
@@ -73,10 +81,66 @@ pub struct EpisodeMetrics {
     pub on_target: Option<f64>,
     /// Counted states that were rest phases (G4).
     pub rest_states: usize,
-    /// Whether the robot fell.
+    /// Whether the robot fell (in the gesture or on its way back).
     pub fell: bool,
     /// Seconds from the command to the end of the active phase or the fall.
     pub duration: f64,
+    /// The way back to the stand, from the end of the active phase to [`AFTER_RETURN`] after
+    /// the blend (none after a fall).
+    pub ret: Option<ReturnMetrics>,
+}
+
+/// How smoothly an episode came back to the four-leg stand, against the stand it started from
+/// (the [`STAND_WINDOW`] before the command).
+#[derive(Debug, Clone, Copy, Serialize, Default)]
+pub struct ReturnMetrics {
+    /// Largest |roll − the stand's roll|, degrees.
+    pub roll_dev_deg: f64,
+    /// Largest |pitch − the stand's pitch|, degrees.
+    pub pitch_dev_deg: f64,
+    /// Largest force on any foot over that foot's load in the stand.
+    pub load_ratio: f64,
+}
+
+impl ReturnMetrics {
+    /// Whether roll and pitch stayed within [`RETURN_TILT_DEG`] and no foot passed
+    /// [`RETURN_LOAD_RATIO`] of its stand load.
+    pub fn smooth(&self) -> bool {
+        self.roll_dev_deg <= RETURN_TILT_DEG
+            && self.pitch_dev_deg <= RETURN_TILT_DEG
+            && self.load_ratio <= RETURN_LOAD_RATIO
+    }
+}
+
+/// The stand an episode starts from: mean roll, pitch and foot loads over [`STAND_WINDOW`].
+#[derive(Debug, Default)]
+struct StandReference {
+    samples: usize,
+    roll: f64,
+    pitch: f64,
+    load: [f64; 4],
+}
+
+impl StandReference {
+    fn add(&mut self, s: &pawlink_robot::RobotSnapshot) {
+        self.samples += 1;
+        self.roll += s.base.rpy[0];
+        self.pitch += s.base.rpy[1];
+        for (sum, f) in self.load.iter_mut().zip(s.foot_force) {
+            *sum += f;
+        }
+    }
+
+    /// How far `s` is from the mean stand: the return's figures for one state.
+    fn judge(&self, s: &pawlink_robot::RobotSnapshot) -> ReturnMetrics {
+        let n = self.samples.max(1) as f64;
+        let ratio = (0..4).map(|i| s.foot_force[i] / (self.load[i] / n).max(1.0)).fold(0.0, f64::max);
+        ReturnMetrics {
+            roll_dev_deg: (s.base.rpy[0] - self.roll / n).abs().to_degrees(),
+            pitch_dev_deg: (s.base.rpy[1] - self.pitch / n).abs().to_degrees(),
+            load_ratio: ratio,
+        }
+    }
 }
 
 /// The figures over all episodes.
@@ -126,6 +190,14 @@ pub struct EvalReport {
     pub falls: usize,
     /// Mean episode duration, s.
     pub episode_duration: f64,
+    /// Episodes whose return was smooth ([`ReturnMetrics::smooth`]), of those that returned.
+    pub smooth_returns: usize,
+    /// Episodes that came back (did not fall).
+    pub returns: usize,
+    /// The worst return over all episodes: each figure's largest.
+    pub return_worst: Option<ReturnMetrics>,
+    /// Each return figure's mean over the episodes that came back.
+    pub return_mean: Option<ReturnMetrics>,
 }
 
 /// One state of a traced episode, for plots (time from the gesture command).
@@ -169,7 +241,7 @@ pub fn episode(library: Arc<dyn GestureLibrary>, config: &EvalConfig, rng_seed: 
     run_episode(library, config, rng_seed, None)
 }
 
-/// Run one episode and record its states (through the return and one second of stand after it).
+/// Run one episode and record its states (through the return and [`AFTER_RETURN`] of stand after it).
 pub fn trace(library: Arc<dyn GestureLibrary>, config: &EvalConfig) -> Result<Vec<TracePoint>, String> {
     let mut points = Vec::new();
     run_episode(library, config, config.seed.wrapping_mul(1_000_003), Some(&mut points))?;
@@ -217,8 +289,12 @@ fn run_episode(
     robot.place_standing(0.31, &q);
     robot.apply(RobotCommand::BalanceStand);
     let settle_until = robot.time() + rng.uniform(1.0, 1.5);
+    let mut stand = StandReference::default();
     while robot.time() < settle_until {
         robot.step();
+        if robot.time() > settle_until - STAND_WINDOW {
+            stand.add(&robot.snapshot());
+        }
     }
     robot.apply(RobotCommand::Gesture(config.gesture));
     let t0 = robot.time();
@@ -282,17 +358,28 @@ fn run_episode(
         roll_sq += roll * roll;
     }
     m.duration = robot.time() - t0;
-    if let Some(points) = trace
-        && !m.fell
-    {
-        let end = robot.time() + timing.ret + 1.5;
+    if !m.fell {
+        let mut worst = ReturnMetrics::default();
+        let end = robot.time() + timing.ret + AFTER_RETURN;
         while robot.time() < end {
             robot.step();
             step += 1;
-            if step.is_multiple_of(steps_per_state) {
-                points.push(trace_point(&robot.snapshot(), t0, leg));
+            let s = robot.snapshot();
+            if s.fault.is_some() {
+                m.fell = true;
+                break;
+            }
+            let now = stand.judge(&s);
+            worst.roll_dev_deg = worst.roll_dev_deg.max(now.roll_dev_deg);
+            worst.pitch_dev_deg = worst.pitch_dev_deg.max(now.pitch_dev_deg);
+            worst.load_ratio = worst.load_ratio.max(now.load_ratio);
+            if let Some(points) = trace.as_deref_mut()
+                && step.is_multiple_of(steps_per_state)
+            {
+                points.push(trace_point(&s, t0, leg));
             }
         }
+        m.ret = (!m.fell).then_some(worst);
     }
     if n > 0 {
         m.on_target = config.measures_target.then(|| on_target as f64 / n as f64);
@@ -335,6 +422,10 @@ pub fn evaluate(
     let raises: Vec<f64> = episodes.iter().filter_map(|e| e.first_raise).collect();
     let mean_of = |v: &[f64]| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
     let mean_height = mean(|e| e.mean_height);
+    let returns: Vec<ReturnMetrics> = episodes.iter().filter_map(|e| e.ret).collect();
+    let over_returns = |f: fn(&ReturnMetrics) -> f64| returns.iter().map(f).collect::<Vec<_>>();
+    let worst = |f: fn(&ReturnMetrics) -> f64| over_returns(f).into_iter().fold(0.0, f64::max);
+    let average = |f: fn(&ReturnMetrics) -> f64| over_returns(f).iter().sum::<f64>() / returns.len().max(1) as f64;
     let report = EvalReport {
         gesture: config.gesture.to_string(),
         episodes: episodes.len(),
@@ -358,6 +449,18 @@ pub fn evaluate(
         on_target: config.measures_target.then(|| mean(|e| e.on_target.unwrap_or(0.0))),
         falls: episodes.iter().filter(|e| e.fell).count(),
         episode_duration: mean(|e| e.duration),
+        smooth_returns: returns.iter().filter(|r| r.smooth()).count(),
+        returns: returns.len(),
+        return_worst: (!returns.is_empty()).then(|| ReturnMetrics {
+            roll_dev_deg: worst(|r| r.roll_dev_deg),
+            pitch_dev_deg: worst(|r| r.pitch_dev_deg),
+            load_ratio: worst(|r| r.load_ratio),
+        }),
+        return_mean: (!returns.is_empty()).then(|| ReturnMetrics {
+            roll_dev_deg: average(|r| r.roll_dev_deg),
+            pitch_dev_deg: average(|r| r.pitch_dev_deg),
+            load_ratio: average(|r| r.load_ratio),
+        }),
     };
     Ok((report, episodes))
 }
@@ -378,7 +481,8 @@ pub fn table(r: &EvalReport) -> String {
          | paw raised 3 cm after | mean {rm}, slowest {rx} |\n\
          | lifted foot within 3 cm of its target | {target} |\n\
          | falls | {falls} |\n\
-         | episode duration | {d:.1} s |",
+         | episode duration | {d:.1} s |\n\
+         | return to the stand | {ret} |",
         g = r.gesture,
         n = r.episodes,
         s = r.seconds,
@@ -401,5 +505,53 @@ pub fn table(r: &EvalReport) -> String {
         target = r.on_target.map_or("no target".to_owned(), |x| format!("{:.1} % of states", 100.0 * x)),
         falls = r.falls,
         d = r.episode_duration,
+        ret = return_cell(r),
     )
+}
+
+/// The return row: how many returns were smooth, and the mean and worst figures.
+fn return_cell(r: &EvalReport) -> String {
+    match (r.return_mean, r.return_worst) {
+        (Some(mean), Some(worst)) => format!(
+            "{ok} / {n} smooth (roll and pitch within {tilt}° of the stand, no foot above {load}× its stand load); \
+             roll off by {mr:.1}° mean, {wr:.1}° worst; pitch {mp:.1}°, {wp:.1}°; peak foot load {ml:.2}×, {wl:.2}×",
+            ok = r.smooth_returns,
+            n = r.returns,
+            tilt = RETURN_TILT_DEG,
+            load = RETURN_LOAD_RATIO,
+            mr = mean.roll_dev_deg,
+            wr = worst.roll_dev_deg,
+            mp = mean.pitch_dev_deg,
+            wp = worst.pitch_dev_deg,
+            ml = mean.load_ratio,
+            wl = worst.load_ratio,
+        ),
+        _ => "no episode came back".to_owned(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state(roll_deg: f64, pitch_deg: f64, foot_force: [f64; 4]) -> pawlink_robot::RobotSnapshot {
+        let mut s = pawlink_robot::RobotSnapshot { foot_force, ..Default::default() };
+        s.base.rpy = [roll_deg.to_radians(), pitch_deg.to_radians(), 0.0];
+        s
+    }
+
+    #[test]
+    fn a_return_is_judged_against_the_stand_it_started_from() {
+        let mut stand = StandReference::default();
+        stand.add(&state(1.0, -2.0, [30.0, 30.0, 40.0, 40.0]));
+        stand.add(&state(1.0, -2.0, [30.0, 30.0, 40.0, 40.0]));
+        let calm = stand.judge(&state(2.5, -0.5, [44.0, 20.0, 40.0, 59.0]));
+        assert!((calm.roll_dev_deg - 1.5).abs() < 1e-9 && (calm.pitch_dev_deg - 1.5).abs() < 1e-9);
+        assert!((calm.load_ratio - 59.0 / 40.0).abs() < 1e-9);
+        assert!(calm.smooth());
+        let swung = stand.judge(&state(-9.0, -2.0, [30.0, 30.0, 40.0, 40.0]));
+        assert!((swung.roll_dev_deg - 10.0).abs() < 1e-9 && !swung.smooth());
+        let spike = stand.judge(&state(1.0, -2.0, [46.0, 30.0, 40.0, 40.0]));
+        assert!(spike.load_ratio > RETURN_LOAD_RATIO && !spike.smooth(), "46 N on a 30 N foot");
+    }
 }

@@ -22,6 +22,8 @@ pub const KD_DAMP: f64 = 3.0;
 pub const LYING_LEG_POSE: [f64; 3] = [0.0, 1.2, -2.7];
 /// Fastest joint speed a posture transition asks for, rad/s.
 const TRANSITION_SPEED: f64 = 1.5;
+/// The shortest hand-back from a gesture to the stand ([`Controller::take_over_to_stand`]), s.
+pub const TAKE_OVER_TIME: f64 = 0.8;
 /// Shortest move to a new body pose, s: a pose asked for anew every cycle is followed smoothly.
 const BODY_POSE_TIME: f64 = 0.3;
 const GRAVITY: f64 = 9.81;
@@ -64,6 +66,8 @@ enum Behaviour {
         start_t: f64,
         from: [f64; NUM_JOINTS],
         support_from: f64,
+        /// The gains (kp, kd) at the start, ramped to [`KP`], [`KD`] over the first segment.
+        gains_from: (f64, f64),
         segments: Vec<Segment>,
     },
     Hold {
@@ -208,6 +212,7 @@ impl Controller {
                     start_t: m.t,
                     from: m.q,
                     support_from: support_now,
+                    gains_from: (KP, KD),
                     segments: vec![Segment { to: lying, duration, support_to: 1.0 }],
                 }
             }
@@ -219,6 +224,7 @@ impl Controller {
                     start_t: m.t,
                     from: q_now,
                     support_from: support_now,
+                    gains_from: (KP, KD),
                     segments: vec![Segment { to, duration, support_to: 1.0 }],
                 }
             }
@@ -249,7 +255,7 @@ impl Controller {
             to: stand,
             support_to: 1.0,
         });
-        Behaviour::Posture { start_t: m.t, from, support_from, segments }
+        Behaviour::Posture { start_t: m.t, from, support_from, gains_from: (KP, KD), segments }
     }
 
     /// Whether a fallen dog is righting itself (a fall is expected then, not a fault).
@@ -265,8 +271,26 @@ impl Controller {
             start_t: m.t,
             from,
             support_from: support,
+            gains_from: (KP, KD),
             segments: vec![Segment { to: stand, duration, support_to: 1.0 }],
         }
+    }
+
+    /// Take the joints over from another controller (a gesture's) that was holding `q` with
+    /// gains `kp`, `kd` and no weight support, and bring them to the balanced stand: the move
+    /// starts from those targets and ramps the gains and the support up to the stand's over
+    /// at least [`TAKE_OVER_TIME`], so the dog does not jump when the gesture hands back.
+    pub fn take_over_to_stand(&mut self, m: &Measured, q: [f64; NUM_JOINTS], kp: f64, kd: f64) {
+        let stand = stand_pose();
+        let duration = (max_distance(&q, &stand) / TRANSITION_SPEED).max(TAKE_OVER_TIME);
+        self.command = Some(RobotCommand::BalanceStand);
+        self.behaviour = Behaviour::Posture {
+            start_t: m.t,
+            from: q,
+            support_from: 0.0,
+            gains_from: (kp, kd),
+            segments: vec![Segment { to: stand, duration, support_to: 1.0 }],
+        };
     }
 
     /// The pose and support the controller is commanding now (measured pose when damped).
@@ -287,10 +311,11 @@ impl Controller {
             Behaviour::Hold { q, support } => {
                 Some(Targets { q: *q, dq: [0.0; NUM_JOINTS], kp: KP, kd: KD, support: *support, stance: ALL_FEET })
             }
-            Behaviour::Posture { start_t, from, support_from, segments } => {
+            Behaviour::Posture { start_t, from, support_from, gains_from, segments } => {
                 let mut elapsed = m.t - start_t;
                 let mut seg_from = *from;
                 let mut support_start = *support_from;
+                let mut gains = *gains_from;
                 for segment in segments {
                     if elapsed < segment.duration {
                         let (s, ds) = smoothstep(elapsed / segment.duration);
@@ -301,11 +326,14 @@ impl Controller {
                             dq[i] = ds / segment.duration * (segment.to[i] - seg_from[i]);
                         }
                         let support = support_start + s * (segment.support_to - support_start);
-                        return Some(Targets { q, dq, kp: KP, kd: KD, support, stance: ALL_FEET });
+                        let kp = gains.0 + s * (KP - gains.0);
+                        let kd = gains.1 + s * (KD - gains.1);
+                        return Some(Targets { q, dq, kp, kd, support, stance: ALL_FEET });
                     }
                     elapsed -= segment.duration;
                     seg_from = segment.to;
                     support_start = segment.support_to;
+                    gains = (KP, KD);
                 }
                 Some(Targets {
                     q: seg_from,
@@ -430,6 +458,22 @@ mod tests {
         clamp_to_limits(&mut clamped);
         assert_eq!(q, clamped);
         assert!((mean_leg_height(&q) - STAND_LEG_HEIGHT).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_take_over_from_a_gesture_starts_where_it_left_and_ramps_gains_and_support() {
+        let mut c = Controller::new(12.7);
+        let mut left = stand_pose();
+        left[4] -= 0.6;
+        c.take_over_to_stand(&at_rest(2.0, left), left, 40.0, 1.0);
+        let first = c.posture_targets(&at_rest(2.0, left)).unwrap();
+        assert_eq!((first.q, first.kp, first.kd, first.support), (left, 40.0, 1.0, 0.0), "no jump at the hand-back");
+        let midway = c.posture_targets(&at_rest(2.0 + 0.5 * TAKE_OVER_TIME, left)).unwrap();
+        assert!(midway.kp > 40.0 && midway.kp < KP && midway.support > 0.0 && midway.support < 1.0);
+        assert_eq!(c.activity(2.0 + 0.5 * TAKE_OVER_TIME), Activity::Transition);
+        assert_eq!(c.command(), Some(RobotCommand::BalanceStand));
+        let end = c.posture_targets(&at_rest(2.0 + TAKE_OVER_TIME + 0.5, stand_pose())).unwrap();
+        assert_eq!((end.q, end.kp, end.kd, end.support), (stand_pose(), KP, KD, 1.0));
     }
 
     #[test]

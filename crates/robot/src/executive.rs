@@ -169,9 +169,16 @@ impl Executive {
                         running.next_call += running.controller.period();
                     }
                     Ok(None) => {
-                        // Back at the stand: the behaviour controller takes over.
-                        let then = self.running.take().and_then(|r| r.then);
-                        self.start(then.unwrap_or(RobotCommand::BalanceStand), m, sensors);
+                        // Back at the stand: the behaviour controller takes over, from the
+                        // gesture's last targets and gains, or carries out what was to follow.
+                        let finished = self.running.take();
+                        let last = finished.as_ref().and_then(|r| r.targets);
+                        match (finished.and_then(|r| r.then), last) {
+                            (None | Some(RobotCommand::BalanceStand), Some(last)) => {
+                                self.controller.take_over_to_stand(m, last.q, last.kp[0], last.kd[0]);
+                            }
+                            (then, _) => self.start(then.unwrap_or(RobotCommand::BalanceStand), m, sensors),
+                        }
                     }
                     Err(why) => self.fail(format!("gesture failed ({why}): motors damped")),
                 }
@@ -337,6 +344,24 @@ mod tests {
         assert_eq!(executive.gesture(), None, "returned after 50 + 5 periods");
         assert_eq!(executive.command(), Some(RobotCommand::BalanceStand), "the stand follows a gesture");
         assert_eq!(executive.fault(), None);
+    }
+
+    #[test]
+    fn the_stand_takes_over_from_the_gestures_last_targets_and_gains() {
+        let (mut executive, _) = scripted(None);
+        executive.apply(RobotCommand::Gesture(Gesture::G1), &standing(0.0), &|| sensors_at(0.0));
+        let mut t = 0.0;
+        let mut targets = run(&mut executive, t, DT);
+        while executive.gesture().is_some() {
+            t += DT;
+            targets = executive.targets(&standing(t), &|| sensors_at(t), DT);
+        }
+        // The first targets of the stand: where the gesture left the joints, at its gains.
+        assert!((targets.q[1] - crate::poses::stand_pose()[1] - 0.3).abs() < 1e-3, "{:?}", targets.q);
+        assert!(targets.kp[0] < 31.0, "gains ramp up from the gesture's 30, not a jump to the stand's");
+        let later = run(&mut executive, t, crate::behaviour::TAKE_OVER_TIME + 0.1);
+        assert_eq!(later.q[1], crate::poses::stand_pose()[1]);
+        assert_eq!(later.kp, [crate::behaviour::KP; NUM_JOINTS]);
     }
 
     #[test]
