@@ -511,23 +511,19 @@ pub fn table(r: &EvalReport) -> String {
 
 /// The return row: how many returns were smooth, and the mean and worst figures.
 fn return_cell(r: &EvalReport) -> String {
-    match (r.return_mean, r.return_worst) {
-        (Some(mean), Some(worst)) => format!(
-            "{ok} / {n} smooth (roll and pitch within {tilt}° of the stand, no foot above {load}× its stand load); \
-             roll off by {mr:.1}° mean, {wr:.1}° worst; pitch {mp:.1}°, {wp:.1}°; peak foot load {ml:.2}×, {wl:.2}×",
-            ok = r.smooth_returns,
-            n = r.returns,
-            tilt = RETURN_TILT_DEG,
-            load = RETURN_LOAD_RATIO,
-            mr = mean.roll_dev_deg,
-            wr = worst.roll_dev_deg,
-            mp = mean.pitch_dev_deg,
-            wp = worst.pitch_dev_deg,
-            ml = mean.load_ratio,
-            wl = worst.load_ratio,
-        ),
-        _ => "no episode came back".to_owned(),
-    }
+    let (Some(mean), Some(worst)) = (r.return_mean, r.return_worst) else {
+        return "no episode came back".to_owned();
+    };
+    let pair = |a: f64, b: f64, unit: &str| format!("{a:.1}{unit} mean, {b:.1}{unit} worst");
+    format!(
+        "{} / {} smooth (roll and pitch within {RETURN_TILT_DEG}° of the stand, no foot above \
+         {RETURN_LOAD_RATIO}× its stand load); roll off by {}; pitch {}; peak foot load {}",
+        r.smooth_returns,
+        r.returns,
+        pair(mean.roll_dev_deg, worst.roll_dev_deg, "°"),
+        pair(mean.pitch_dev_deg, worst.pitch_dev_deg, "°"),
+        pair(mean.load_ratio, worst.load_ratio, "×"),
+    )
 }
 
 #[cfg(test)]
