@@ -107,9 +107,14 @@ pub async fn file(
     headers: HeaderMap,
 ) -> Response {
     if !safe_relative(&path) {
-        app.refusal("bad_path", None, None, format!("/{}", path.chars().take(200).collect::<String>()));
+        refuse_path(&app, "/", &path);
     }
     page_file(&path, &headers)
+}
+
+/// Log the refusal of the request path `path` under `route` (its first 200 characters).
+fn refuse_path(app: &crate::AppState, route: &str, path: &str) {
+    app.refusal("bad_path", None, None, format!("{route}{}", path.chars().take(200).collect::<String>()));
 }
 
 /// The folder of generated assets (`static/`: the gesture wasm, MediaPipe's runtime and models),
@@ -146,6 +151,16 @@ pub(crate) enum Lookup {
     Unsafe,
     /// No such file inside the folder (absent, a folder, or a link that leads out).
     Missing,
+}
+
+impl Lookup {
+    /// The file found, if one was.
+    pub(crate) fn file(self) -> Option<PathBuf> {
+        match self {
+            Lookup::File(real) => Some(real),
+            Lookup::Unsafe | Lookup::Missing => None,
+        }
+    }
 }
 
 /// Find the plain relative name `path` in the folder `root` (canonical): a file there once
@@ -202,6 +217,27 @@ fn script_type(path: &str) -> Option<&'static str> {
     matches!(path.rsplit('.').next(), Some("js" | "mjs" | "cjs")).then_some("text/javascript; charset=utf-8")
 }
 
+/// Answer `request` for `path` under `route` with the file of that name in `root`
+/// ([`locate`], [`send_file`] with `mime`), or 404; a name that is not plain is logged as
+/// `bad_path`.
+pub(crate) async fn serve_from(
+    app: &crate::AppState,
+    root: &Path,
+    route: &str,
+    path: &str,
+    mime: Option<&'static str>,
+    request: Request,
+) -> Response {
+    match locate(root, path) {
+        Lookup::File(real) => send_file(&real, mime, request).await,
+        Lookup::Unsafe => {
+            refuse_path(app, route, path);
+            not_found()
+        }
+        Lookup::Missing => not_found(),
+    }
+}
+
 /// `GET /assets/{*path}`: a generated file from the static folder, or 404.
 pub async fn generated(
     State(app): State<std::sync::Arc<crate::AppState>>,
@@ -209,14 +245,7 @@ pub async fn generated(
     request: Request,
 ) -> Response {
     let Some(root) = app.static_dir.as_ref() else { return not_found() };
-    match locate(root, &path) {
-        Lookup::File(real) => send_file(&real, script_type(&path), request).await,
-        Lookup::Unsafe => {
-            app.refusal("bad_path", None, None, format!("/assets/{}", path.chars().take(200).collect::<String>()));
-            not_found()
-        }
-        Lookup::Missing => not_found(),
-    }
+    serve_from(&app, root, "/assets/", &path, script_type(&path), request).await
 }
 
 #[cfg(test)]

@@ -95,10 +95,8 @@ impl RobotDescription {
 
     /// A file of the folder named as the URDF names meshes, if it is inside the folder.
     pub async fn asset(&self, uri: &str) -> Option<Vec<u8>> {
-        match crate::assets::locate(&self.root, &self.mesh_path(uri)) {
-            crate::assets::Lookup::File(real) => tokio::fs::read(real).await.ok(),
-            crate::assets::Lookup::Unsafe | crate::assets::Lookup::Missing => None,
-        }
+        let real = crate::assets::locate(&self.root, &self.mesh_path(uri)).file()?;
+        tokio::fs::read(real).await.ok()
     }
 }
 
@@ -172,16 +170,8 @@ pub async fn file(
 ) -> Response {
     let not_found = || (StatusCode::NOT_FOUND, "not found").into_response();
     let Some(description) = app.robot_description.as_ref() else { return not_found() };
-    match crate::assets::locate(&description.root, &path) {
-        crate::assets::Lookup::File(real) => {
-            crate::assets::send_file(&real, Some(mesh_content_type(&path)), request).await
-        }
-        crate::assets::Lookup::Unsafe => {
-            app.refusal("bad_path", None, None, format!("/robot/files/{}", path.chars().take(200).collect::<String>()));
-            not_found()
-        }
-        crate::assets::Lookup::Missing => not_found(),
-    }
+    let mime = Some(mesh_content_type(&path));
+    crate::assets::serve_from(&app, &description.root, "/robot/files/", &path, mime, request).await
 }
 
 #[cfg(test)]

@@ -30,8 +30,16 @@ pub fn lifted_leg(gesture: &str) -> usize {
     if gesture == "G3" { 0 } else { 1 }
 }
 
-/// How many numbers a packed pose holds ([`Sample::from_packed`]).
-pub const PACKED_LEN: usize = 27;
+/// Where each part of a packed pose ([`Sample::from_packed`]) starts: robot time, base
+/// position, base orientation (w, x, y, z), joint positions, foot forces, foot target.
+const TIME: usize = 0;
+const POS: usize = 1;
+const QUAT: usize = 4;
+const JOINTS: usize = 8;
+const FORCES: usize = 20;
+const TARGET: usize = 24;
+/// How many numbers a packed pose holds.
+pub const PACKED_LEN: usize = TARGET + 3;
 
 /// The discrete part of a pose: the running gesture and its phase, and the control mode.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -48,14 +56,14 @@ impl Sample {
     /// The pose of a state message.
     pub fn from_state(state: &StateMessage) -> Sample {
         let mut packed = [f64::NAN; PACKED_LEN];
-        packed[0] = state.t;
-        packed[1..4].copy_from_slice(&state.base.pos);
-        packed[4..8].copy_from_slice(&state.base.quat);
-        packed[8..20].copy_from_slice(&state.joints.q);
-        packed[20..24].copy_from_slice(&state.foot_force);
+        packed[TIME] = state.t;
+        packed[POS..QUAT].copy_from_slice(&state.base.pos);
+        packed[QUAT..JOINTS].copy_from_slice(&state.base.quat);
+        packed[JOINTS..FORCES].copy_from_slice(&state.joints.q);
+        packed[FORCES..TARGET].copy_from_slice(&state.foot_force);
         let gesture = state.gesture.as_ref();
         if let Some(target) = gesture.and_then(|g| g.foot_target_body) {
-            packed[24..27].copy_from_slice(&target);
+            packed[TARGET..].copy_from_slice(&target);
         }
         let labels = Labels {
             gesture: gesture.map(|g| g.gesture.clone()),
@@ -73,20 +81,20 @@ impl Sample {
         if packed.len() != PACKED_LEN {
             return Err(format!("a packed pose has {PACKED_LEN} numbers, not {}", packed.len()));
         }
-        if !packed[0].is_finite() {
+        if !packed[TIME].is_finite() {
             return Err("a pose needs a finite robot time".into());
         }
         let f = |i: usize| packed[i] as f32;
-        let rotation = Quat::from_xyzw(f(5), f(6), f(7), f(4));
+        let rotation = Quat::from_xyzw(f(QUAT + 1), f(QUAT + 2), f(QUAT + 3), f(QUAT));
         let length = rotation.length();
-        let target = Vec3::new(f(24), f(25), f(26));
+        let target = Vec3::new(f(TARGET), f(TARGET + 1), f(TARGET + 2));
         let leg = labels.gesture.as_deref().map(lifted_leg);
         Ok(Sample {
-            t: packed[0],
-            base_pos: Vec3::new(f(1), f(2), f(3)),
+            t: packed[TIME],
+            base_pos: Vec3::new(f(POS), f(POS + 1), f(POS + 2)),
             base_rot: if length.is_finite() && length > 1e-6 { rotation / length } else { Quat::IDENTITY },
-            q: std::array::from_fn(|i| f(8 + i)),
-            foot_force: std::array::from_fn(|i| f(20 + i)),
+            q: std::array::from_fn(|i| f(JOINTS + i)),
+            foot_force: std::array::from_fn(|i| f(FORCES + i)),
             foot_target: leg.filter(|_| target.is_finite()).map(|leg| (leg, target)),
             gesture: labels.gesture.zip(labels.phase),
             mode: labels.mode,

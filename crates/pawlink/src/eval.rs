@@ -103,6 +103,15 @@ pub struct ReturnMetrics {
 }
 
 impl ReturnMetrics {
+    /// Each figure's larger of `self` and `other`.
+    pub fn max(self, other: ReturnMetrics) -> ReturnMetrics {
+        ReturnMetrics {
+            roll_dev_deg: self.roll_dev_deg.max(other.roll_dev_deg),
+            pitch_dev_deg: self.pitch_dev_deg.max(other.pitch_dev_deg),
+            load_ratio: self.load_ratio.max(other.load_ratio),
+        }
+    }
+
     /// Whether roll and pitch stayed within [`RETURN_TILT_DEG`] and no foot passed
     /// [`RETURN_LOAD_RATIO`] of its stand load.
     pub fn smooth(&self) -> bool {
@@ -369,10 +378,7 @@ fn run_episode(
                 m.fell = true;
                 break;
             }
-            let now = stand.judge(&s);
-            worst.roll_dev_deg = worst.roll_dev_deg.max(now.roll_dev_deg);
-            worst.pitch_dev_deg = worst.pitch_dev_deg.max(now.pitch_dev_deg);
-            worst.load_ratio = worst.load_ratio.max(now.load_ratio);
+            worst = worst.max(stand.judge(&s));
             if let Some(points) = trace.as_deref_mut()
                 && step.is_multiple_of(steps_per_state)
             {
@@ -423,9 +429,7 @@ pub fn evaluate(
     let mean_of = |v: &[f64]| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
     let mean_height = mean(|e| e.mean_height);
     let returns: Vec<ReturnMetrics> = episodes.iter().filter_map(|e| e.ret).collect();
-    let over_returns = |f: fn(&ReturnMetrics) -> f64| returns.iter().map(f).collect::<Vec<_>>();
-    let worst = |f: fn(&ReturnMetrics) -> f64| over_returns(f).into_iter().fold(0.0, f64::max);
-    let average = |f: fn(&ReturnMetrics) -> f64| over_returns(f).iter().sum::<f64>() / returns.len().max(1) as f64;
+    let average = |f: fn(&ReturnMetrics) -> f64| returns.iter().map(f).sum::<f64>() / returns.len() as f64;
     let report = EvalReport {
         gesture: config.gesture.to_string(),
         episodes: episodes.len(),
@@ -451,11 +455,7 @@ pub fn evaluate(
         episode_duration: mean(|e| e.duration),
         smooth_returns: returns.iter().filter(|r| r.smooth()).count(),
         returns: returns.len(),
-        return_worst: (!returns.is_empty()).then(|| ReturnMetrics {
-            roll_dev_deg: worst(|r| r.roll_dev_deg),
-            pitch_dev_deg: worst(|r| r.pitch_dev_deg),
-            load_ratio: worst(|r| r.load_ratio),
-        }),
+        return_worst: returns.iter().copied().reduce(ReturnMetrics::max),
         return_mean: (!returns.is_empty()).then(|| ReturnMetrics {
             roll_dev_deg: average(|r| r.roll_dev_deg),
             pitch_dev_deg: average(|r| r.pitch_dev_deg),
@@ -549,5 +549,11 @@ mod tests {
         assert!((swung.roll_dev_deg - 10.0).abs() < 1e-9 && !swung.smooth());
         let spike = stand.judge(&state(1.0, -2.0, [46.0, 30.0, 40.0, 40.0]));
         assert!(spike.load_ratio > RETURN_LOAD_RATIO && !spike.smooth(), "46 N on a 30 N foot");
+        let worst = calm.max(swung).max(spike);
+        assert_eq!(
+            (worst.roll_dev_deg, worst.pitch_dev_deg, worst.load_ratio),
+            (swung.roll_dev_deg, calm.pitch_dev_deg, spike.load_ratio),
+            "each figure's worst"
+        );
     }
 }

@@ -22,6 +22,8 @@ pub const KD_DAMP: f64 = 3.0;
 pub const LYING_LEG_POSE: [f64; 3] = [0.0, 1.2, -2.7];
 /// Fastest joint speed a posture transition asks for, rad/s.
 const TRANSITION_SPEED: f64 = 1.5;
+/// The shortest settle from another pose to the stand, s.
+const SETTLE_TIME: f64 = 0.3;
 /// The shortest hand-back from a gesture to the stand ([`Controller::take_over_to_stand`]), s.
 pub const TAKE_OVER_TIME: f64 = 0.8;
 /// Shortest move to a new body pose, s: a pose asked for anew every cycle is followed smoothly.
@@ -265,13 +267,25 @@ impl Controller {
 
     /// A short move from where the joints are told to be now to the balanced stand.
     fn settle_to_stand(m: &Measured, from: [f64; NUM_JOINTS], support: f64) -> Behaviour {
+        Self::move_to_stand(m, from, support, (KP, KD), SETTLE_TIME)
+    }
+
+    /// A move from joint targets `from`, held with `support` and `gains_from` (kp, kd), to the
+    /// balanced stand, ramping both to the stand's; it lasts at least `shortest` s.
+    fn move_to_stand(
+        m: &Measured,
+        from: [f64; NUM_JOINTS],
+        support: f64,
+        gains_from: (f64, f64),
+        shortest: f64,
+    ) -> Behaviour {
         let stand = stand_pose();
-        let duration = (max_distance(&from, &stand) / TRANSITION_SPEED).max(0.3);
+        let duration = (max_distance(&from, &stand) / TRANSITION_SPEED).max(shortest);
         Behaviour::Posture {
             start_t: m.t,
             from,
             support_from: support,
-            gains_from: (KP, KD),
+            gains_from,
             segments: vec![Segment { to: stand, duration, support_to: 1.0 }],
         }
     }
@@ -281,16 +295,8 @@ impl Controller {
     /// starts from those targets and ramps the gains and the support up to the stand's over
     /// at least [`TAKE_OVER_TIME`], so the dog does not jump when the gesture hands back.
     pub fn take_over_to_stand(&mut self, m: &Measured, q: [f64; NUM_JOINTS], kp: f64, kd: f64) {
-        let stand = stand_pose();
-        let duration = (max_distance(&q, &stand) / TRANSITION_SPEED).max(TAKE_OVER_TIME);
         self.command = Some(RobotCommand::BalanceStand);
-        self.behaviour = Behaviour::Posture {
-            start_t: m.t,
-            from: q,
-            support_from: 0.0,
-            gains_from: (kp, kd),
-            segments: vec![Segment { to: stand, duration, support_to: 1.0 }],
-        };
+        self.behaviour = Self::move_to_stand(m, q, 0.0, (kp, kd), TAKE_OVER_TIME);
     }
 
     /// The pose and support the controller is commanding now (measured pose when damped).

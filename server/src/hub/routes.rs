@@ -75,9 +75,9 @@ async fn viz_file(State(state): State<Arc<HubState>>, Path(file): Path<String>, 
     if file.contains('/') {
         return not_found();
     }
-    match crate::assets::locate(&dir, &file) {
-        crate::assets::Lookup::File(real) => crate::assets::send_file(&real, None, request).await,
-        crate::assets::Lookup::Unsafe | crate::assets::Lookup::Missing => not_found(),
+    match crate::assets::locate(&dir, &file).file() {
+        Some(real) => crate::assets::send_file(&real, None, request).await,
+        None => not_found(),
     }
 }
 
