@@ -33,11 +33,11 @@ pub fn lifted_leg(gesture: &str) -> usize {
 /// Where each part of a packed pose ([`Sample::from_packed`]) starts: robot time, base
 /// position, base orientation (w, x, y, z), joint positions, foot forces, foot target.
 const TIME: usize = 0;
-const POS: usize = 1;
-const QUAT: usize = 4;
-const JOINTS: usize = 8;
-const FORCES: usize = 20;
-const TARGET: usize = 24;
+const POS: usize = TIME + 1;
+const QUAT: usize = POS + 3;
+const JOINTS: usize = QUAT + 4;
+const FORCES: usize = JOINTS + 12;
+const TARGET: usize = FORCES + 4;
 /// How many numbers a packed pose holds.
 pub const PACKED_LEN: usize = TARGET + 3;
 
