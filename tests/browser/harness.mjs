@@ -115,6 +115,16 @@ export async function reportHeartbeat(page) {
   }
 }
 
+/** Wait until `ready()` holds in the test's own process (for instance until the frames the
+ * test copies from a page have caught up), polling every 20 ms; fail naming `what`. */
+export async function until(ready, timeoutMs, what) {
+  const end = Date.now() + timeoutMs;
+  while (!ready()) {
+    if (Date.now() > end) throw new Error(`timed out waiting until ${what}`);
+    await new Promise((resolve) => setTimeout(resolve, 20));
+  }
+}
+
 /** Wait until the page shows the robot's link up (a real or virtual Go1 is "connecting" for its
  * first second of states, and motion waits until then). */
 export async function robotConnected(page) {

@@ -3,7 +3,7 @@
 import { test, before, after, afterEach } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { closeContexts, launchChromium, robotConnected, standUp, startServer, stopServer } from './harness.mjs';
+import { closeContexts, launchChromium, robotConnected, standUp, startServer, stopServer, until } from './harness.mjs';
 
 const BIN = process.env.PAWLINK_BIN;
 // Extra `pawlink serve` arguments, e.g. `--robot go1 --go1-high 127.0.0.1:PORT` for the virtual Go1.
@@ -209,10 +209,15 @@ test('closing the operator\'s tab mid-walk stops the robot within half a second 
   await standUp(operator);
   await operator.getByRole('button', { name: /Forward/ }).click();
   await operator.waitForFunction(() => document.getElementById('mode').dataset.mode === 'walking', null, { timeout: 10000 });
+  // The watcher's copies of the frames come through the debugging protocol and may lag the
+  // operator's page: time the close from a walking state the watcher has itself received, so a
+  // state from before the walk is never taken for the stop.
+  await watcher.waitForFunction(() => document.getElementById('mode').dataset.mode === 'walking', null, { timeout: 10000 });
+  await until(() => states.at(-1)?.motion === 'walk_forward', 5000, 'the watcher records the walk');
   const closedAt = states.at(-1).t;
   await operator.context().close(); // the tab and its connection go away
   await watcher.waitForFunction(() => document.getElementById('mode').dataset.mode !== 'walking', null, { timeout: 10000 });
-  const stopped = states.find((s) => s.t >= closedAt && s.motion !== 'walk_forward');
+  const stopped = states.find((s) => s.t > closedAt && s.motion !== 'walk_forward');
   assert.ok(stopped, 'the walk stopped');
   assert.ok(stopped.t - closedAt <= 0.5, `stopped ${(stopped.t - closedAt).toFixed(3)} s of robot time after the tab closed`);
   assert.equal(stopped.operator_connected, false);
