@@ -8,6 +8,9 @@ use pawlink_robot::{Gesture, GestureLibrary, GestureTiming, RobotCommand};
 use pawlink_sim::{PhysicsParams, SimulatedGo1};
 use serde::Serialize;
 
+use crate::perturb::{self, EpisodeClock};
+use crate::rng::SplitMix;
+
 /// How to evaluate.
 #[derive(Debug, Clone)]
 pub struct EvalConfig {
@@ -23,6 +26,11 @@ pub struct EvalConfig {
     pub target_height: f64,
     /// Also randomise the trunk's mass (×0.9–1.15) and the friction (0.5–1.0) per episode.
     pub randomise_physics: bool,
+    /// Perturb every episode as a real robot differs, in these kinds ([`crate::perturb`]; any
+    /// overrides `randomise_physics`). Episodes start from the same stands as unperturbed ones.
+    pub perturb: perturb::Factors,
+    /// The gesture's control period, s (from its manifest): the unit of the action latency.
+    pub control_period: f64,
     /// The leg the gesture lifts (SDK index: FL for G1, G2, G4, G5; FR for G3).
     pub lifted_leg: usize,
     /// Whether the gesture sends the paw to a target (G2, G3, G5): each state is then judged
@@ -165,6 +173,8 @@ pub struct EvalReport {
     pub seed: u64,
     /// Whether mass and friction were randomised too.
     pub randomised_physics: bool,
+    /// The kinds of perturbation every episode had ([`crate::perturb`]; none: nominal).
+    pub perturbed: Vec<&'static str>,
     /// Mean lift success.
     pub lift_success: f64,
     /// Lowest lift success of an episode.
@@ -228,22 +238,9 @@ pub struct TracePoint {
     pub phase: u8,
 }
 
-/// A small deterministic generator (SplitMix64) for the initial states.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next_f64()
-    }
-}
+/// Mixed into an episode's seed for its perturbation, so that perturbed episodes draw their
+/// stands exactly as unperturbed ones do.
+const PERTURBATION_STREAM: u64 = 0x7065_7274_7572_6221;
 
 /// Run one episode.
 pub fn episode(library: Arc<dyn GestureLibrary>, config: &EvalConfig, rng_seed: u64) -> Result<EpisodeMetrics, String> {
@@ -289,15 +286,28 @@ fn run_episode(
         params.trunk_mass_scale = rng.uniform(0.9, 1.15);
         params.foot_friction = rng.uniform(0.5, 1.0);
     }
-    let mut robot = SimulatedGo1::new(params).map_err(|e| e.to_string())?.with_gestures(library, timing);
-    // A randomised stand: joints off the stand pose, then the stand controller settles it.
+    // A randomised stand: joints off the stand pose, then the stand controller settles it for
+    // 1.0–1.5 s from the start of the simulation.
     let mut q = pawlink_robot::poses::stand_pose();
     for x in &mut q {
         *x += rng.uniform(-0.08, 0.08);
     }
+    let settle_until = rng.uniform(1.0, 1.5);
+    let mut robot = if config.perturb.any() {
+        let clock = EpisodeClock {
+            physics_step: pawlink_robot::mjcf::TIMESTEP,
+            control_period: config.control_period,
+            pushes_from: settle_until + LIFT_GRACE,
+            pushes_until: settle_until + timing.settle + config.seconds,
+        };
+        let p = perturb::draw(&mut SplitMix(rng_seed ^ PERTURBATION_STREAM), clock, config.perturb);
+        SimulatedGo1::new(p.physics).map_err(|e| e.to_string())?.with_disturbances(p.disturbances)
+    } else {
+        SimulatedGo1::new(params).map_err(|e| e.to_string())?
+    }
+    .with_gestures(library, timing);
     robot.place_standing(0.31, &q);
     robot.apply(RobotCommand::BalanceStand);
-    let settle_until = robot.time() + rng.uniform(1.0, 1.5);
     let mut stand = StandReference::default();
     while robot.time() < settle_until {
         robot.step();
@@ -435,7 +445,8 @@ pub fn evaluate(
         episodes: episodes.len(),
         seconds: config.seconds,
         seed: config.seed,
-        randomised_physics: config.randomise_physics,
+        randomised_physics: config.randomise_physics && !config.perturb.any(),
+        perturbed: config.perturb.names(),
         lift_success: mean(|e| e.lift_success),
         lift_success_min: episodes.iter().map(|e| e.lift_success).fold(f64::INFINITY, f64::min),
         mean_height,
@@ -487,7 +498,13 @@ pub fn table(r: &EvalReport) -> String {
         n = r.episodes,
         s = r.seconds,
         seed = r.seed,
-        phys = if r.randomised_physics { ", trunk mass and friction randomised" } else { "" },
+        phys = if !r.perturbed.is_empty() {
+            format!(", perturbed as a real robot differs ({})", r.perturbed.join(", "))
+        } else if r.randomised_physics {
+            ", trunk mass and friction randomised".to_owned()
+        } else {
+            String::new()
+        },
         ls = 100.0 * r.lift_success,
         lmin = 100.0 * r.lift_success_min,
         h = r.mean_height,

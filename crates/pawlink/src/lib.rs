@@ -1,10 +1,12 @@
 //! The `pawlink` program around the server: the robot backend chosen from the command line
 //! ([`backend`]), and the evaluation of the learned gestures in the simulation ([`eval`],
-//! `pawlink eval`). `main.rs` is the command line itself (`serve`, `hub`, `eval`,
+//! `pawlink eval`, and its robustness randomisation, [`perturb`]). `main.rs` is the command line itself (`serve`, `hub`, `eval`,
 //! `virtual-go1`); the server (`pawlink-server`) is given a backend and knows no simulator.
 
 pub mod backend;
 pub mod eval;
+pub mod perturb;
+mod rng;
 
 pub use backend::{BackendConfig, BackendError, Go1Config, Go1Level, Go1Model, RobotKind};
 

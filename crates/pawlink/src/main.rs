@@ -183,6 +183,11 @@ enum CliCommand {
         /// Also randomise the trunk's mass and the friction in every episode.
         #[arg(long)]
         randomise_physics: bool,
+        /// Perturb every episode as a real robot differs: in every kind, or in those listed
+        /// (physics, gains, latency, noise, pushes; ranges in `pawlink::perturb`). The episodes
+        /// start from the unperturbed episodes' stands.
+        #[arg(long, value_enum, value_delimiter = ',', num_args = 0.., default_missing_value = "all", conflicts_with = "randomise_physics")]
+        perturb: Vec<PerturbKind>,
         /// Write the states of one episode (from the command through the return) as JSON lines.
         #[arg(long)]
         trace: Option<std::path::PathBuf>,
@@ -407,8 +412,8 @@ fn main() -> ExitCode {
             let config = pawlink_server::hub::HubConfig { bind, lan, name, operator_token, network: zenoh.network() };
             return hub(config);
         }
-        CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics, trace } => {
-            let options = EvalOptions { episodes, seconds, seed, json, randomise_physics, trace };
+        CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics, perturb, trace } => {
+            let options = EvalOptions { episodes, seconds, seed, json, randomise_physics, perturb, trace };
             return eval(&gesture, options, policies);
         }
         CliCommand::VirtualGo1 {
@@ -638,12 +643,43 @@ struct EvalOptions {
     seed: u64,
     json: bool,
     randomise_physics: bool,
+    perturb: Vec<PerturbKind>,
     trace: Option<std::path::PathBuf>,
+}
+
+/// A kind of perturbation `pawlink eval --perturb` applies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum PerturbKind {
+    /// Every kind below.
+    All,
+    /// Trunk mass, foot friction, motor strength, joint damping and friction, contact softness.
+    Physics,
+    /// The motors' PD gains.
+    Gains,
+    /// Sensor and action latency.
+    Latency,
+    /// IMU and joint noise.
+    Noise,
+    /// Nudges on the trunk.
+    Pushes,
+}
+
+/// The kinds listed, as the evaluation takes them.
+fn perturb_factors(kinds: &[PerturbKind]) -> pawlink::perturb::Factors {
+    use pawlink::perturb::Factors;
+    kinds.iter().fold(Factors::default(), |f, kind| match kind {
+        PerturbKind::All => Factors::ALL,
+        PerturbKind::Physics => Factors { physics: true, ..f },
+        PerturbKind::Gains => Factors { gains: true, ..f },
+        PerturbKind::Latency => Factors { latency: true, ..f },
+        PerturbKind::Noise => Factors { noise: true, ..f },
+        PerturbKind::Pushes => Factors { pushes: true, ..f },
+    })
 }
 
 /// `pawlink eval`: measure a gesture policy in the simulation.
 fn eval(gesture: &str, options: EvalOptions, dir: Option<std::path::PathBuf>) -> ExitCode {
-    let EvalOptions { episodes, seconds, seed, json, randomise_physics, trace } = options;
+    let EvalOptions { episodes, seconds, seed, json, randomise_physics, perturb, trace } = options;
     let Some(gesture) = pawlink_robot::Gesture::from_name(gesture) else {
         eprintln!("pawlink: unknown gesture {gesture:?} (G1 … G5)");
         return ExitCode::FAILURE;
@@ -664,17 +700,19 @@ fn eval(gesture: &str, options: EvalOptions, dir: Option<std::path::PathBuf>) ->
         eprintln!("pawlink: no policy for {gesture} in {}", dir.display());
         return ExitCode::FAILURE;
     };
-    // The height the gesture's policies hold, and whether one of them sends the paw to a target.
-    let (target_height, measures_target) = {
-        let manifests: Vec<(f64, bool)> = program
+    // The height the gesture's policies hold, their period (the library makes them agree), and
+    // whether one of them sends the paw to a target.
+    let (target_height, control_period, measures_target) = {
+        let manifests: Vec<(f64, f64, bool)> = program
             .segments
             .iter()
             .map(|segment| {
                 let p = segment.policy.lock().unwrap_or_else(|e| e.into_inner());
-                (p.manifest().target_height, p.manifest().foot_target_body.is_some())
+                let m = p.manifest();
+                (m.target_height, m.control_period, m.foot_target_body.is_some())
             })
             .collect();
-        (manifests[0].0, manifests.iter().any(|(_, target)| *target))
+        (manifests[0].0, manifests[0].1, manifests.iter().any(|(.., target)| *target))
     };
     let lifted_leg = if gesture == pawlink_robot::Gesture::G3 {
         pawlink_robot::Leg::FrontRight
@@ -689,6 +727,8 @@ fn eval(gesture: &str, options: EvalOptions, dir: Option<std::path::PathBuf>) ->
         seed,
         target_height,
         randomise_physics,
+        perturb: perturb_factors(&perturb),
+        control_period,
         lifted_leg,
         measures_target,
         rest_policy,

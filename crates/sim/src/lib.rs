@@ -9,8 +9,10 @@
 //! through `MUJOCO_DYNAMIC_LINK_DIR` and records an rpath.
 
 pub mod battery;
+pub mod disturbance;
 pub mod physics;
 pub mod runner;
 
-pub use physics::{GO1_MJCF, Physics, PhysicsError, PhysicsParams};
+pub use disturbance::{Disturbances, Push, SensorNoise};
+pub use physics::{GO1_MJCF, NOMINAL_CONTACT_TIMECONST, Physics, PhysicsError, PhysicsParams};
 pub use runner::{SimConfig, SimHandle, SimulatedGo1, spawn, spawn_with_gestures};

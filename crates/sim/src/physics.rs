@@ -14,11 +14,30 @@ pub struct PhysicsParams {
     pub trunk_mass_scale: f64,
     /// Sliding friction coefficient of the feet (and the floor).
     pub foot_friction: f64,
+    /// Factor on the torque every motor gives, and on its limit (a weaker or stronger motor).
+    pub motor_strength: f64,
+    /// Factor on the joints' viscous damping.
+    pub joint_damping_scale: f64,
+    /// Factor on the joints' dry friction (MuJoCo's friction loss).
+    pub joint_friction_scale: f64,
+    /// Time constant of the feet's contact with the floor, s (MuJoCo's `solref`; larger is
+    /// softer).
+    pub contact_timeconst: f64,
 }
+
+/// MuJoCo's default contact time constant, s (the model sets none).
+pub const NOMINAL_CONTACT_TIMECONST: f64 = 0.02;
 
 impl Default for PhysicsParams {
     fn default() -> Self {
-        PhysicsParams { trunk_mass_scale: 1.0, foot_friction: pawlink_robot::mjcf::FOOT_FRICTION }
+        PhysicsParams {
+            trunk_mass_scale: 1.0,
+            foot_friction: pawlink_robot::mjcf::FOOT_FRICTION,
+            motor_strength: 1.0,
+            joint_damping_scale: 1.0,
+            joint_friction_scale: 1.0,
+            contact_timeconst: NOMINAL_CONTACT_TIMECONST,
+        }
     }
 }
 
@@ -48,6 +67,8 @@ pub struct Physics {
     data: MjData<Box<MjModel>>,
     sensors: SensorLayout,
     applied: [f64; NUM_JOINTS],
+    motor_strength: f64,
+    trunk: usize,
 }
 
 fn sensor_address(model: &MjModel, name: &str) -> Result<usize, PhysicsError> {
@@ -87,10 +108,22 @@ impl Physics {
         for geom in 0..model.ffi().ngeom as usize {
             if geom == floor || model.geom_priority()[geom] > 0 {
                 model.geom_friction_mut()[geom][0] = params.foot_friction;
+                model.geom_solref_mut()[geom][0] = params.contact_timeconst;
             }
         }
+        // The joints' degrees of freedom follow the free joint's six.
+        for damping in &mut model.dof_damping_mut()[6..] {
+            *damping *= params.joint_damping_scale;
+        }
+        for friction in &mut model.dof_frictionloss_mut()[6..] {
+            *friction *= params.joint_friction_scale;
+        }
+        // A motor's strength is its gear: the commanded torque stays within the control range.
+        for gear in model.actuator_gear_mut() {
+            gear[0] *= params.motor_strength;
+        }
         let data = MjData::new(model);
-        Ok(Physics { data, sensors, applied: [0.0; NUM_JOINTS] })
+        Ok(Physics { data, sensors, applied: [0.0; NUM_JOINTS], motor_strength: params.motor_strength, trunk })
     }
 
     /// Simulation time, s.
@@ -132,15 +165,23 @@ impl Physics {
         self.data.forward();
     }
 
-    /// Apply joint torques (clamped by the model's motor ranges) and advance one step.
+    /// Apply joint torques (clamped by the motors' limits, both scaled by the motor strength)
+    /// and advance one step.
     pub fn step(&mut self, torques: &[f64; NUM_JOINTS]) {
         self.applied = *torques;
         for (i, (ctrl, &tau)) in self.data.ctrl_mut().iter_mut().zip(torques.iter()).enumerate() {
             let limit = pawlink_robot::JointKind::ALL[i % 3].torque_limit();
             *ctrl = tau.clamp(-limit, limit);
-            self.applied[i] = *ctrl;
+            self.applied[i] = *ctrl * self.motor_strength;
         }
         self.data.step();
+    }
+
+    /// Push the trunk with `force` (world frame, N, through its centre of mass) from now until
+    /// it is changed; `[0.0; 3]` ends a push.
+    pub fn push_trunk(&mut self, force: [f64; 3]) {
+        let applied = &mut self.data.xfrc_applied_mut()[self.trunk];
+        applied[..3].copy_from_slice(&force);
     }
 
     /// Joint positions, SDK order.

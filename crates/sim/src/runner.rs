@@ -13,6 +13,7 @@ use pawlink_robot::{
 };
 
 use crate::battery::Battery;
+use crate::disturbance::{Disturbances, Disturber};
 use crate::physics::{Physics, PhysicsError, PhysicsParams};
 
 /// Height a fallen robot is dropped from, m (clear of the floor on its side or back).
@@ -57,6 +58,8 @@ pub struct SimulatedGo1 {
     battery: Battery,
     /// Hung in a stand: the base held at this height.
     hung_at: Option<f64>,
+    /// Disturbances of the control loop, if any.
+    disturber: Option<Disturber>,
 }
 
 impl SimulatedGo1 {
@@ -65,12 +68,19 @@ impl SimulatedGo1 {
         let mut physics = Physics::new(params)?;
         physics.place(START_HEIGHT, &lying_pose());
         let executive = Executive::new(Controller::new(physics.total_mass()));
-        Ok(SimulatedGo1 { physics, executive, battery: Battery::new(100.0), hung_at: None })
+        Ok(SimulatedGo1 { physics, executive, battery: Battery::new(100.0), hung_at: None, disturber: None })
     }
 
     /// The same robot able to run the gestures of `library`, with phases lasting `timing`.
     pub fn with_gestures(mut self, library: Arc<dyn GestureLibrary>, timing: GestureTiming) -> Self {
         self.executive = self.executive.with_gestures(library, timing);
+        self
+    }
+
+    /// The same robot with its control loop disturbed (late and noisy sensors for the gestures,
+    /// late motor targets, gains off, pushes), as a real one is.
+    pub fn with_disturbances(mut self, disturbances: Disturbances) -> Self {
+        self.disturber = Some(Disturber::new(disturbances));
         self
     }
 
@@ -135,7 +145,15 @@ impl SimulatedGo1 {
     pub fn step(&mut self) {
         let m = self.measured();
         let dt = self.physics.timestep();
-        let targets = self.executive.targets(&m, &|| self.physics.joint_sensors(), dt);
+        let targets = match &mut self.disturber {
+            None => self.executive.targets(&m, &|| self.physics.joint_sensors(), dt),
+            Some(disturber) => {
+                let seen = disturber.sensed(self.physics.joint_sensors());
+                let planned = self.executive.targets(&m, &|| seen, dt);
+                self.physics.push_trunk(disturber.push_at(m.t));
+                disturber.actuated(planned)
+            }
+        };
         let tau = targets.torques(&m);
         self.physics.step(&tau);
         self.hold_if_hung();

@@ -46,7 +46,7 @@ fn walking_speed_tracks_the_command_within_ten_percent_across_masses_and_frictio
         PhysicsParams { trunk_mass_scale: 1.2, ..PhysicsParams::default() },
         PhysicsParams { foot_friction: 0.4, ..PhysicsParams::default() },
         PhysicsParams { foot_friction: 1.0, ..PhysicsParams::default() },
-        PhysicsParams { trunk_mass_scale: 1.2, foot_friction: 0.4 },
+        PhysicsParams { trunk_mass_scale: 1.2, foot_friction: 0.4, ..PhysicsParams::default() },
     ];
     let mut report = Vec::new();
     for params in variants {

@@ -90,14 +90,18 @@ fn policy_pipeline(root: &Path) -> Result<Tally, String> {
     let ok = smoke.status().map_err(|e| format!("cannot run the smoke training: {e}"))?.success();
     count_one("smoke training of every stage, ONNX export", ok, &mut tally);
     let binary = root.join("target/release/pawlink");
-    let models = smoke_dir.join("models_stage2");
-    let loaded = Command::new(&binary)
-        .args(["eval", "--gesture", "G1", "--episodes", "1", "--seconds", "2", "--json", "--policies"])
-        .arg(&models)
-        .status()
-        .map_err(|e| format!("cannot run {}: {e}", binary.display()))?
-        .success();
+    let runs = |models: &str| -> Result<bool, String> {
+        Ok(Command::new(&binary)
+            .args(["eval", "--gesture", "G1", "--episodes", "1", "--seconds", "2", "--json", "--policies"])
+            .arg(smoke_dir.join(models))
+            .status()
+            .map_err(|e| format!("cannot run {}: {e}", binary.display()))?
+            .success())
+    };
+    let loaded = runs("models_stage2")?;
     count_one("the Rust runtime loads and runs the freshly exported policy", ok && loaded, &mut tally);
+    let loaded = runs("models_20hz")?;
+    count_one("the Rust runtime runs a policy exported for 20 Hz at its period", ok && loaded, &mut tally);
     Ok(tally)
 }
 

@@ -8,7 +8,7 @@ and the runtime refuses a manifest that disagrees with the robot.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, asdict
+from dataclasses import dataclass, field, asdict, replace
 from pathlib import Path
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
@@ -275,6 +275,28 @@ class EnvConfig:
     randomisation: RandomisationConfig = field(default_factory=RandomisationConfig)
     #: Episode length for training, s.
     episode_seconds: float = 20.0
+
+
+#: The policy period the per-step constants (target smoothing and step limit, the stages'
+#: discounts, GAE's lambda) are written for: 50 Hz.
+NOMINAL_CONTROL_PERIOD = 0.02
+
+
+def per_step_discount(discount: float, period: float) -> float:
+    """A discount written per nominal period, for steps of `period`: the same horizon in seconds."""
+    return discount ** (period / NOMINAL_CONTROL_PERIOD)
+
+
+def at_control_period(period: float) -> EnvConfig:
+    """The environment with its policy run every `period` seconds and the same behaviour in
+    time: the targets' low-pass keeps its time constant and their step limit its rate (rad/s).
+    Rewards are already per second (each term is multiplied by the period) and episodes last
+    `episode_seconds` whatever the rate."""
+    ratio = period / NOMINAL_CONTROL_PERIOD
+    c = ControlConfig()
+    control = replace(c, control_period=period, smoothing=1.0 - (1.0 - c.smoothing) ** ratio,
+                      max_target_step=c.max_target_step * ratio)
+    return EnvConfig(control=control)
 
 
 def as_dict(cfg) -> dict:

@@ -4,7 +4,9 @@
 
 Writes `<name>.onnx`, `<name>.json` (the manifest the Rust runtime checks) and
 `<name>.parity.json` (sensors → observation → action → targets from a real rollout, which the
-Rust tests reproduce). Fails if onnxruntime and torch disagree by more than 1e-5.
+Rust tests reproduce). Fails if onnxruntime and torch disagree by more than 1e-5. A policy
+trained at another rate (`train --control-period`) is exported with that rate's control
+conventions, read from its stage's `config.json`.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from .config import (
     TORQUE_LIMITS,
     EnvConfig,
     PpoConfig,
+    at_control_period,
     default_pose,
     joint_kind,
 )
@@ -36,13 +39,22 @@ from .observation import clip_action, joint_targets, position_limits
 ONNX_TOLERANCE = 1e-5
 
 
-def load_actor(checkpoint: Path):
+def trained_env_config(checkpoint: Path) -> EnvConfig:
+    """The environment a checkpoint was trained in: its control period from the stage's
+    `config.json` (the nominal one where there is none)."""
+    written = checkpoint.parent / "config.json"
+    if not written.exists():
+        return EnvConfig()
+    return at_control_period(json.loads(written.read_text())["env"]["control"]["control_period"])
+
+
+def load_actor(checkpoint: Path, env_cfg: EnvConfig):
     """The trained actor of a checkpoint, and the stage it belongs to."""
     from .train import build
 
     saved = torch.load(checkpoint, weights_only=False)
     stage = int(saved["stage"])
-    _, _, alg, _ = build(stage, 2, 0, PpoConfig(num_envs=2), EnvConfig(), randomise=False)
+    _, _, alg, _ = build(stage, 2, 0, PpoConfig(num_envs=2), env_cfg, randomise=False)
     alg.load(saved["alg"], {"actor": True}, strict=True)
     alg.eval_mode()
     return alg.get_policy(), stage, saved
@@ -105,9 +117,10 @@ def foot_target_body(stage: int) -> list[float] | None:
     return [FL_NOMINAL_XY[0] + k.extend_offset_x, FL_NOMINAL_XY[1], z]
 
 
-def manifest(name: str, gesture: str, stage: int, onnx_file: str, training: dict, mirror: bool = False) -> dict:
-    """The manifest of an exported policy."""
-    cfg = EnvConfig()
+def manifest(name: str, gesture: str, stage: int, onnx_file: str, training: dict, mirror: bool = False,
+             cfg: EnvConfig | None = None) -> dict:
+    """The manifest of an exported policy trained in environment `cfg` (the nominal one by default)."""
+    cfg = cfg or EnvConfig()
     lo, hi = position_limits()
     return {
         "format_version": 1,
@@ -147,12 +160,12 @@ def manifest(name: str, gesture: str, stage: int, onnx_file: str, training: dict
     }
 
 
-def parity_vectors(actor, stage: int, steps: int = 20, seed: int = 3) -> list[dict]:
+def parity_vectors(actor, stage: int, env_cfg: EnvConfig, steps: int = 20, seed: int = 3) -> list[dict]:
     """(sensors, previous targets, observation, raw action, targets) along a real rollout of the
     deterministic policy in the training environment (randomised physics, no sensor noise)."""
     from .env import Go1GestureEnv
 
-    env = Go1GestureEnv(1, STAGES[stage], EnvConfig(), seed=seed, randomise=True)
+    env = Go1GestureEnv(1, STAGES[stage], env_cfg, seed=seed, randomise=True)
     c = env.cfg.control
     vectors = []
     for _ in range(steps):
@@ -190,7 +203,8 @@ def main(argv=None) -> int:
                    help="run the network on the robot's mirror image (a right-leg gesture from a left-leg policy)")
     a = p.parse_args(argv)
     torch.set_num_threads(1)
-    actor, stage, _ = load_actor(a.checkpoint)
+    env_cfg = trained_env_config(a.checkpoint)
+    actor, stage, _ = load_actor(a.checkpoint, env_cfg)
     name = a.name or a.gesture.lower()
     a.out.mkdir(parents=True, exist_ok=True)
     onnx_path = a.out / f"{name}.onnx"
@@ -203,12 +217,12 @@ def main(argv=None) -> int:
     training = training_summary(a.checkpoint.parent, None if saved_iteration is None else saved_iteration + 1)
     training["onnx_vs_torch_max_abs"] = diff
     (a.out / f"{name}.json").write_text(
-        json.dumps(manifest(name, a.gesture, stage, onnx_path.name, training, a.mirror), indent=1, allow_nan=False)
+        json.dumps(manifest(name, a.gesture, stage, onnx_path.name, training, a.mirror, env_cfg), indent=1, allow_nan=False)
         + "\n"
     )
     if not a.mirror:
         # A mirrored policy's conventions are the Rust runtime's (policies/src/mirror.rs, tested there).
-        vectors = parity_vectors(actor, stage)
+        vectors = parity_vectors(actor, stage, env_cfg)
         (a.out / f"{name}.parity.json").write_text(json.dumps({"policy": name, "vectors": vectors}) + "\n")
     print(f"exported {onnx_path} ({onnx_path.stat().st_size} bytes; torch vs onnxruntime max |Δ| {diff:.1e})")
     return 0

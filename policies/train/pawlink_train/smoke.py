@@ -4,14 +4,16 @@
 
 Trains every curriculum stage (each from the previous one's checkpoint), checks that the losses
 stay finite and that stage 1's reward rises, resumes a stage from its checkpoint, and exports
-each stage to ONNX (which checks torch against onnxruntime within 1e-5). Exit status 0 when all
-of that holds.
+each stage to ONNX (which checks torch against onnxruntime within 1e-5); then trains stage 1
+for two iterations at 20 Hz and exports it with its rate's conventions (`models_20hz`). Exit
+status 0 when all of that holds.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import json
 import math
 import shutil
 import sys
@@ -19,7 +21,8 @@ from pathlib import Path
 
 import torch
 
-from .config import PpoConfig
+from .config import PpoConfig, at_control_period
+from .export import main as export
 from .train import train_stage
 
 
@@ -61,11 +64,20 @@ def main(argv=None) -> int:
             first, last = sum(rewards[:k]) / k, sum(rewards[-k:]) / k
             if not last > first:
                 failures.append(f"stage 1 reward did not rise: first {k} iterations {first:.4f}, last {last:.4f}")
-        from .export import main as export
-
         if export(["--checkpoint", str(previous), "--gesture", "G1", "--name", f"smoke_stage{stage}",
                    "--out", str(a.out / f"models_stage{stage}")]) != 0:
             failures.append(f"stage {stage}: export failed")
+    slow = at_control_period(0.05)
+    ppo_20hz = PpoConfig(num_envs=32, steps_per_env=20)
+    checkpoint = train_stage(1, a.out / "rate20", 1, 2 * 32 * 20, 32, None, ppo=ppo_20hz, env_cfg=slow, quiet=True)
+    models = a.out / "models_20hz"
+    if export(["--checkpoint", str(checkpoint), "--gesture", "G1", "--name", "smoke_20hz", "--out", str(models)]) != 0:
+        failures.append("20 Hz: export failed")
+    else:
+        m = json.loads((models / "smoke_20hz.json").read_text())
+        expected = (0.05, slow.control.smoothing, slow.control.max_target_step)
+        if (m["control_period"], m["action"]["smoothing"], m["action"]["max_target_step"]) != expected:
+            failures.append(f"20 Hz: the manifest says {m['control_period']} s, {m['action']}")
     for f in failures:
         print(f"smoke: {f}", file=sys.stderr)
     print("smoke: ok" if not failures else f"smoke: {len(failures)} failures")

@@ -5,6 +5,7 @@
 Each stage runs for a fixed budget of environment steps, writes `log.csv` and a learning-curve
 PNG, and checkpoints every few iterations to `<run-dir>/stage<k>/checkpoint.pt`; running the
 same command again resumes where it stopped. Stage k > 1 starts from stage k − 1's final policy.
+`--control-period 0.05` trains policies that run at 20 Hz (`config.at_control_period`).
 """
 
 from __future__ import annotations
@@ -16,11 +17,12 @@ import math
 import os
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import torch
 
-from .config import STAGES, EnvConfig, PpoConfig, as_dict
+from .config import NOMINAL_CONTROL_PERIOD, STAGES, EnvConfig, PpoConfig, as_dict, at_control_period, per_step_discount
 from .env import Go1GestureEnv
 from .vecenv import RslVecEnv
 
@@ -65,7 +67,10 @@ def build(stage_id: int, num_envs: int, seed: int, ppo: PpoConfig, env_cfg: EnvC
     stage = STAGES[stage_id]
     env = Go1GestureEnv(num_envs, stage, env_cfg, seed=seed, randomise=randomise)
     venv = RslVecEnv(env)
-    cfg = rsl_config(ppo, stage.gamma, stage.entropy_coef)
+    # Discounts are written per 50 Hz step: the same horizons in seconds at the env's rate.
+    period = env_cfg.control.control_period
+    ppo = replace(ppo, lam=per_step_discount(ppo.lam, period))
+    cfg = rsl_config(ppo, per_step_discount(stage.gamma, period), stage.entropy_coef)
     alg = PPO.construct_algorithm(venv.get_observations(), venv, cfg, "cpu")
     return env, venv, alg, cfg
 
@@ -99,6 +104,12 @@ def train_stage(stage_id: int, run_dir: Path, seed: int, budget_steps: int | Non
     per_iter = ppo.num_envs * ppo.steps_per_env
     iterations = max(1, math.ceil(budget / per_iter))
     start_it = 0
+    written = out / "config.json"
+    if written.exists():
+        period = json.loads(written.read_text())["env"]["control"]["control_period"]
+        if period != env_cfg.control.control_period:
+            raise SystemExit(f"stage {stage_id}: {out} was trained with a control period of {period} s, "
+                             f"not {env_cfg.control.control_period} s: use another --run-dir")
     if ckpt_path.exists():
         saved = torch.load(ckpt_path, weights_only=False)
         alg.load(saved["alg"], None, strict=True)
@@ -187,7 +198,10 @@ def main(argv=None) -> int:
     p.add_argument("--from-scratch", action="store_true",
                    help="start the first stage from a random policy (the ablation without curriculum)")
     p.add_argument("--threads", type=int, default=1, help="torch threads (1 is fastest on a small machine)")
+    p.add_argument("--control-period", type=float, default=NOMINAL_CONTROL_PERIOD,
+                   help="policy period, s (0.02: 50 Hz, 0.05: 20 Hz); a multiple of the 2 ms physics step")
     a = p.parse_args(argv)
+    env_cfg = at_control_period(a.control_period)
     torch.set_num_threads(a.threads)
     ppo = PpoConfig(num_envs=a.num_envs)
     if a.steps_per_env:
@@ -200,7 +214,7 @@ def main(argv=None) -> int:
             p.error(f"stage {stages[0]} starts from stage {stages[0] - 1}'s policy: {candidate} is missing")
         previous = candidate
     for s in stages:
-        previous = train_stage(s, a.run_dir, a.seed, a.budget_steps, a.num_envs, previous, ppo=ppo)
+        previous = train_stage(s, a.run_dir, a.seed, a.budget_steps, a.num_envs, previous, ppo=ppo, env_cfg=env_cfg)
     return 0
 
 
