@@ -171,7 +171,7 @@ class RandomisationConfig:
     motor_strength: tuple[float, float] = (0.9, 1.1)
     kp_scale: tuple[float, float] = (0.9, 1.1)
     kd_scale: tuple[float, float] = (0.8, 1.2)
-    #: Actuation latency, physics steps of 2 ms (drawn per episode).
+    #: Actuation latency, physics steps of 2 ms (drawn per episode; may exceed a control period).
     latency_steps: tuple[int, int] = (0, 4)
     init_joint_noise: float = 0.08
     init_height_noise: float = 0.02
@@ -179,6 +179,42 @@ class RandomisationConfig:
     init_velocity_noise: float = 0.1
     #: Sensor noise added to observations (standard deviations, observation units).
     obs_noise: float = 0.01
+    # The ranges below are drawn only where they are ranges (lo < hi), so that the default
+    # profile draws exactly what it drew before they existed.
+    #: Factor on the joints' viscous damping.
+    joint_damping_scale: tuple[float, float] = (1.0, 1.0)
+    #: Factor on the joints' dry friction (friction loss).
+    joint_friction_scale: tuple[float, float] = (1.0, 1.0)
+    #: The feet's contact time constant, s (MuJoCo's solref; larger is softer).
+    contact_timeconst: tuple[float, float] = (0.02, 0.02)
+    #: How many physics steps old the sensors are that the policy observes.
+    obs_latency_steps: tuple[int, int] = (0, 0)
+    #: Horizontal force of a push on the trunk, N (none by default).
+    push_force: tuple[float, float] = (0.0, 0.0)
+    #: Time between pushes, s.
+    push_interval: tuple[float, float] = (3.0, 6.0)
+    #: How long a push lasts, s.
+    push_duration: float = 0.15
+
+
+def wide_randomisation(control_period: float = 0.02) -> RandomisationConfig:
+    """What the real dog differs in (the issue "Social gestures…", item 4), the ranges of
+    `pawlink eval --perturb` (crates/pawlink/src/perturb.rs): motor strength and PD gains
+    ±20 %, joint damping and friction ×0.5–2, contact up to twice as soft, observation latency
+    0–40 ms, action latency 0–2 control periods, twice the sensor noise, and pushes."""
+    steps = lambda seconds: int(round(seconds / 0.002))  # noqa: E731 (physics steps of 2 ms)
+    return RandomisationConfig(
+        motor_strength=(0.8, 1.2),
+        kp_scale=(0.8, 1.2),
+        kd_scale=(0.8, 1.2),
+        latency_steps=(0, steps(2 * control_period)),
+        obs_noise=0.02,
+        joint_damping_scale=(0.5, 2.0),
+        joint_friction_scale=(0.5, 2.0),
+        contact_timeconst=(0.02, 0.04),
+        obs_latency_steps=(0, steps(0.04)),
+        push_force=(10.0, 30.0),
+    )
 
 
 @dataclass(frozen=True)

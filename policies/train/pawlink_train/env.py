@@ -81,6 +81,9 @@ class Go1GestureEnv:
             raise ValueError("the control period must be a whole number of physics steps")
         self.nominal_mass = float(base.body_mass[self.layout.trunk])
         self.nominal_inertia = base.body_inertia[self.layout.trunk].copy()
+        self.nominal_damping = base.dof_damping[6:].copy()
+        self.nominal_frictionloss = base.dof_frictionloss[6:].copy()
+        self.nsensordata = base.nsensordata
         self.models = [mujoco.MjModel.from_xml_path(str(mjcf_path)) for _ in range(num_envs)]
         self.datas = [mujoco.MjData(m) for m in self.models]
         self.q_default = np.array(default_pose())
@@ -94,6 +97,17 @@ class Go1GestureEnv:
         self.kd = np.full(n, self.cfg.control.kd)
         self.strength = np.ones(n)
         self.latency = np.zeros(n, dtype=np.int64)
+        # Targets of this period and the two before (an action latency of up to two periods).
+        self.target_history = np.zeros((n, 3, 12))
+        # Sensors of the last physics steps, for an observation latency: one row per step
+        # (sensordata, joint positions, joint velocities), `self.cursor` the latest.
+        rz = self.cfg.randomisation
+        self.obs_latency = np.zeros(n, dtype=np.int64)
+        self.sensor_history = np.zeros((n, rz.obs_latency_steps[1] + 1, self.nsensordata + 24))
+        self.cursor = 0
+        self.next_push = np.full(n, np.inf)
+        self.push_end = np.zeros(n)
+        self.push = np.zeros((n, 3))
         self.air_time = np.zeros(n)
         self.last_cop = np.zeros((n, 2))
         self.last_feet_xy = np.zeros((n, 4, 2))
@@ -126,9 +140,32 @@ class Go1GestureEnv:
             "trunk_rot": trunk_rot,
         }
 
+    def sensor_row(self, i: int) -> np.ndarray:
+        """Environment i's sensors now: sensordata, joint positions, joint velocities."""
+        d = self.datas[i]
+        return np.concatenate([d.sensordata, d.qpos[7:], d.qvel[6:]])
+
+    def observed_sensors(self) -> dict:
+        """What the policy reads: the sensors of `obs_latency` physics steps ago."""
+        if self.sensor_history.shape[1] == 1:
+            r = self.read()
+            return {k: r[k] for k in ("quat", "gyro", "acc", "q", "dq", "force")}
+        rows_back = self.obs_latency
+        slots = (self.cursor - rows_back) % self.sensor_history.shape[1]
+        rows = self.sensor_history[np.arange(self.num_envs), slots]
+        L, ns = self.layout, self.nsensordata
+        return {
+            "quat": rows[:, L.quat : L.quat + 4],
+            "gyro": rows[:, L.gyro : L.gyro + 3],
+            "acc": rows[:, L.acc : L.acc + 3],
+            "force": rows[:, L.touch],
+            "q": rows[:, ns : ns + 12],
+            "dq": rows[:, ns + 12 :],
+        }
+
     def observe(self, noise: bool = True) -> np.ndarray:
         """The policy's observation of every environment."""
-        r = self.read()
+        r = self.observed_sensors()
         obs = build_observation(
             self.cfg.obs, r["quat"], r["gyro"], r["acc"], r["q"], r["dq"], r["force"], self.last_action, self.q_default
         )
@@ -152,6 +189,7 @@ class Go1GestureEnv:
             self.kp[i] = self.cfg.control.kp * self.rng.uniform(*rz.kp_scale)
             self.kd[i] = self.cfg.control.kd * self.rng.uniform(*rz.kd_scale)
             self.latency[i] = self.rng.integers(rz.latency_steps[0], rz.latency_steps[1] + 1)
+            self.randomise_more(i)
         mujoco.mj_resetData(m, d)
         q = self.q_default.copy()
         if self.randomise:
@@ -174,9 +212,46 @@ class Go1GestureEnv:
             d.qvel[6:] = self.rng.normal(0.0, rz.init_velocity_noise, 12)
         mujoco.mj_forward(m, d)
         self.targets[i] = q
+        self.target_history[i] = q
+        self.sensor_history[i] = self.sensor_row(i)
+        d.xfrc_applied[self.layout.trunk, :3] = 0.0
+        self.push_end[i] = 0.0
         self.last_action[i] = 0.0
         self.episode_step[i] = 0
         self.air_time[i] = 0.0
+
+    def randomise_more(self, i: int) -> None:
+        """The randomisations beyond the first profile's (joint damping and friction, contact
+        softness, observation latency, pushes): each drawn only where its range is a range, so
+        that a profile without them draws what it always drew."""
+        rz, m = self.cfg.randomisation, self.models[i]
+
+        def draw(lo_hi):
+            lo, hi = lo_hi
+            return lo if lo == hi else self.rng.uniform(lo, hi)
+
+        m.dof_damping[6:] = self.nominal_damping * draw(rz.joint_damping_scale)
+        m.dof_frictionloss[6:] = self.nominal_frictionloss * draw(rz.joint_friction_scale)
+        timeconst = draw(rz.contact_timeconst)
+        for g in self.layout.friction_geoms:
+            m.geom_solref[g, 0] = timeconst
+        lo, hi = rz.obs_latency_steps
+        self.obs_latency[i] = lo if lo == hi else self.rng.integers(lo, hi + 1)
+        self.next_push[i] = np.inf if rz.push_force[1] <= 0 else draw(rz.push_interval)
+
+    def start_pushes(self) -> None:
+        """Begin the pushes that are due (episode time) and end those that are over."""
+        rz, trunk = self.cfg.randomisation, self.layout.trunk
+        t = self.episode_step * self.cfg.control.control_period
+        for i in np.nonzero(t >= self.next_push)[0]:
+            force, heading = self.rng.uniform(*rz.push_force), self.rng.uniform(0.0, 2 * np.pi)
+            self.push[i] = [force * np.cos(heading), force * np.sin(heading), 0.0]
+            self.push_end[i] = t[i] + rz.push_duration
+            self.next_push[i] = t[i] + self.rng.uniform(*rz.push_interval)
+            self.datas[i].xfrc_applied[trunk, :3] = self.push[i]
+        for i in np.nonzero((self.push_end > 0) & (t >= self.push_end))[0]:
+            self.push_end[i] = 0.0
+            self.datas[i].xfrc_applied[trunk, :3] = 0.0
 
     # ----- step ----------------------------------------------------------------------------
     def step(self, actions: np.ndarray):
@@ -186,16 +261,26 @@ class Go1GestureEnv:
         clipped = clip_action(c, np.asarray(actions, dtype=np.float64))
         previous = self.targets.copy()
         self.targets = joint_targets(c, clipped, previous, self.q_default)
+        self.target_history = np.concatenate([self.targets[:, None], self.target_history[:, :2]], axis=1)
         before = self.read()
+        if self.randomise:
+            self.start_pushes()
+        record = self.sensor_history.shape[1] > 1
+        slots = self.sensor_history.shape[1]
         for i, (m, d) in enumerate(zip(self.models, self.datas)):
             kp, kd, strength, lat = self.kp[i], self.kd[i], self.strength[i], self.latency[i]
-            new, old = self.targets[i], previous[i]
             for sub in range(self.decimation):
-                target = new if sub >= lat else old
+                # The targets the motors have by now: sent `lat` physics steps ago.
+                periods_back = 0 if sub >= lat else min(2, (lat - sub - 1) // self.decimation + 1)
+                target = self.target_history[i, periods_back]
                 tau = pd_torque(strength * kp, strength * kd, target, d.qpos[7:], d.qvel[6:], self.torque_limits)
                 d.ctrl[:] = tau
                 mujoco.mj_step(m, d)
+                if record:
+                    self.sensor_history[i, (self.cursor + sub + 1) % slots] = self.sensor_row(i)
             self.tau[i] = tau
+        if record:
+            self.cursor = (self.cursor + self.decimation) % slots
         after = self.read()
         reward, info = self.compute_rewards(before, after, clipped)
         self.last_action = clipped

@@ -5,7 +5,8 @@
 Each stage runs for a fixed budget of environment steps, writes `log.csv` and a learning-curve
 PNG, and checkpoints every few iterations to `<run-dir>/stage<k>/checkpoint.pt`; running the
 same command again resumes where it stopped. Stage k > 1 starts from stage k − 1's final policy.
-`--control-period 0.05` trains policies that run at 20 Hz (`config.at_control_period`).
+`--control-period 0.05` trains policies that run at 20 Hz (`config.at_control_period`);
+`--randomisation wide` randomises what the real dog differs in (`config.wide_randomisation`).
 """
 
 from __future__ import annotations
@@ -22,7 +23,16 @@ from pathlib import Path
 
 import torch
 
-from .config import NOMINAL_CONTROL_PERIOD, STAGES, EnvConfig, PpoConfig, as_dict, at_control_period, per_step_discount
+from .config import (
+    NOMINAL_CONTROL_PERIOD,
+    STAGES,
+    EnvConfig,
+    PpoConfig,
+    as_dict,
+    at_control_period,
+    per_step_discount,
+    wide_randomisation,
+)
 from .env import Go1GestureEnv
 from .vecenv import RslVecEnv
 
@@ -200,8 +210,12 @@ def main(argv=None) -> int:
     p.add_argument("--threads", type=int, default=1, help="torch threads (1 is fastest on a small machine)")
     p.add_argument("--control-period", type=float, default=NOMINAL_CONTROL_PERIOD,
                    help="policy period, s (0.02: 50 Hz, 0.05: 20 Hz); a multiple of the 2 ms physics step")
+    p.add_argument("--randomisation", choices=("default", "wide"), default="default",
+                   help="wide: also what the real dog differs in (config.wide_randomisation)")
     a = p.parse_args(argv)
     env_cfg = at_control_period(a.control_period)
+    if a.randomisation == "wide":
+        env_cfg = replace(env_cfg, randomisation=wide_randomisation(a.control_period))
     torch.set_num_threads(a.threads)
     ppo = PpoConfig(num_envs=a.num_envs)
     if a.steps_per_env:
