@@ -9,7 +9,7 @@ use pawlink_sim::{PhysicsParams, SimulatedGo1};
 use serde::Serialize;
 
 use crate::perturb::{self, EpisodeClock};
-use crate::rng::SplitMix;
+use pawlink_sim::rng::SplitMix;
 
 /// How to evaluate.
 #[derive(Debug, Clone)]

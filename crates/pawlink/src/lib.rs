@@ -6,7 +6,6 @@
 pub mod backend;
 pub mod eval;
 pub mod perturb;
-mod rng;
 
 pub use backend::{BackendConfig, BackendError, Go1Config, Go1Level, Go1Model, RobotKind};
 

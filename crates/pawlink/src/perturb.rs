@@ -9,7 +9,7 @@
 
 use pawlink_sim::{Disturbances, NOMINAL_CONTACT_TIMECONST, PhysicsParams, Push, SensorNoise};
 
-use crate::rng::SplitMix;
+use pawlink_sim::rng::SplitMix;
 
 /// Factor on the trunk's mass and inertia.
 pub const TRUNK_MASS_SCALE: (f64, f64) = (0.9, 1.15);

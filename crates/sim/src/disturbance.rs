@@ -10,6 +10,8 @@ use std::collections::VecDeque;
 use pawlink_robot::JointSensors;
 use pawlink_robot::behaviour::MotorTargets;
 
+use crate::rng::SplitMix;
+
 /// Standard deviations of the noise on what a joint-level controller reads (each reading and
 /// axis independent, fresh every physics step).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -134,32 +136,19 @@ fn delayed<T: Copy>(history: &mut VecDeque<T>, latest: T, delay: usize) -> T {
     history[0]
 }
 
-/// Normal noise from a fixed seed (SplitMix64 and the Box–Muller transform).
-struct Gaussian(u64);
+/// Normal noise from a fixed seed.
+struct Gaussian(SplitMix);
 
 impl Gaussian {
     fn new(seed: u64) -> Self {
-        Gaussian(seed)
-    }
-
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn sample(&mut self) -> f64 {
-        let u = self.uniform().max(f64::MIN_POSITIVE);
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * self.uniform()).cos()
+        Gaussian(SplitMix(seed))
     }
 
     /// Add noise of standard deviation `sigma` to each of `values` (nothing when it is 0).
     fn add<const N: usize>(&mut self, values: &mut [f64; N], sigma: f64) {
         if sigma > 0.0 {
             for v in values {
-                *v += sigma * self.sample();
+                *v += sigma * self.0.normal();
             }
         }
     }

@@ -11,6 +11,7 @@
 pub mod battery;
 pub mod disturbance;
 pub mod physics;
+pub mod rng;
 pub mod runner;
 
 pub use disturbance::{Disturbances, Push, SensorNoise};

@@ -1,4 +1,5 @@
-//! A small deterministic generator (SplitMix64) for the evaluation's random draws.
+//! A small deterministic generator (SplitMix64) for the simulation's noise and the evaluation's
+//! random draws.
 
 /// SplitMix64: the same seed gives the same draws on every machine.
 pub struct SplitMix(pub u64);
@@ -21,5 +22,11 @@ impl SplitMix {
     /// Uniform over the whole numbers 0 … `max`.
     pub fn upto(&mut self, max: usize) -> usize {
         ((self.next_f64() * (max + 1) as f64) as usize).min(max)
+    }
+
+    /// Standard normal (the Box–Muller transform).
+    pub fn normal(&mut self) -> f64 {
+        let u = self.next_f64().max(f64::MIN_POSITIVE);
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * self.next_f64()).cos()
     }
 }
