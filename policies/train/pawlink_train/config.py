@@ -202,7 +202,11 @@ def wide_randomisation(control_period: float = 0.02) -> RandomisationConfig:
     `pawlink eval --perturb` (crates/pawlink/src/perturb.rs): motor strength and PD gains
     ±20 %, joint damping and friction ×0.5–2, contact up to twice as soft, observation latency
     0–40 ms, action latency 0–2 control periods, twice the sensor noise, and pushes."""
-    steps = lambda seconds: int(round(seconds / 0.002))  # noqa: E731 (physics steps of 2 ms)
+
+    def steps(seconds: float) -> int:
+        """Physics steps of 2 ms."""
+        return int(round(seconds / 0.002))
+
     return RandomisationConfig(
         motor_strength=(0.8, 1.2),
         kp_scale=(0.8, 1.2),
