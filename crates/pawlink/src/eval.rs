@@ -9,6 +9,7 @@ use pawlink_sim::{PhysicsParams, SimulatedGo1};
 use serde::Serialize;
 
 use crate::perturb::{self, EpisodeClock};
+use crate::touchdown::{RestSegments, TOUCHDOWN_FORCE, TOUCHDOWN_TIME};
 use pawlink_sim::rng::SplitMix;
 
 /// How to evaluate.
@@ -89,6 +90,10 @@ pub struct EpisodeMetrics {
     pub on_target: Option<f64>,
     /// Counted states that were rest phases (G4).
     pub rest_states: usize,
+    /// Rest segments judged (G4; [`crate::touchdown`]).
+    pub rest_segments: usize,
+    /// Of those, the segments in which the paw was set down and took load.
+    pub touchdowns: usize,
     /// Whether the robot fell (in the gesture or on its way back).
     pub fell: bool,
     /// Seconds from the command to the end of the active phase or the fall.
@@ -205,6 +210,10 @@ pub struct EvalReport {
     pub first_raise_max: Option<f64>,
     /// Mean fraction of states with the lifted foot on its target (gestures with a target).
     pub on_target: Option<f64>,
+    /// Rest segments judged over all episodes (gestures with a rest policy).
+    pub rest_segments: usize,
+    /// Share of them with a touchdown ([`crate::touchdown`]; gestures with a rest policy).
+    pub touchdown_success: Option<f64>,
     /// Episodes that fell.
     pub falls: usize,
     /// Mean episode duration, s.
@@ -323,6 +332,7 @@ fn run_episode(
     let leg = config.lifted_leg;
     let (mut n, mut successes, mut roll_sq, mut on_target) = (0usize, 0usize, 0.0, 0usize);
     let mut step = 0usize;
+    let mut rests = RestSegments::default();
     while robot.time() < active_end - 1e-9 {
         robot.step();
         step += 1;
@@ -346,11 +356,12 @@ fn run_episode(
         if paw > RAISED_HEIGHT && m.first_raise.is_none() {
             m.first_raise = Some(s.t - t0);
         }
+        let resting =
+            config.rest_policy.as_deref().is_some_and(|rest| s.gesture.as_ref().is_some_and(|g| g.policy == rest));
+        rests.state(resting, s.t - t0 >= LIFT_GRACE, s.t, f[leg]);
         if s.t - t0 < LIFT_GRACE {
             continue;
         }
-        let resting =
-            config.rest_policy.as_deref().is_some_and(|rest| s.gesture.as_ref().is_some_and(|g| g.policy == rest));
         if resting {
             m.rest_states += 1;
             continue;
@@ -377,6 +388,7 @@ fn run_episode(
         roll_sq += roll * roll;
     }
     m.duration = robot.time() - t0;
+    (m.rest_segments, m.touchdowns) = (rests.segments, rests.touchdowns);
     if !m.fell {
         let mut worst = ReturnMetrics::default();
         let end = robot.time() + timing.ret + AFTER_RETURN;
@@ -438,6 +450,7 @@ pub fn evaluate(
     let raises: Vec<f64> = episodes.iter().filter_map(|e| e.first_raise).collect();
     let mean_of = |v: &[f64]| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
     let mean_height = mean(|e| e.mean_height);
+    let rest_segments = episodes.iter().map(|e| e.rest_segments).sum::<usize>();
     let returns: Vec<ReturnMetrics> = episodes.iter().filter_map(|e| e.ret).collect();
     let average = |f: fn(&ReturnMetrics) -> f64| returns.iter().map(f).sum::<f64>() / returns.len() as f64;
     let report = EvalReport {
@@ -462,6 +475,9 @@ pub fn evaluate(
         first_raise_mean: mean_of(&raises),
         first_raise_max: raises.iter().copied().reduce(f64::max),
         on_target: config.measures_target.then(|| mean(|e| e.on_target.unwrap_or(0.0))),
+        rest_segments,
+        touchdown_success: (config.rest_policy.is_some() && rest_segments > 0)
+            .then(|| episodes.iter().map(|e| e.touchdowns).sum::<usize>() as f64 / rest_segments as f64),
         falls: episodes.iter().filter(|e| e.fell).count(),
         episode_duration: mean(|e| e.duration),
         smooth_returns: returns.iter().filter(|r| r.smooth()).count(),
@@ -491,6 +507,7 @@ pub fn table(r: &EvalReport) -> String {
          | paw unloaded (< 5 N) after | mean {fm}, slowest {fx} |\n\
          | paw raised 3 cm after | mean {rm}, slowest {rx} |\n\
          | lifted foot within 3 cm of its target | {target} |\n\
+         | rests with a touchdown (paw > {TOUCHDOWN_FORCE} N for ≥ {TOUCHDOWN_TIME} s) | {touchdown} |\n\
          | falls | {falls} |\n\
          | episode duration | {d:.1} s |\n\
          | return to the stand | {ret} |",
@@ -520,10 +537,19 @@ pub fn table(r: &EvalReport) -> String {
         rm = opt(r.first_raise_mean),
         rx = opt(r.first_raise_max),
         target = r.on_target.map_or("no target".to_owned(), |x| format!("{:.1} % of states", 100.0 * x)),
+        touchdown = touchdown_cell(r),
         falls = r.falls,
         d = r.episode_duration,
         ret = return_cell(r),
     )
+}
+
+/// The touchdown row: the share of rests in which the paw took load, of how many.
+fn touchdown_cell(r: &EvalReport) -> String {
+    match r.touchdown_success {
+        Some(x) => format!("{:.1} % of {} rests", 100.0 * x, r.rest_segments),
+        None => "no rest phase".to_owned(),
+    }
 }
 
 /// The return row: how many returns were smooth, and the mean and worst figures.

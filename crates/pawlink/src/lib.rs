@@ -6,6 +6,7 @@
 pub mod backend;
 pub mod eval;
 pub mod perturb;
+pub mod touchdown;
 
 pub use backend::{BackendConfig, BackendError, Go1Config, Go1Level, Go1Model, RobotKind};
 
