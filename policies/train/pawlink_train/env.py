@@ -107,7 +107,6 @@ class Go1GestureEnv:
         self.cursor = 0
         self.next_push = np.full(n, np.inf)
         self.push_end = np.zeros(n)
-        self.push = np.zeros((n, 3))
         self.air_time = np.zeros(n)
         self.last_cop = np.zeros((n, 2))
         self.last_feet_xy = np.zeros((n, 4, 2))
@@ -129,15 +128,22 @@ class Go1GestureEnv:
         feet = np.stack([d.site_xpos[L.foot_sites] for d in self.datas])
         trunk_rot = np.stack([d.xmat[L.trunk].reshape(3, 3) for d in self.datas])
         return {
+            **self.split_sensors(s, qpos[:, 7:], qvel[:, 6:]),
+            "base_pos": qpos[:, :3],
+            "feet": feet,
+            "trunk_rot": trunk_rot,
+        }
+
+    def split_sensors(self, s: np.ndarray, q: np.ndarray, dq: np.ndarray) -> dict:
+        """What a policy may read, from stacked sensordata and joint positions and velocities."""
+        L = self.layout
+        return {
             "quat": s[:, L.quat : L.quat + 4],
             "gyro": s[:, L.gyro : L.gyro + 3],
             "acc": s[:, L.acc : L.acc + 3],
             "force": s[:, L.touch],
-            "q": qpos[:, 7:],
-            "dq": qvel[:, 6:],
-            "base_pos": qpos[:, :3],
-            "feet": feet,
-            "trunk_rot": trunk_rot,
+            "q": q,
+            "dq": dq,
         }
 
     def sensor_row(self, i: int) -> np.ndarray:
@@ -153,15 +159,8 @@ class Go1GestureEnv:
         rows_back = self.obs_latency
         slots = (self.cursor - rows_back) % self.sensor_history.shape[1]
         rows = self.sensor_history[np.arange(self.num_envs), slots]
-        L, ns = self.layout, self.nsensordata
-        return {
-            "quat": rows[:, L.quat : L.quat + 4],
-            "gyro": rows[:, L.gyro : L.gyro + 3],
-            "acc": rows[:, L.acc : L.acc + 3],
-            "force": rows[:, L.touch],
-            "q": rows[:, ns : ns + 12],
-            "dq": rows[:, ns + 12 :],
-        }
+        ns = self.nsensordata
+        return self.split_sensors(rows[:, :ns], rows[:, ns : ns + 12], rows[:, ns + 12 :])
 
     def observe(self, noise: bool = True) -> np.ndarray:
         """The policy's observation of every environment."""
@@ -245,10 +244,9 @@ class Go1GestureEnv:
         t = self.episode_step * self.cfg.control.control_period
         for i in np.nonzero(t >= self.next_push)[0]:
             force, heading = self.rng.uniform(*rz.push_force), self.rng.uniform(0.0, 2 * np.pi)
-            self.push[i] = [force * np.cos(heading), force * np.sin(heading), 0.0]
             self.push_end[i] = t[i] + rz.push_duration
             self.next_push[i] = t[i] + self.rng.uniform(*rz.push_interval)
-            self.datas[i].xfrc_applied[trunk, :3] = self.push[i]
+            self.datas[i].xfrc_applied[trunk, :3] = [force * np.cos(heading), force * np.sin(heading), 0.0]
         for i in np.nonzero((self.push_end > 0) & (t >= self.push_end))[0]:
             self.push_end[i] = 0.0
             self.datas[i].xfrc_applied[trunk, :3] = 0.0
