@@ -3,14 +3,19 @@
 //! `none` for a primitive that only composite gestures use. Composite gestures are built from
 //! the policies present:
 //!
-//! - **G4 waiting**: the paw-lift policy (G1) and the four-leg `stance` policy in turn,
-//!   0.75 s each (a lift–rest cycle of 1.5 s), active 8 s by default;
+//! - **G4 waiting**: the paw-lift policy (G1) and the `rest` policy in turn, 0.75 s each (a
+//!   lift–rest cycle of 1.5 s: the rest sets the paw down and lets it carry a light load),
+//!   active 8 s by default;
 //! - **G2 / G3 pointing**: the paw-lift policy for [`EXTENSION_LEAD_IN`] (mirrored for G3), then
 //!   the extension policy: the lift raises the paw with its learned three-leg balance and the
 //!   extension takes over from there (started from a four-leg stand, the extension policy lifts
 //!   and reaches at once and in 14 of 100 deployed 30 s episodes rolled over the diagonal);
 //! - **G5 waving**: the paw-lift policy (G1) and the extension policy (G2) in turn, 0.4 s each,
 //!   starting with the lift: the raised paw swings between held up and reaching forward.
+//!
+//! Where the `rest` policy is present, every gesture's return begins with it for
+//! [`SET_DOWN_TIME`] (mirrored for G3): the paw is set down under the learned balance before the
+//! joints blend to the stand, instead of the blend lowering it while the weight shifts open-loop.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -22,12 +27,15 @@ use crate::manifest::RobotSpec;
 use crate::player::{GesturePlayer, Program, Segment};
 use crate::policy::{Policy, PolicyError};
 
-/// Name of the four-leg stance primitive (stage 1 of the curriculum).
-pub const STANCE: &str = "stance";
+/// Name of the primitive that rests between two lifts of G4 (stage 4 of the curriculum: the paw
+/// set down and lightly loaded).
+pub const REST: &str = "rest";
 /// Lift and rest times of G4, s.
 pub const WAITING_SEGMENT: f64 = 0.75;
 /// Active time of G4 unless the caller asks otherwise, s.
 pub const WAITING_ACTIVE: f64 = 8.0;
+/// How long a gesture's return runs the `rest` policy before blending to the stand, s.
+pub const SET_DOWN_TIME: f64 = 0.75;
 /// Extend and hold times of G5, s.
 pub const WAVING_SEGMENT: f64 = 0.4;
 /// How long the pointing gestures (G2, G3) run the paw lift before the extension, s.
@@ -76,7 +84,7 @@ impl PolicyLibrary {
             .filter(|p| p.extension().is_some_and(|x| x == "json") && !p.to_string_lossy().ends_with(".parity.json"))
             .collect();
         paths.sort();
-        let mut lift_path = None;
+        let (mut lift_path, mut rest_path) = (None, None);
         for path in paths {
             let policy = Policy::load(&path, robot)?;
             warnings.extend(policy.warnings().iter().cloned());
@@ -90,13 +98,18 @@ impl PolicyLibrary {
                 Some(gesture) => {
                     programs.insert(gesture.name(), (gesture, Program::single(policy.clone())));
                 }
-                None if gesture_name == "none" => {}
+                None if gesture_name == "none" => {
+                    if name == REST {
+                        rest_path = Some(path.clone());
+                    }
+                }
                 None => warnings.push(format!("{}: gesture {gesture_name:?} is unknown", path.display())),
             }
             primitives.insert(name, policy);
         }
         let mut library = PolicyLibrary { primitives, programs, warnings };
         library.compose(robot, lift_path.as_deref());
+        library.attach_set_down(robot, rest_path.as_deref());
         Ok(library)
     }
 
@@ -105,9 +118,9 @@ impl PolicyLibrary {
     fn compose(&mut self, robot: &RobotSpec, lift_path: Option<&Path>) {
         let single = |g: Gesture| self.programs.get(g.name()).map(|(_, p)| p.segments[0].policy.clone());
         let (lift, extend, point_right) = (single(Gesture::G1), single(Gesture::G2), single(Gesture::G3));
-        let stance = self.primitives.get(STANCE).cloned();
-        if let (Some(lift), Some(stance)) = (&lift, &stance) {
-            let parts = vec![(lift.clone(), WAITING_SEGMENT), (stance.clone(), WAITING_SEGMENT)];
+        let rest = self.primitives.get(REST).cloned();
+        if let (Some(lift), Some(rest)) = (&lift, &rest) {
+            let parts = vec![(lift.clone(), WAITING_SEGMENT), (rest.clone(), WAITING_SEGMENT)];
             self.add_composite(Gesture::G4, parts, Some(WAITING_ACTIVE), false);
         }
         if let (Some(extend), Some(lift)) = (&extend, &lift) {
@@ -125,6 +138,40 @@ impl PolicyLibrary {
                 }
                 Err(e) => self.warnings.push(format!("G3: the mirrored paw lift cannot be loaded: {e}")),
             }
+        }
+    }
+
+    /// Begin every gesture's return with the rest policy at `rest_path` (loaded again mirrored
+    /// for the mirrored gestures), where it fits the gesture's policies.
+    fn attach_set_down(&mut self, robot: &RobotSpec, rest_path: Option<&Path>) {
+        let Some(rest) = self.primitives.get(REST).cloned() else { return };
+        let load_mirrored = || -> Result<Arc<Mutex<Policy>>, String> {
+            let path = rest_path.ok_or("its manifest's path is unknown")?;
+            let policy = Policy::load(path, robot).map_err(|e| e.to_string())?;
+            Ok(Arc::new(Mutex::new(policy.mirrored())))
+        };
+        let mut rest_mirrored = None;
+        for (gesture, program) in self.programs.values_mut() {
+            let policy = if policy_mirror(&program.segments[0].policy) {
+                match rest_mirrored.get_or_insert_with(load_mirrored) {
+                    Ok(policy) => policy.clone(),
+                    Err(e) => {
+                        self.warnings
+                            .push(format!("{gesture}: the mirrored rest cannot be loaded ({e}); the return blends"));
+                        continue;
+                    }
+                }
+            } else {
+                rest.clone()
+            };
+            let first = program.segments[0].policy.lock().unwrap_or_else(|e| e.into_inner());
+            if !compatible(&first, &policy.lock().unwrap_or_else(|e| e.into_inner())) {
+                drop(first);
+                self.warnings.push(format!("{gesture}: the rest differs in gains, period or pose; the return blends"));
+                continue;
+            }
+            drop(first);
+            program.set_down = Some(Segment { policy, seconds: SET_DOWN_TIME });
         }
     }
 
@@ -147,7 +194,7 @@ impl PolicyLibrary {
             return;
         }
         let segments = parts.into_iter().map(|(policy, seconds)| Segment { policy, seconds }).collect();
-        self.programs.insert(gesture.name(), (gesture, Program { segments, default_active }));
+        self.programs.insert(gesture.name(), (gesture, Program { segments, default_active, set_down: None }));
     }
 
     /// Warnings raised while loading (to be logged).

@@ -1,7 +1,7 @@
 //! Policies wrapped into a gesture: settle (blend from the pose the robot was in into the first
 //! policy's targets), active (the policies of the gesture's program in turn, cycling, with the
-//! learned balance always in the loop), return (blend from the last targets to the stand), each
-//! phase timed in robot time.
+//! learned balance always in the loop), return (the program's set-down policy, closed-loop, where
+//! it has one, then a blend from the last targets to the stand), each phase timed in robot time.
 
 use std::sync::{Arc, Mutex};
 
@@ -37,19 +37,23 @@ pub struct Segment {
     pub seconds: f64,
 }
 
-/// What a gesture runs in its active phase: its segments in turn, cycling.
+/// What a gesture runs in its active phase: its segments in turn, cycling; and how it begins
+/// its return.
 #[derive(Clone)]
 pub struct Program {
     /// The segments (at least one).
     pub segments: Vec<Segment>,
     /// Active time of this gesture when the caller gives none of its own, s.
     pub default_active: Option<f64>,
+    /// The policy that sets the paw down at the start of the return, closed-loop, and for how
+    /// long, before the blend to the stand; `None`: the blend alone.
+    pub set_down: Option<Segment>,
 }
 
 impl Program {
     /// A gesture performed by one policy.
     pub fn single(policy: Arc<Mutex<Policy>>) -> Self {
-        Program { segments: vec![Segment { policy, seconds: f64::INFINITY }], default_active: None }
+        Program { segments: vec![Segment { policy, seconds: f64::INFINITY }], default_active: None, set_down: None }
     }
 
     /// The segment running `t` seconds into the active phase.
@@ -123,6 +127,16 @@ impl GesturePlayer {
             phase: GesturePhase::Settling,
         }
     }
+
+    /// One period of `policy`, closed-loop through the shared action filter: its joint targets.
+    fn act(&mut self, policy: &Mutex<Policy>, sensors: &JointSensors) -> Result<[f64; NUM_JOINTS], String> {
+        let mut policy = policy.lock().unwrap_or_else(|e| e.into_inner());
+        if policy.manifest().name != self.name {
+            self.name.clone_from(&policy.manifest().name);
+            self.foot_target_body = robot_frame_target(policy.manifest());
+        }
+        policy.act(sensors, &mut self.filter)
+    }
 }
 
 impl GestureController for GesturePlayer {
@@ -148,22 +162,26 @@ impl GestureController for GesturePlayer {
         }
         let q = match self.return_t {
             Some(t0) => {
-                let s = (sensors.t - t0) / self.timing.ret.max(self.period);
-                if s + slack / self.timing.ret.max(self.period) > 1.0 + 1e-9 {
-                    return Ok(None);
-                }
                 self.phase = GesturePhase::Returning;
-                lerp(&self.last_q, &self.stand, smoothstep(s))
+                let set_down = self.program.set_down.as_ref().map(|s| (s.policy.clone(), s.seconds));
+                let set_down_time = set_down.as_ref().map_or(0.0, |(_, seconds)| *seconds);
+                match set_down {
+                    Some((policy, seconds)) if sensors.t - t0 + slack < seconds => {
+                        self.last_q = self.act(&policy, sensors)?;
+                        self.last_q
+                    }
+                    _ => {
+                        let s = (sensors.t - t0 - set_down_time) / self.timing.ret.max(self.period);
+                        if s + slack / self.timing.ret.max(self.period) > 1.0 + 1e-9 {
+                            return Ok(None);
+                        }
+                        lerp(&self.last_q, &self.stand, smoothstep(s))
+                    }
+                }
             }
             None => {
-                let segment = self.program.segment_at((elapsed - self.timing.settle).max(0.0));
-                let mut policy = segment.policy.lock().unwrap_or_else(|e| e.into_inner());
-                if policy.manifest().name != self.name {
-                    self.name.clone_from(&policy.manifest().name);
-                    self.foot_target_body = robot_frame_target(policy.manifest());
-                }
-                let target = policy.act(sensors, &mut self.filter)?;
-                drop(policy);
+                let policy = self.program.segment_at((elapsed - self.timing.settle).max(0.0)).policy.clone();
+                let target = self.act(&policy, sensors)?;
                 let q = if elapsed + slack < self.timing.settle {
                     self.phase = GesturePhase::Settling;
                     lerp(&self.start_q, &target, smoothstep(elapsed / self.timing.settle))

@@ -58,6 +58,8 @@ pub const CONTACT_FORCE: f64 = 5.0;
 pub const STAND_WINDOW: f64 = 0.3;
 /// The return is watched until this long after its blend ends, s (the stand settling).
 pub const AFTER_RETURN: f64 = 1.5;
+/// Longest a return may take before the episode is judged without the rest of it, s.
+const RETURN_LIMIT: f64 = 10.0;
 /// A smooth return keeps roll and pitch within this of the stand's, degrees.
 pub const RETURN_TILT_DEG: f64 = 3.0;
 /// A smooth return loads no foot above this multiple of its load in the stand.
@@ -99,7 +101,7 @@ pub struct EpisodeMetrics {
     /// Seconds from the command to the end of the active phase or the fall.
     pub duration: f64,
     /// The way back to the stand, from the end of the active phase to [`AFTER_RETURN`] after
-    /// the blend (none after a fall).
+    /// the gesture handed the robot back (none after a fall).
     pub ret: Option<ReturnMetrics>,
 }
 
@@ -391,7 +393,10 @@ fn run_episode(
     (m.rest_segments, m.touchdowns) = (rests.segments, rests.touchdowns);
     if !m.fell {
         let mut worst = ReturnMetrics::default();
-        let end = robot.time() + timing.ret + AFTER_RETURN;
+        // Through the return (a set-down, then the blend), however long the program's is, and
+        // AFTER_RETURN of stand after it.
+        let mut end = robot.time() + RETURN_LIMIT;
+        let mut returned = false;
         while robot.time() < end {
             robot.step();
             step += 1;
@@ -399,6 +404,10 @@ fn run_episode(
             if s.fault.is_some() {
                 m.fell = true;
                 break;
+            }
+            if !returned && s.gesture.is_none() {
+                returned = true;
+                end = s.t + AFTER_RETURN;
             }
             worst = worst.max(stand.judge(&s));
             if let Some(points) = trace.as_deref_mut()

@@ -719,7 +719,7 @@ fn eval(gesture: &str, options: EvalOptions, dir: Option<std::path::PathBuf>) ->
     } else {
         pawlink_robot::Leg::FrontLeft
     } as usize;
-    let rest_policy = (gesture == pawlink_robot::Gesture::G4).then(|| pawlink_policies::library::STANCE.to_owned());
+    let rest_policy = (gesture == pawlink_robot::Gesture::G4).then(|| pawlink_policies::library::REST.to_owned());
     let config = pawlink::eval::EvalConfig {
         gesture,
         episodes,

@@ -68,8 +68,9 @@ fn g1_lifts_the_paw_within_1_5_s_holds_it_and_returns_to_a_four_leg_stand() {
     // The return begins on the last control period of the active window.
     assert_eq!(phases[..2], [Some(GesturePhase::Settling), Some(GesturePhase::Active)]);
     assert!(phases.len() == 2 || phases[2..] == [Some(GesturePhase::Returning)], "{phases:?}");
-    // Return, then the stand.
-    run_for(&mut robot, timing.ret + 1.0, |s| assert!(s.fault.is_none(), "{:?}", s.fault));
+    // Return (the set-down, then the blend), then the stand.
+    let set_down = pawlink_policies::library::SET_DOWN_TIME;
+    run_for(&mut robot, set_down + timing.ret + 1.0, |s| assert!(s.fault.is_none(), "{:?}", s.fault));
     let s = robot.snapshot();
     assert!(s.gesture.is_none(), "the gesture ended");
     assert_eq!(s.activity, Activity::Holding);
@@ -90,14 +91,16 @@ fn stop_during_the_gesture_returns_at_once_and_safely() {
     run_for(&mut robot, 0.1, |s| returning |= s.gesture.as_ref().is_some_and(|g| g.phase == GesturePhase::Returning));
     assert!(returning, "STOP started the return");
     let mut ended = None;
-    run_for(&mut robot, 2.5, |s| {
+    run_for(&mut robot, 3.5, |s| {
         assert!(s.fault.is_none(), "{:?}", s.fault);
         if ended.is_none() && s.gesture.is_none() && s.activity == Activity::Holding {
             ended = Some(s.t - stopped);
         }
     });
     let ended = ended.expect("the robot is back in the stand");
-    assert!(ended < 2.0, "back in the stand {ended:.2} s after STOP");
+    // The set-down, the blend, and the stand controller's hand-back, with 0.25 s to spare.
+    let limit = pawlink_policies::library::SET_DOWN_TIME + timing.ret + pawlink_robot::behaviour::TAKE_OVER_TIME + 0.25;
+    assert!(ended < limit, "back in the stand {ended:.2} s after STOP");
     assert!(robot.snapshot().foot_force.iter().all(|&f| f > 10.0));
 }
 
@@ -224,6 +227,78 @@ fn pointing_begins_with_the_paw_lift_and_waving_alternates_lift_and_reach() {
     assert_eq!(program(Gesture::G3), [("g1_mirror".to_owned(), lead), ("g3".to_owned(), f64::INFINITY)]);
     let waving = pawlink_policies::library::WAVING_SEGMENT;
     assert_eq!(program(Gesture::G5), [("g1".to_owned(), waving), ("g2".to_owned(), waving)]);
+}
+
+#[test]
+fn every_return_begins_with_the_rest_policy_setting_the_paw_down() {
+    let library = PolicyLibrary::load_dir(
+        &pawlink_policies::library::shipped_models_dir(),
+        &RobotSpec::go1(Some(pawlink_sim::GO1_MJCF)),
+    )
+    .unwrap();
+    for gesture in Gesture::ALL {
+        let set_down = library.program(gesture).unwrap().set_down.as_ref().expect("a set-down");
+        let name = set_down.policy.lock().unwrap().manifest().name.clone();
+        let expected = if gesture == Gesture::G3 { "rest_mirror" } else { "rest" };
+        assert_eq!(
+            (name.as_str(), set_down.seconds),
+            (expected, pawlink_policies::library::SET_DOWN_TIME),
+            "{gesture}"
+        );
+    }
+}
+
+#[test]
+fn g1_returns_by_setting_the_paw_down_under_balance_then_blending_to_the_stand() {
+    let timing = GestureTiming { settle: 0.5, active: Some(3.0), ret: 1.0 };
+    let mut robot = standing_robot(timing);
+    robot.apply(RobotCommand::Gesture(Gesture::G1));
+    run_for(&mut robot, timing.settle + 3.0, |_| {});
+    assert!(lifted(&robot.snapshot()), "the paw is up when the return begins");
+    let mut returning = Vec::new();
+    run_for(&mut robot, pawlink_policies::library::SET_DOWN_TIME + timing.ret + 1.0, |s| {
+        assert!(s.fault.is_none(), "{:?}", s.fault);
+        if let Some(g) = s.gesture.as_ref().filter(|g| g.phase == GesturePhase::Returning) {
+            returning.push((g.policy.clone(), s.foot_force[FL]));
+        }
+    });
+    let set_down: Vec<f64> = returning.iter().take_while(|(p, _)| p == "rest").map(|(_, f)| *f).collect();
+    let set_down_steps = (pawlink_policies::library::SET_DOWN_TIME / pawlink_robot::mjcf::TIMESTEP).round() as usize;
+    assert!(set_down.len() + 10 >= set_down_steps, "the rest policy ran first: {} steps", set_down.len());
+    // The last third of the set-down: the paw down and loaded (a light paw's contact drops for a
+    // physics step now and then, as the policy's targets change).
+    let tail = &set_down[set_down.len() * 2 / 3..];
+    let loaded = tail.iter().filter(|&&f| f > 10.0).count();
+    assert!(loaded * 10 >= tail.len() * 9, "the paw is down and loaded before the blend: {tail:?}");
+    let s = robot.snapshot();
+    assert!(s.gesture.is_none() && s.activity == Activity::Holding, "back in the stand");
+    assert!(s.foot_force.iter().all(|&f| f > 10.0), "four feet loaded: {:?}", s.foot_force);
+}
+
+#[test]
+fn g4_sets_the_paw_down_and_loads_it_in_every_rest() {
+    let timing = GestureTiming { settle: 0.5, active: Some(6.0), ret: 1.0 };
+    let mut robot = standing_robot(timing);
+    robot.apply(RobotCommand::Gesture(Gesture::G4));
+    let mut rests: Vec<Vec<f64>> = Vec::new();
+    let mut resting = false;
+    run_for(&mut robot, timing.settle + 6.0, |s| {
+        assert!(s.fault.is_none(), "{:?}", s.fault);
+        let now = s.gesture.as_ref().is_some_and(|g| g.phase == GesturePhase::Active && g.policy == "rest");
+        if now && !resting {
+            rests.push(Vec::new());
+        }
+        if now {
+            rests.last_mut().unwrap().push(s.foot_force[FL]);
+        }
+        resting = now;
+    });
+    assert!(rests.len() >= 3, "{} rests", rests.len());
+    let steps = (0.3 / pawlink_robot::mjcf::TIMESTEP).round() as usize;
+    for (i, forces) in rests.iter().enumerate().take(rests.len() - 1) {
+        let longest = forces.split(|&f| f <= 10.0).map(<[f64]>::len).max().unwrap_or(0);
+        assert!(longest >= steps, "rest {i}: the paw carried > 10 N for {longest} steps at most");
+    }
 }
 
 #[test]

@@ -132,6 +132,13 @@ class RewardConstants:
     #: r_extend (stage 3): forward offset of the foot from its nominal stance xy (m), k_p (1/m²).
     extend_offset_x: float = 0.12
     k_p: float = 200.0
+    #: r_touchdown (rest stage): the band of φ_FL a resting paw should carry (with the Go1's
+    #: ≈ 125 N weight, 12–28 N: a touchdown the eval counts, > 10 N, and still light enough to
+    #: lift again at once) and its sharpness k_t.
+    touchdown_band: tuple[float, float] = (0.10, 0.22)
+    k_t: float = 30.0
+    #: r_touchdown: sharpness of the paw's sole height above the floor (1/m).
+    k_z: float = 30.0
     #: Target height: sharpness (1/m²).
     k_height: float = 2500.0
     #: Stability gate: orientation (|g_xy|², gravity projected in the body) and CoP speed scales.
@@ -221,6 +228,12 @@ def wide_randomisation(control_period: float = 0.02) -> RandomisationConfig:
     )
 
 
+#: Offsets (rad) added to the FL thigh and calf of the stand for a raised-paw start: the paw
+#: 7–12 cm up, where the paw lift holds it (RESULTS.md: 8.8 cm).
+RAISED_PAW_THIGH = (0.1, 0.3)
+RAISED_PAW_CALF = (-0.7, -0.4)
+
+
 @dataclass(frozen=True)
 class StageConfig:
     """One curriculum stage: its reward weights, target height and PPO discount."""
@@ -233,6 +246,11 @@ class StageConfig:
     entropy_coef: float
     #: Fixed budget of environment steps for the shipped policy.
     budget_steps: int
+    #: The stage whose final policy this one starts from (None: the stage before).
+    init_stage: int | None = None
+    #: Fraction of episodes that start with the FL paw raised, as a lift leaves it
+    #: (`RAISED_PAW_THIGH`, `RAISED_PAW_CALF` added to the FL joints of the stand).
+    raised_start: float = 0.0
 
 
 STAGES: dict[int, StageConfig] = {
@@ -278,6 +296,17 @@ STAGES: dict[int, StageConfig] = {
         gamma=0.995,
         entropy_coef=0.015,
         budget_steps=3_200_000,
+    ),
+    4: StageConfig(
+        name="stage4_rest",
+        description="the rest between lifts (G4): FL set down and lightly loaded, from a raised paw or the stand",
+        weights={"distribute": 0.5, "cop": 0.5, "touchdown": 3.0, "height": 1.0},
+        target_height=0.27,
+        gamma=0.998,
+        entropy_coef=0.01,
+        budget_steps=480_000,
+        init_stage=1,
+        raised_start=0.5,
     ),
 }
 

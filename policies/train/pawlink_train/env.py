@@ -18,6 +18,8 @@ from .config import (
     LEGS,
     LIFT_LEG,
     MJCF_PATH,
+    RAISED_PAW_CALF,
+    RAISED_PAW_THIGH,
     SUPPORT_LEGS,
     TORQUE_LIMITS,
     EnvConfig,
@@ -197,6 +199,9 @@ class Go1GestureEnv:
             yaw = self.rng.uniform(-np.pi, np.pi)
         else:
             roll = pitch = yaw = 0.0
+        if self.stage.raised_start > 0.0 and self.rng.random() < self.stage.raised_start:
+            q[3 * LIFT_LEG + 1] += self.rng.uniform(*RAISED_PAW_THIGH)
+            q[3 * LIFT_LEG + 2] += self.rng.uniform(*RAISED_PAW_CALF)
         quat = np.zeros(4)
         mujoco.mju_euler2Quat(quat, np.array([roll, pitch, yaw]), "xyz")
         d.qpos[:3] = [0.0, 0.0, 0.4]
@@ -333,6 +338,7 @@ class Go1GestureEnv:
             "air_time": lambda: R.r_air_time(self.air_time, k.t_air, k.dt_air),
             "clearance_extend": lambda: R.r_clearance_extend(foot_height, k.z_extend, k.k_h),
             "extend": lambda: R.r_extend(fl_body, (FL_NOMINAL_XY[0] + k.extend_offset_x, FL_NOMINAL_XY[1]), k.k_p),
+            "touchdown": lambda: R.r_touchdown(force, foot_height, k.touchdown_band, k.k_t, k.k_z),
             "height": lambda: R.r_height(h, self.stage.target_height, k.k_height),
         }
         gate = R.stability_gate(grav, cop_speed, k.gate_tilt, k.gate_cop_speed)
@@ -351,8 +357,10 @@ class Go1GestureEnv:
         values["gate"] = gate
         values["penalties"] = penalties
         roll_pitch = np.stack([np.arctan2(-grav[:, 1], -grav[:, 2]), np.arcsin(np.clip(grav[:, 0], -1, 1))], axis=1)
+        # The rest stage succeeds with the paw down and loaded, the others with it unloaded.
+        paw_as_asked = force[:, LIFT_LEG] > 10.0 if "touchdown" in w else force[:, LIFT_LEG] < 5.0
         success = (
-            (force[:, LIFT_LEG] < 5.0)
+            paw_as_asked
             & (force[:, list(SUPPORT_LEGS)] > 10.0).all(axis=1)
             & (h > 0.20)
             & (h < 0.36)

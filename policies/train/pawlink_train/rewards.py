@@ -75,6 +75,16 @@ def r_unload(forces: np.ndarray, phi_target: float, k_u: float) -> np.ndarray:
     return np.exp(-k_u * relu(front_left_fraction(forces) - phi_target))
 
 
+def r_touchdown(forces: np.ndarray, foot_height: np.ndarray, band: tuple[float, float], k_t: float,
+                k_z: float) -> np.ndarray:
+    """exp(−k_t ([φ_lo − φ_FL]+ + [φ_FL − φ_hi]+) − k_z [z]+): the FL paw down (sole height z)
+    and carrying a light share of the weight, the rest between two lifts. The height term gives
+    a hovering paw a gradient towards the floor (the load term is flat until it touches)."""
+    phi = front_left_fraction(forces)
+    lo, hi = band
+    return np.exp(-k_t * (relu(lo - phi) + relu(phi - hi)) - k_z * relu(foot_height))
+
+
 def r_support(forces: np.ndarray, f_min: float, k_s: float) -> np.ndarray:
     """Π over support feet of σ(k_s (F_z,i − F_min)): every support foot carries load."""
     return np.prod(sigmoid(k_s * (forces[:, SUPPORT_LEGS] - f_min)), axis=1)

@@ -4,7 +4,8 @@
 
 Each stage runs for a fixed budget of environment steps, writes `log.csv` and a learning-curve
 PNG, and checkpoints every few iterations to `<run-dir>/stage<k>/checkpoint.pt`; running the
-same command again resumes where it stopped. Stage k > 1 starts from stage k − 1's final policy.
+same command again resumes where it stopped. Stage k > 1 starts from stage k − 1's final policy
+(stage 4, the rest between lifts, from stage 1's: `StageConfig.init_stage`).
 `--control-period 0.05` trains policies that run at 20 Hz (`config.at_control_period`);
 `--randomisation wide` randomises what the real dog differs in (`config.wide_randomisation`).
 """
@@ -197,7 +198,8 @@ def train_stage(stage_id: int, run_dir: Path, seed: int, budget_steps: int | Non
 def main(argv=None) -> int:
     """Command line."""
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--stage", default="all", help="1, 2, 3, or all (1 → 2 → 3); `2` needs stage 1's result unless --init-from")
+    p.add_argument("--stage", default="all", help="1, 2, 3, 4 (the rest, from stage 1), or all (1 → 2 → 3); `k` needs the stage "
+                   "it starts from unless --init-from")
     p.add_argument("--until", type=int, default=3, help="with --stage all: the last stage to train")
     p.add_argument("--run-dir", type=Path, required=True)
     p.add_argument("--seed", type=int, default=1)
@@ -223,9 +225,10 @@ def main(argv=None) -> int:
     stages = list(range(1, a.until + 1)) if a.stage == "all" else [int(a.stage)]
     previous = a.init_from
     if previous is None and stages[0] > 1 and not a.from_scratch:
-        candidate = a.run_dir / f"stage{stages[0] - 1}" / "final.pt"
+        init_stage = STAGES[stages[0]].init_stage or stages[0] - 1
+        candidate = a.run_dir / f"stage{init_stage}" / "final.pt"
         if not candidate.exists():
-            p.error(f"stage {stages[0]} starts from stage {stages[0] - 1}'s policy: {candidate} is missing")
+            p.error(f"stage {stages[0]} starts from stage {init_stage}'s policy: {candidate} is missing")
         previous = candidate
     for s in stages:
         previous = train_stage(s, a.run_dir, a.seed, a.budget_steps, a.num_envs, previous, ppo=ppo, env_cfg=env_cfg)

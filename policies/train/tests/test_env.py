@@ -36,3 +36,28 @@ def test_a_fall_terminates_and_resets():
     _, reward, terminated, _, _ = env.step(np.zeros((1, 12)))
     assert terminated[0] and reward[0] < -5
     assert env.episode_step[0] == 0, "the environment was reset"
+
+
+def test_the_rest_stage_starts_some_episodes_with_the_paw_raised():
+    from pawlink_train.config import FOOT_RADIUS, LIFT_LEG
+
+    env = Go1GestureEnv(16, STAGES[4], seed=0, randomise=False)
+    heights = np.array([d.site_xpos[env.layout.foot_sites[LIFT_LEG], 2] for d in env.datas]) - FOOT_RADIUS
+    raised = heights > 0.05
+    # 16 episodes at raised_start 0.5: both kinds of start, the raised paws 7–12 cm up.
+    assert 3 <= raised.sum() <= 13, heights
+    assert (heights[raised] < 0.13).all() and (heights[~raised] < 0.01).all(), heights
+    # The other stages start from the stand only.
+    env = Go1GestureEnv(16, STAGES[1], seed=0, randomise=False)
+    heights = np.array([d.site_xpos[env.layout.foot_sites[LIFT_LEG], 2] for d in env.datas]) - FOOT_RADIUS
+    assert (heights < 0.01).all(), heights
+
+
+def test_the_rest_stage_counts_a_loaded_paw_as_success():
+    from pawlink_train.config import LIFT_LEG
+
+    env = Go1GestureEnv(16, STAGES[4], seed=0, randomise=False)
+    raised = np.array([d.site_xpos[env.layout.foot_sites[LIFT_LEG], 2] for d in env.datas]) > 0.07
+    _, _, _, _, info = env.step(np.zeros((16, 12)))
+    assert (info.foot_force[~raised, LIFT_LEG] > 10.0).all(), info.foot_force
+    assert (info.success == ~raised).all(), (info.success, raised)

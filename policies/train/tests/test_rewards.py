@@ -94,3 +94,16 @@ def test_regularisers():
     assert R.p_slip(speed, forces(20, 0, 20, 20))[0] == pytest.approx(0.01 + 0.04)
     assert R.p_action_rate(np.ones((1, 12)), np.zeros((1, 12)))[0] == 12.0
     assert R.p_ang_vel(np.array([[1.0, 2.0, 0.0]]))[0] == 5.0
+
+
+def test_touchdown_rewards_a_paw_that_is_down_and_lightly_loaded():
+    band, down = (0.10, 0.22), np.zeros(1)
+    # φ_FL = 15 / 120 = 0.125: inside the band.
+    assert R.r_touchdown(forces(35, 15, 35, 35), down, band, 30.0, 30.0)[0] == pytest.approx(1.0)
+    # A paw carrying a quarter of the weight is 0.03 over it.
+    assert R.r_touchdown(forces(25, 25, 25, 25), down, band, 30.0, 30.0)[0] == pytest.approx(math.exp(-0.9))
+    # An unloaded paw is 0.10 short of the band, and a hovering one (the old stance's, 1.5 cm
+    # up) loses more: the reward leads it down before it touches.
+    unloaded = forces(40, 0, 40, 40)
+    assert R.r_touchdown(unloaded, down, band, 30.0, 30.0)[0] == pytest.approx(math.exp(-3.0))
+    assert R.r_touchdown(unloaded, np.array([0.015]), band, 30.0, 30.0)[0] == pytest.approx(math.exp(-3.45))
