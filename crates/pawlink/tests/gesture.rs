@@ -9,12 +9,16 @@ use pawlink_sim::{PhysicsParams, SimulatedGo1};
 
 const FL: usize = Leg::FrontLeft as usize;
 
-fn standing_robot(timing: GestureTiming) -> SimulatedGo1 {
-    let library = PolicyLibrary::load_dir(
+fn shipped_library() -> PolicyLibrary {
+    PolicyLibrary::load_dir(
         &pawlink_policies::library::shipped_models_dir(),
         &RobotSpec::go1(Some(pawlink_sim::GO1_MJCF)),
     )
-    .expect("the shipped policies load");
+    .expect("the shipped policies load")
+}
+
+fn standing_robot(timing: GestureTiming) -> SimulatedGo1 {
+    let library = shipped_library();
     assert!(pawlink_robot::GestureLibrary::available(&library).contains(&Gesture::G1));
     let mut robot = SimulatedGo1::new(PhysicsParams::default()).unwrap().with_gestures(Arc::new(library), timing);
     robot.place_standing(0.31, &pawlink_robot::poses::stand_pose());
@@ -207,11 +211,7 @@ fn a_gesture_that_cannot_start_is_a_fault_and_the_motors_stay_damped() {
 
 #[test]
 fn pointing_begins_with_the_paw_lift_and_waving_alternates_lift_and_reach() {
-    let library = PolicyLibrary::load_dir(
-        &pawlink_policies::library::shipped_models_dir(),
-        &RobotSpec::go1(Some(pawlink_sim::GO1_MJCF)),
-    )
-    .unwrap();
+    let library = shipped_library();
     assert_eq!(pawlink_robot::GestureLibrary::available(&library), Gesture::ALL.to_vec());
     let program = |g: Gesture| {
         library
@@ -231,11 +231,7 @@ fn pointing_begins_with_the_paw_lift_and_waving_alternates_lift_and_reach() {
 
 #[test]
 fn every_return_begins_with_the_rest_policy_setting_the_paw_down() {
-    let library = PolicyLibrary::load_dir(
-        &pawlink_policies::library::shipped_models_dir(),
-        &RobotSpec::go1(Some(pawlink_sim::GO1_MJCF)),
-    )
-    .unwrap();
+    let library = shipped_library();
     for gesture in Gesture::ALL {
         let set_down = library.program(gesture).unwrap().set_down.as_ref().expect("a set-down");
         let name = set_down.policy.lock().unwrap().manifest().name.clone();
