@@ -57,6 +57,12 @@ fn policy_mirror(policy: &Arc<Mutex<Policy>>) -> bool {
     policy.lock().unwrap_or_else(|e| e.into_inner()).manifest().mirror
 }
 
+/// The policy of the manifest at `path`, run on the robot's mirror image (a right-leg gesture
+/// from a left-leg policy).
+fn load_mirrored(path: &Path, robot: &RobotSpec) -> Result<Arc<Mutex<Policy>>, PolicyError> {
+    Ok(Arc::new(Mutex::new(Policy::load(path, robot)?.mirrored())))
+}
+
 /// Whether two policies can share one action filter (one program).
 fn compatible(a: &Policy, b: &Policy) -> bool {
     let (a, b) = (a.manifest(), b.manifest());
@@ -130,9 +136,8 @@ impl PolicyLibrary {
             self.add_composite(Gesture::G2, parts, None, true);
         }
         if let (Some(point_right), Some(path)) = (point_right, lift_path) {
-            match Policy::load(path, robot) {
-                Ok(lift) => {
-                    let lift_right = Arc::new(Mutex::new(lift.mirrored()));
+            match load_mirrored(path, robot) {
+                Ok(lift_right) => {
                     let parts = vec![(lift_right, EXTENSION_LEAD_IN), (point_right, f64::INFINITY)];
                     self.add_composite(Gesture::G3, parts, None, true);
                 }
@@ -145,15 +150,14 @@ impl PolicyLibrary {
     /// for the mirrored gestures), where it fits the gesture's policies.
     fn attach_set_down(&mut self, robot: &RobotSpec, rest_path: Option<&Path>) {
         let Some(rest) = self.primitives.get(REST).cloned() else { return };
-        let load_mirrored = || -> Result<Arc<Mutex<Policy>>, String> {
-            let path = rest_path.ok_or("its manifest's path is unknown")?;
-            let policy = Policy::load(path, robot).map_err(|e| e.to_string())?;
-            Ok(Arc::new(Mutex::new(policy.mirrored())))
+        let load_rest_mirrored = || match rest_path {
+            Some(path) => load_mirrored(path, robot).map_err(|e| e.to_string()),
+            None => Err("its manifest's path is unknown".to_owned()),
         };
         let mut rest_mirrored = None;
         for (gesture, program) in self.programs.values_mut() {
             let policy = if policy_mirror(&program.segments[0].policy) {
-                match rest_mirrored.get_or_insert_with(load_mirrored) {
+                match rest_mirrored.get_or_insert_with(load_rest_mirrored) {
                     Ok(policy) => policy.clone(),
                     Err(e) => {
                         self.warnings
@@ -164,13 +168,14 @@ impl PolicyLibrary {
             } else {
                 rest.clone()
             };
-            let first = program.segments[0].policy.lock().unwrap_or_else(|e| e.into_inner());
-            if !compatible(&first, &policy.lock().unwrap_or_else(|e| e.into_inner())) {
-                drop(first);
+            let fits = compatible(
+                &program.segments[0].policy.lock().unwrap_or_else(|e| e.into_inner()),
+                &policy.lock().unwrap_or_else(|e| e.into_inner()),
+            );
+            if !fits {
                 self.warnings.push(format!("{gesture}: the rest differs in gains, period or pose; the return blends"));
                 continue;
             }
-            drop(first);
             program.set_down = Some(Segment { policy, seconds: SET_DOWN_TIME });
         }
     }
