@@ -132,15 +132,16 @@ pub fn seeds(root: &Path, args: &[String]) -> Result<(), String> {
             "10",
         )?;
         rows.push(format!(
-            "| {k} | {:.1} % / {:.3} m / {:.3} m |",
+            "| {k} | {:.1} % / {} / {:.3} m / {:.3} m |",
             100.0 * number(&report, "lift_success"),
+            report["falls"],
             number(&report, "height_error"),
             number(&report, "paw_height")
         ));
     }
     let plot = ["--runs", "policies/runs/seeds", "--stage", "2", "--png", "policies/results/seeds.png"];
     module(root, "seeds", &plot.map(str::to_owned))?;
-    println!("\n| seed | deployed: lift success / height error / paw height (20 × 10 s) |\n|---|---|");
+    println!("\n| seed | deployed: lift success / falls / height error / paw height (20 × 10 s) |\n|---|---|");
     for row in rows {
         println!("{row}");
     }
