@@ -228,6 +228,19 @@ def wide_randomisation(control_period: float = 0.02) -> RandomisationConfig:
     )
 
 
+def late_randomisation(control_period: float = 0.02) -> RandomisationConfig:
+    """The wide profile with the loop's delays drawn from the upper half of their ranges:
+    action latency 1–2 control periods, sensors 10–40 ms old. A short fine-tune under it
+    teaches the slow corner of the wide profile, where the shipped policies still fell under
+    `pawlink eval --perturb` (RESULTS.md, "The slow corner")."""
+    wide = wide_randomisation(control_period)
+    return replace(
+        wide,
+        latency_steps=(wide.latency_steps[1] // 2, wide.latency_steps[1]),
+        obs_latency_steps=(wide.obs_latency_steps[1] // 4, wide.obs_latency_steps[1]),
+    )
+
+
 #: Offsets (rad) added to the FL thigh and calf of the stand for a raised-paw start: the paw
 #: 7–12 cm up, where the paw lift holds it (RESULTS.md: 8.8 cm).
 RAISED_PAW_THIGH = (0.1, 0.3)

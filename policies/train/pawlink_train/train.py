@@ -7,7 +7,9 @@ PNG, and checkpoints every few iterations to `<run-dir>/stage<k>/checkpoint.pt`;
 same command again resumes where it stopped. Stage k > 1 starts from stage k − 1's final policy
 (stage 4, the rest between lifts, from stage 1's: `StageConfig.init_stage`).
 `--control-period 0.05` trains policies that run at 20 Hz (`config.at_control_period`);
-`--randomisation wide` randomises what the real dog differs in (`config.wide_randomisation`).
+`--randomisation wide` randomises what the real dog differs in (`config.wide_randomisation`);
+`--randomisation late` the same with the loop's delays from the upper half of their ranges
+(`config.late_randomisation`, for a short fine-tune).
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ from .config import (
     PpoConfig,
     as_dict,
     at_control_period,
+    late_randomisation,
     per_step_discount,
     wide_randomisation,
 )
@@ -212,12 +215,15 @@ def main(argv=None) -> int:
     p.add_argument("--threads", type=int, default=1, help="torch threads (1 is fastest on a small machine)")
     p.add_argument("--control-period", type=float, default=NOMINAL_CONTROL_PERIOD,
                    help="policy period, s (0.02: 50 Hz, 0.05: 20 Hz); a multiple of the 2 ms physics step")
-    p.add_argument("--randomisation", choices=("default", "wide"), default="default",
-                   help="wide: also what the real dog differs in (config.wide_randomisation)")
+    p.add_argument("--randomisation", choices=("default", "wide", "late"), default="default",
+                   help="wide: also what the real dog differs in (config.wide_randomisation); late: wide with "
+                   "the loop's delays from the upper half of their ranges (config.late_randomisation)")
     a = p.parse_args(argv)
     env_cfg = at_control_period(a.control_period)
     if a.randomisation == "wide":
         env_cfg = replace(env_cfg, randomisation=wide_randomisation(a.control_period))
+    elif a.randomisation == "late":
+        env_cfg = replace(env_cfg, randomisation=late_randomisation(a.control_period))
     torch.set_num_threads(a.threads)
     ppo = PpoConfig(num_envs=a.num_envs)
     if a.steps_per_env:

@@ -4,7 +4,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from pawlink_train.config import STAGES, EnvConfig, wide_randomisation
+from pawlink_train.config import STAGES, EnvConfig, late_randomisation, wide_randomisation
 from pawlink_train.env import Go1GestureEnv
 
 WIDE = replace(EnvConfig(), randomisation=wide_randomisation())
@@ -59,3 +59,13 @@ def test_wide_physics_are_drawn_within_their_ranges():
         assert rz.contact_timeconst[0] <= m.geom_solref[env.layout.floor, 0] <= rz.contact_timeconst[1]
     assert env.obs_latency.max() <= 20 and env.latency.max() <= 20
     assert len({round(float(m.dof_frictionloss[6]), 6) for m in env.models}) > 1, "drawn per environment"
+
+
+def test_the_late_profile_draws_only_the_slow_half_of_the_wide_delays():
+    late = replace(EnvConfig(), randomisation=late_randomisation())
+    env = Go1GestureEnv(16, STAGES[1], late, seed=4)
+    wide = WIDE.randomisation
+    assert 10 <= env.latency.min() and env.latency.max() <= wide.latency_steps[1], "1-2 control periods"
+    assert 5 <= env.obs_latency.min() and env.obs_latency.max() <= wide.obs_latency_steps[1], "10-40 ms"
+    assert replace(late.randomisation, latency_steps=wide.latency_steps,
+                   obs_latency_steps=wide.obs_latency_steps) == wide, "the rest as wide"
