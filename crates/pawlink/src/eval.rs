@@ -218,6 +218,8 @@ pub struct EvalReport {
     pub touchdown_success: Option<f64>,
     /// Episodes that fell.
     pub falls: usize,
+    /// Which: their numbers, from 0 (`pawlink eval --trace FILE --trace-episode K` replays one).
+    pub fallen_episodes: Vec<usize>,
     /// Mean episode duration, s.
     pub episode_duration: f64,
     /// Episodes whose return was smooth ([`ReturnMetrics::smooth`]), of those that returned.
@@ -258,10 +260,17 @@ pub fn episode(library: Arc<dyn GestureLibrary>, config: &EvalConfig, rng_seed: 
     run_episode(library, config, rng_seed, None)
 }
 
-/// Run one episode and record its states (through the return and [`AFTER_RETURN`] of stand after it).
-pub fn trace(library: Arc<dyn GestureLibrary>, config: &EvalConfig) -> Result<Vec<TracePoint>, String> {
+/// The seed of episode `index` of an evaluation seeded `seed`: an episode is replayed alone
+/// with the same stand and perturbation it had among all.
+pub fn episode_seed(seed: u64, index: usize) -> u64 {
+    seed.wrapping_mul(1_000_003).wrapping_add(index as u64)
+}
+
+/// Run episode `index` and record its states (through the return and [`AFTER_RETURN`] of
+/// stand after it).
+pub fn trace(library: Arc<dyn GestureLibrary>, config: &EvalConfig, index: usize) -> Result<Vec<TracePoint>, String> {
     let mut points = Vec::new();
-    run_episode(library, config, config.seed.wrapping_mul(1_000_003), Some(&mut points))?;
+    run_episode(library, config, episode_seed(config.seed, index), Some(&mut points))?;
     Ok(points)
 }
 
@@ -450,8 +459,7 @@ pub fn evaluate(
     }
     let mut episodes = Vec::with_capacity(config.episodes);
     for i in 0..config.episodes {
-        let seed = config.seed.wrapping_mul(1_000_003).wrapping_add(i as u64);
-        episodes.push(episode(library.clone(), config, seed)?);
+        episodes.push(episode(library.clone(), config, episode_seed(config.seed, i))?);
     }
     let n = episodes.len() as f64;
     let mean = |f: fn(&EpisodeMetrics) -> f64| episodes.iter().map(f).sum::<f64>() / n;
@@ -488,6 +496,7 @@ pub fn evaluate(
         touchdown_success: (config.rest_policy.is_some() && rest_segments > 0)
             .then(|| episodes.iter().map(|e| e.touchdowns).sum::<usize>() as f64 / rest_segments as f64),
         falls: episodes.iter().filter(|e| e.fell).count(),
+        fallen_episodes: episodes.iter().enumerate().filter(|(_, e)| e.fell).map(|(i, _)| i).collect(),
         episode_duration: mean(|e| e.duration),
         smooth_returns: returns.iter().filter(|r| r.smooth()).count(),
         returns: returns.len(),
@@ -547,10 +556,20 @@ pub fn table(r: &EvalReport) -> String {
         rx = opt(r.first_raise_max),
         target = r.on_target.map_or("no target".to_owned(), |x| format!("{:.1} % of states", 100.0 * x)),
         touchdown = touchdown_cell(r),
-        falls = r.falls,
+        falls = falls_cell(r),
         d = r.episode_duration,
         ret = return_cell(r),
     )
+}
+
+/// The falls row: how many, and which episodes.
+fn falls_cell(r: &EvalReport) -> String {
+    if r.fallen_episodes.is_empty() {
+        return r.falls.to_string();
+    }
+    let which: Vec<String> = r.fallen_episodes.iter().map(usize::to_string).collect();
+    let noun = if which.len() == 1 { "episode" } else { "episodes" };
+    format!("{} ({noun} {})", r.falls, which.join(", "))
 }
 
 /// The touchdown row: the share of rests in which the paw took load, of how many.

@@ -191,6 +191,9 @@ enum CliCommand {
         /// Write the states of one episode (from the command through the return) as JSON lines.
         #[arg(long)]
         trace: Option<std::path::PathBuf>,
+        /// The episode `--trace` records, from 0 (the report's `fallen_episodes` name them).
+        #[arg(long, default_value_t = 0, requires = "trace")]
+        trace_episode: usize,
     },
     /// Serve the Go1's UDP protocol from the simulation (a robot to test with).
     VirtualGo1 {
@@ -412,7 +415,19 @@ fn main() -> ExitCode {
             let config = pawlink_server::hub::HubConfig { bind, lan, name, operator_token, network: zenoh.network() };
             return hub(config);
         }
-        CliCommand::Eval { gesture, episodes, seconds, seed, policies, json, randomise_physics, perturb, trace } => {
+        CliCommand::Eval {
+            gesture,
+            episodes,
+            seconds,
+            seed,
+            policies,
+            json,
+            randomise_physics,
+            perturb,
+            trace,
+            trace_episode,
+        } => {
+            let trace = trace.map(|path| (path, trace_episode));
             let options = EvalOptions { episodes, seconds, seed, json, randomise_physics, perturb, trace };
             return eval(&gesture, options, policies);
         }
@@ -644,7 +659,8 @@ struct EvalOptions {
     json: bool,
     randomise_physics: bool,
     perturb: Vec<PerturbKind>,
-    trace: Option<std::path::PathBuf>,
+    /// Where to write the trace of which episode.
+    trace: Option<(std::path::PathBuf, usize)>,
 }
 
 /// A kind of perturbation `pawlink eval --perturb` applies.
@@ -734,8 +750,8 @@ fn eval(gesture: &str, options: EvalOptions, dir: Option<std::path::PathBuf>) ->
         rest_policy,
     };
     let library: std::sync::Arc<dyn pawlink_robot::GestureLibrary> = std::sync::Arc::new(library);
-    if let Some(path) = trace {
-        let written = pawlink::eval::trace(library.clone(), &config).and_then(|points| {
+    if let Some((path, index)) = trace {
+        let written = pawlink::eval::trace(library.clone(), &config, index).and_then(|points| {
             let lines: Vec<String> =
                 points.iter().map(|p| serde_json::to_string(p).expect("a trace point serialises")).collect();
             std::fs::write(&path, lines.join("\n") + "\n").map_err(|e| format!("cannot write {}: {e}", path.display()))
