@@ -469,6 +469,7 @@ pub fn evaluate(
     let mean_height = mean(|e| e.mean_height);
     let rest_segments = episodes.iter().map(|e| e.rest_segments).sum::<usize>();
     let returns: Vec<ReturnMetrics> = episodes.iter().filter_map(|e| e.ret).collect();
+    let fallen_episodes: Vec<usize> = episodes.iter().enumerate().filter(|(_, e)| e.fell).map(|(i, _)| i).collect();
     let average = |f: fn(&ReturnMetrics) -> f64| returns.iter().map(f).sum::<f64>() / returns.len() as f64;
     let report = EvalReport {
         gesture: config.gesture.to_string(),
@@ -495,8 +496,8 @@ pub fn evaluate(
         rest_segments,
         touchdown_success: (config.rest_policy.is_some() && rest_segments > 0)
             .then(|| episodes.iter().map(|e| e.touchdowns).sum::<usize>() as f64 / rest_segments as f64),
-        falls: episodes.iter().filter(|e| e.fell).count(),
-        fallen_episodes: episodes.iter().enumerate().filter(|(_, e)| e.fell).map(|(i, _)| i).collect(),
+        falls: fallen_episodes.len(),
+        fallen_episodes,
         episode_duration: mean(|e| e.duration),
         smooth_returns: returns.iter().filter(|r| r.smooth()).count(),
         returns: returns.len(),

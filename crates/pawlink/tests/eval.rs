@@ -4,19 +4,11 @@
 use std::sync::Arc;
 
 use pawlink::eval::{EvalConfig, TracePoint, evaluate, trace};
-use pawlink_policies::{PolicyLibrary, RobotSpec};
 use pawlink_robot::{Gesture, GestureLibrary, Leg};
 
-const FL: usize = Leg::FrontLeft as usize;
+mod common;
 
-fn shipped_library() -> Arc<dyn GestureLibrary> {
-    let library = PolicyLibrary::load_dir(
-        &pawlink_policies::library::shipped_models_dir(),
-        &RobotSpec::go1(Some(pawlink_sim::GO1_MJCF)),
-    )
-    .expect("the shipped policies load");
-    Arc::new(library)
-}
+const FL: usize = Leg::FrontLeft as usize;
 
 /// When the traced paw first carried under 5 N and first rose 3 cm, s after the command.
 fn lift_times(points: &[TracePoint]) -> (Option<f64>, Option<f64>) {
@@ -29,7 +21,7 @@ fn lift_times(points: &[TracePoint]) -> (Option<f64>, Option<f64>) {
 
 #[test]
 fn a_traced_episode_is_the_one_the_evaluation_ran_under_that_number() {
-    let library = shipped_library();
+    let library: Arc<dyn GestureLibrary> = Arc::new(common::shipped_library());
     let config = EvalConfig {
         gesture: Gesture::G1,
         episodes: 4,

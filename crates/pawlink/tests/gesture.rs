@@ -7,15 +7,10 @@ use pawlink_policies::{PolicyLibrary, RobotSpec};
 use pawlink_robot::{Activity, Gesture, GesturePhase, GestureTiming, Leg, RobotCommand, RobotSnapshot};
 use pawlink_sim::{PhysicsParams, SimulatedGo1};
 
-const FL: usize = Leg::FrontLeft as usize;
+mod common;
+use common::shipped_library;
 
-fn shipped_library() -> PolicyLibrary {
-    PolicyLibrary::load_dir(
-        &pawlink_policies::library::shipped_models_dir(),
-        &RobotSpec::go1(Some(pawlink_sim::GO1_MJCF)),
-    )
-    .expect("the shipped policies load")
-}
+const FL: usize = Leg::FrontLeft as usize;
 
 fn standing_robot(timing: GestureTiming) -> SimulatedGo1 {
     let library = shipped_library();

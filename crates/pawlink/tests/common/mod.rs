@@ -273,3 +273,12 @@ impl Client {
 pub fn height(state: &Value) -> f64 {
     state["base"]["pos"][2].as_f64().unwrap()
 }
+
+/// The shipped policies, loaded for the simulated Go1 as the server loads them.
+pub fn shipped_library() -> pawlink_policies::PolicyLibrary {
+    pawlink_policies::PolicyLibrary::load_dir(
+        &pawlink_policies::library::shipped_models_dir(),
+        &pawlink_policies::RobotSpec::go1(Some(pawlink_sim::GO1_MJCF)),
+    )
+    .expect("the shipped policies load")
+}
