@@ -123,6 +123,13 @@ pub struct HeadConfig {
     pub jitter_window_ms: f64,
     /// The jitter used is the lowest short-term estimate over this long, ms.
     pub jitter_floor_ms: f64,
+    /// Time constant of the smoothing of the eye line's direction that the signals are
+    /// measured along, ms (0: each frame's own).
+    pub axis_smoothing_ms: f64,
+    /// A reversal counts once the signal has come back by this share of the swing before it
+    /// (as well as by the amplitude): a nod or shake swings back and forth, a look aside that
+    /// is held only flickers by its jitter at the far end.
+    pub return_share: f64,
 }
 
 impl Default for HeadConfig {
@@ -143,6 +150,8 @@ impl Default for HeadConfig {
             jitter_margin: 4.5,
             jitter_window_ms: 1000.0,
             jitter_floor_ms: 3000.0,
+            axis_smoothing_ms: 300.0,
+            return_share: 0.6,
         }
     }
 }

@@ -73,11 +73,24 @@ impl Face {
         P { x: (self.right_eye.x + self.left_eye.x) / 2.0 / size, y: (self.right_eye.y + self.left_eye.y) / 2.0 / size }
     }
 
-    /// (pitch, yaw) signals in inter-eye distances.
-    pub fn signals(&self) -> (f64, f64) {
+    /// The eye line's direction (right eye → left eye), a unit vector.
+    pub fn eye_line(&self) -> P {
         let eyes = self.right_eye.to(self.left_eye);
         let size = eyes.norm();
-        let along = P { x: eyes.x / size, y: eyes.y / size };
+        P { x: eyes.x / size, y: eyes.y / size }
+    }
+
+    /// (pitch, yaw) signals in inter-eye distances, measured along and across this frame's
+    /// own eye line.
+    pub fn signals(&self) -> (f64, f64) {
+        self.signals_along(self.eye_line())
+    }
+
+    /// (pitch, yaw) signals in inter-eye distances, measured along and across `along` (a unit
+    /// vector near the eye line: the detector smooths it over time, see
+    /// [`crate::config::HeadConfig::axis_smoothing_ms`]).
+    pub fn signals_along(&self, along: P) -> (f64, f64) {
+        let size = self.right_eye.dist(self.left_eye);
         // Perpendicular to the eye line, pointing down the face (y grows downwards).
         let across = P { x: -along.y, y: along.x };
         let across = if across.y < 0.0 { P { x: -across.x, y: -across.y } } else { across };
@@ -102,6 +115,8 @@ pub struct Reversals {
     range: Option<(f64, f64)>,
     /// Direction of the current swing (+1 up, −1 down), once one is established.
     direction: Option<f64>,
+    /// The value the current swing started from (the previous swing's extreme).
+    origin: f64,
     /// The extreme value of the current swing.
     extreme: f64,
     /// When the current swing began, ms.
@@ -113,25 +128,31 @@ pub struct Reversals {
 impl Reversals {
     /// Take a sample. A first swing begins once the signal has spanned `amplitude`; after it a
     /// reversal happens each time the signal comes back from the swing's extreme by more than
-    /// `amplitude`. Returns the start time of the swing that just ended in a reversal; the
-    /// caller decides whether it counts ([`Reversals::count`]).
-    pub fn push(&mut self, t_ms: f64, value: f64, amplitude: f64) -> Option<f64> {
+    /// `amplitude` and by more than `share` of the swing itself (origin to extreme): a head
+    /// that swings back and forth comes back by much of each swing, while one that turned far
+    /// and holds there only flickers by its jitter. Returns the start time of the swing that
+    /// just ended in a reversal; the caller decides whether it counts ([`Reversals::count`]).
+    pub fn push(&mut self, t_ms: f64, value: f64, amplitude: f64, share: f64) -> Option<f64> {
         let Some(dir) = self.direction else {
             let (low, high) = self.range.map_or((value, value), |(l, h)| (l.min(value), h.max(value)));
             self.range = Some((low, high));
             if high - low > amplitude {
-                self.direction = Some(if value >= high { 1.0 } else { -1.0 });
+                let up = value >= high;
+                self.direction = Some(if up { 1.0 } else { -1.0 });
+                self.origin = if up { low } else { high };
                 self.extreme = value;
                 self.swing_start = t_ms;
             }
             return None;
         };
+        let back = (self.extreme - value) * dir;
         if (value - self.extreme) * dir > 0.0 {
             self.extreme = value;
             None
-        } else if (self.extreme - value) * dir > amplitude {
+        } else if back > amplitude && back > share * (self.extreme - self.origin).abs() {
             let started = self.swing_start;
             self.direction = Some(-dir);
+            self.origin = self.extreme;
             self.extreme = value;
             self.swing_start = t_ms;
             Some(started)
@@ -172,6 +193,8 @@ pub struct HeadDetector {
     /// Recent smoothed signals, each in its own unit (pitch and yaw in their amplitudes, the
     /// face's position in `travel_per_amplitude`), with their time.
     history: std::collections::VecDeque<(f64, [f64; 4])>,
+    /// The face's smoothed eye-line direction (not normalised), and when it was last updated.
+    axis: Option<(f64, P)>,
     /// The pitch signal's landmark jitter.
     pitch_jitter: Jitter,
     /// The yaw signal's landmark jitter.
@@ -187,7 +210,7 @@ const DOWN: usize = 3;
 impl HeadDetector {
     /// Take a face at `t_ms`; returns a nod or shake when one completes.
     pub fn push(&mut self, t_ms: f64, face: &Face, config: &HeadConfig) -> Option<Gesture> {
-        let (pitch, yaw) = face.signals();
+        let (pitch, yaw) = face.signals_along(self.axis(t_ms, face.eye_line(), config.axis_smoothing_ms));
         let floors = (
             self.pitch_jitter.push(t_ms, pitch, config.jitter_window_ms, config.jitter_floor_ms),
             self.yaw_jitter.push(t_ms, yaw, config.jitter_window_ms, config.jitter_floor_ms),
@@ -205,12 +228,12 @@ impl HeadDetector {
         let (Some(pitch_floor), Some(yaw_floor)) = floors else { return None };
         let nod_amplitude = config.nod_amplitude.max(config.jitter_margin * pitch_floor);
         let shake_amplitude = config.shake_amplitude.max(config.jitter_margin * yaw_floor);
-        if let Some(start) = self.pitch.push(t_ms, pitch, nod_amplitude)
+        if let Some(start) = self.pitch.push(t_ms, pitch, nod_amplitude, config.return_share)
             && self.dominant(start) == PITCH
         {
             self.pitch.count(t_ms, config.max_swing_ms);
         }
-        if let Some(start) = self.yaw.push(t_ms, yaw, shake_amplitude)
+        if let Some(start) = self.yaw.push(t_ms, yaw, shake_amplitude, config.return_share)
             && self.dominant(start) == YAW
         {
             self.yaw.count(t_ms, config.max_swing_ms);
@@ -246,6 +269,23 @@ impl HeadDetector {
         };
         let spans = [span(PITCH), span(YAW), span(ACROSS), span(DOWN)];
         (0..spans.len()).fold(PITCH, |best, k| if spans[k] > spans[best] { k } else { best })
+    }
+
+    /// The eye line's direction smoothed with time constant `tau_ms` (0: this frame's): the
+    /// face's roll changes slowly, while a pixel of jitter on the eyes tilts the frame's own eye
+    /// line enough to leak into the yaw whenever the nose sits far below the face's sides (a
+    /// look down) and into the pitch when it sits far aside (a look aside).
+    fn axis(&mut self, t_ms: f64, now: P, tau_ms: f64) -> P {
+        let axis = match self.axis {
+            Some((t0, old)) if tau_ms > 0.0 => {
+                let a = 1.0 - (-(t_ms - t0).max(0.0) / tau_ms).exp();
+                P { x: old.x + a * (now.x - old.x), y: old.y + a * (now.y - old.y) }
+            }
+            _ => now,
+        };
+        self.axis = Some((t_ms, axis));
+        let norm = axis.norm().max(1e-12);
+        P { x: axis.x / norm, y: axis.y / norm }
     }
 
     /// Exponential smoothing with time constant `tau_ms` (0: none).

@@ -144,7 +144,7 @@ fn reversals_count_at_their_amplitude() {
         // Down and up twice with a peak-to-peak of `amplitude_seen`, against a 0.05 threshold.
         for (i, v) in [0.0, -1.0, 0.0, -1.0, 0.0].iter().enumerate() {
             let t = 100.0 * i as f64;
-            if r.push(t, v * amplitude_seen, 0.05).is_some() {
+            if r.push(t, v * amplitude_seen, 0.05, 0.6).is_some() {
                 r.count(t, 700.0);
             }
         }
@@ -161,7 +161,7 @@ fn slow_swings_are_not_a_run() {
         let mut r = Reversals::default();
         for (i, v) in [0.0, -0.2, 0.0, -0.2].iter().enumerate() {
             let t = gap_ms * i as f64;
-            if r.push(t, *v, 0.05).is_some() {
+            if r.push(t, *v, 0.05, 0.6).is_some() {
                 r.count(t, 700.0);
             }
         }
@@ -169,6 +169,24 @@ fn slow_swings_are_not_a_run() {
     };
     assert_eq!(run_with_gap(650.0), 2, "brisk swings make a run");
     assert_eq!(run_with_gap(750.0), 1, "each slow swing starts the run again");
+}
+
+#[test]
+fn a_turn_held_at_the_side_only_flickers() {
+    use pawlink_gestures::head::Reversals;
+    // A turn of 1.0 against a 0.05 amplitude, then dips of `dip` at the far end.
+    let turns = |dip: f64| {
+        let mut r = Reversals::default();
+        for (i, v) in [0.0, 1.0, 1.0 - dip, 1.0, 1.0 - dip].iter().enumerate() {
+            let t = 100.0 * i as f64;
+            if r.push(t, *v, 0.05, 0.6).is_some() {
+                r.count(t, 700.0);
+            }
+        }
+        r.within(400.0, 1500.0)
+    };
+    assert_eq!(turns(0.5), 0, "dips of half the turn are flicker at the side");
+    assert_eq!(turns(0.7), 3, "coming back by most of the turn is a reversal each time");
 }
 
 #[test]
