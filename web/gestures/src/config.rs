@@ -147,7 +147,7 @@ impl Default for HeadConfig {
             smoothing_ms: 80.0,
             max_swing_ms: 700.0,
             travel_per_amplitude: 0.3,
-            jitter_margin: 4.5,
+            jitter_margin: 5.0,
             jitter_window_ms: 1000.0,
             jitter_floor_ms: 3000.0,
             axis_smoothing_ms: 300.0,

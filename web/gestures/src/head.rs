@@ -73,24 +73,31 @@ impl Face {
         P { x: (self.right_eye.x + self.left_eye.x) / 2.0 / size, y: (self.right_eye.y + self.left_eye.y) / 2.0 / size }
     }
 
-    /// The eye line's direction (right eye → left eye), a unit vector.
+    /// The eye line: right eye → left eye, in image units (its length is the inter-eye
+    /// distance).
     pub fn eye_line(&self) -> P {
-        let eyes = self.right_eye.to(self.left_eye);
-        let size = eyes.norm();
-        P { x: eyes.x / size, y: eyes.y / size }
+        self.right_eye.to(self.left_eye)
+    }
+
+    /// The inter-eye distance, in image units.
+    pub fn eye_distance(&self) -> f64 {
+        self.right_eye.dist(self.left_eye)
     }
 
     /// (pitch, yaw) signals in inter-eye distances, measured along and across this frame's
     /// own eye line.
     pub fn signals(&self) -> (f64, f64) {
-        self.signals_along(self.eye_line())
+        let line = self.eye_line();
+        let size = line.norm();
+        let (pitch, yaw) = self.offsets_along(P { x: line.x / size, y: line.y / size });
+        (pitch / size, yaw / size)
     }
 
-    /// (pitch, yaw) signals in inter-eye distances, measured along and across `along` (a unit
-    /// vector near the eye line: the detector smooths it over time, see
-    /// [`crate::config::HeadConfig::axis_smoothing_ms`]).
-    pub fn signals_along(&self, along: P) -> (f64, f64) {
-        let size = self.right_eye.dist(self.left_eye);
+    /// The nose's (pitch, yaw) offsets in image units, across and along `along` (a unit vector
+    /// near the eye line: the detector smooths it over time, see
+    /// [`crate::config::HeadConfig::axis_smoothing_ms`]): across from the eyes' midpoint, along
+    /// from the face sides' midpoint.
+    pub fn offsets_along(&self, along: P) -> (f64, f64) {
         // Perpendicular to the eye line, pointing down the face (y grows downwards).
         let across = P { x: -along.y, y: along.x };
         let across = if across.y < 0.0 { P { x: -across.x, y: -across.y } } else { across };
@@ -98,9 +105,7 @@ impl Face {
             P { x: (self.right_eye.x + self.left_eye.x) / 2.0, y: (self.right_eye.y + self.left_eye.y) / 2.0 };
         let mid_sides =
             P { x: (self.right_side.x + self.left_side.x) / 2.0, y: (self.right_side.y + self.left_side.y) / 2.0 };
-        let pitch = mid_eyes.to(self.nose).dot(across) / size;
-        let yaw = mid_sides.to(self.nose).dot(along) / size;
-        (pitch, yaw)
+        (mid_eyes.to(self.nose).dot(across), mid_sides.to(self.nose).dot(along))
     }
 }
 
@@ -193,11 +198,13 @@ pub struct HeadDetector {
     /// Recent smoothed signals, each in its own unit (pitch and yaw in their amplitudes, the
     /// face's position in `travel_per_amplitude`), with their time.
     history: std::collections::VecDeque<(f64, [f64; 4])>,
-    /// The face's smoothed eye-line direction (not normalised), and when it was last updated.
-    axis: Option<(f64, P)>,
-    /// The pitch signal's landmark jitter.
+    /// The face's smoothed eye line (right eye → left eye, image units), and when it was last
+    /// updated.
+    eyes: Option<(f64, P)>,
+    /// The pitch signal's landmark jitter, in image units (not eye distances: see
+    /// [`HeadDetector::push`]).
     pitch_jitter: Jitter,
-    /// The yaw signal's landmark jitter.
+    /// The yaw signal's landmark jitter, in image units.
     yaw_jitter: Jitter,
 }
 
@@ -210,11 +217,17 @@ const DOWN: usize = 3;
 impl HeadDetector {
     /// Take a face at `t_ms`; returns a nod or shake when one completes.
     pub fn push(&mut self, t_ms: f64, face: &Face, config: &HeadConfig) -> Option<Gesture> {
-        let (pitch, yaw) = face.signals_along(self.axis(t_ms, face.eye_line(), config.axis_smoothing_ms));
+        let eyes = self.eyes(t_ms, face.eye_line(), config.axis_smoothing_ms);
+        let size = eyes.norm().max(1e-12);
+        let (pitch_offset, yaw_offset) = face.offsets_along(P { x: eyes.x / size, y: eyes.y / size });
+        // The jitter is the detector's, in the image: measured there, and read in eye distances
+        // at the face's present size. A face turned aside shows its eyes closer together, so the
+        // same pixels of jitter are more of each signal than they were while it faced the camera.
         let floors = (
-            self.pitch_jitter.push(t_ms, pitch, config.jitter_window_ms, config.jitter_floor_ms),
-            self.yaw_jitter.push(t_ms, yaw, config.jitter_window_ms, config.jitter_floor_ms),
+            self.pitch_jitter.push(t_ms, pitch_offset, config.jitter_window_ms, config.jitter_floor_ms),
+            self.yaw_jitter.push(t_ms, yaw_offset, config.jitter_window_ms, config.jitter_floor_ms),
         );
+        let (pitch, yaw) = (pitch_offset / size, yaw_offset / size);
         let at = face.position();
         let [pitch, yaw, x, y] = self.smooth(t_ms, [pitch, yaw, at.x, at.y], config.smoothing_ms);
         let travel = config.travel_per_amplitude.max(1e-9);
@@ -226,8 +239,8 @@ impl HeadDetector {
         }
         // Until the jitter is measured, nothing counts; then a swing must stand clear of it.
         let (Some(pitch_floor), Some(yaw_floor)) = floors else { return None };
-        let nod_amplitude = config.nod_amplitude.max(config.jitter_margin * pitch_floor);
-        let shake_amplitude = config.shake_amplitude.max(config.jitter_margin * yaw_floor);
+        let nod_amplitude = config.nod_amplitude.max(config.jitter_margin * pitch_floor / size);
+        let shake_amplitude = config.shake_amplitude.max(config.jitter_margin * yaw_floor / size);
         if let Some(start) = self.pitch.push(t_ms, pitch, nod_amplitude, config.return_share)
             && self.dominant(start) == PITCH
         {
@@ -271,21 +284,21 @@ impl HeadDetector {
         (0..spans.len()).fold(PITCH, |best, k| if spans[k] > spans[best] { k } else { best })
     }
 
-    /// The eye line's direction smoothed with time constant `tau_ms` (0: this frame's): the
-    /// face's roll changes slowly, while a pixel of jitter on the eyes tilts the frame's own eye
-    /// line enough to leak into the yaw whenever the nose sits far below the face's sides (a
-    /// look down) and into the pitch when it sits far aside (a look aside).
-    fn axis(&mut self, t_ms: f64, now: P, tau_ms: f64) -> P {
-        let axis = match self.axis {
+    /// The eye line smoothed with time constant `tau_ms` (0: this frame's). Its direction is
+    /// what the signals are measured along: the face's roll changes slowly, while a pixel of
+    /// jitter on the eyes tilts the frame's own eye line enough to leak into the yaw whenever
+    /// the nose sits far below the face's sides (a look down) and into the pitch when it sits
+    /// far aside (a look aside). Its length is the face's present size.
+    fn eyes(&mut self, t_ms: f64, now: P, tau_ms: f64) -> P {
+        let eyes = match self.eyes {
             Some((t0, old)) if tau_ms > 0.0 => {
                 let a = 1.0 - (-(t_ms - t0).max(0.0) / tau_ms).exp();
                 P { x: old.x + a * (now.x - old.x), y: old.y + a * (now.y - old.y) }
             }
             _ => now,
         };
-        self.axis = Some((t_ms, axis));
-        let norm = axis.norm().max(1e-12);
-        P { x: axis.x / norm, y: axis.y / norm }
+        self.eyes = Some((t_ms, eyes));
+        eyes
     }
 
     /// Exponential smoothing with time constant `tau_ms` (0: none).

@@ -31,7 +31,7 @@ use crate::rng::Rng;
 use crate::temporal::{Frame, Recognizer};
 
 /// The seeds the head rules' thresholds were tuned on.
-pub const TUNING_SEEDS: Range<u64> = 0..100;
+pub const TUNING_SEEDS: Range<u64> = 0..400;
 /// Seeds never looked at while tuning: the figures reported and tested are on these.
 pub const HELD_BACK_SEEDS: Range<u64> = 1000..1100;
 /// A nod or shake is *clear* when its swing is at least this many times the jitter its signal

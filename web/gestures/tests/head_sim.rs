@@ -49,6 +49,8 @@ fn held_back_heads_give_their_command_and_look_alikes_give_nothing() {
         assert!(rate >= 0.98, "{}: {:.1} % right", kind.name(), 100.0 * rate);
     }
     assert_eq!(tally[&Kind::Still].2, 0, "a still face never gives a command");
+    let look_alikes: u32 = tally.iter().filter(|(k, _)| !matches!(k, Kind::Nod | Kind::Shake)).map(|(_, t)| t.2).sum();
+    assert_eq!(look_alikes, 0, "no look-alike gives STAND or SIT");
     assert_eq!(tally[&Kind::Nod].2, 0, "a nod never gives SIT");
     assert_eq!(tally[&Kind::Shake].2, 0, "a shake never gives STAND");
 }
