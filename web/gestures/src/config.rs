@@ -123,8 +123,8 @@ pub struct HeadConfig {
     pub jitter_window_ms: f64,
     /// The jitter used is the lowest short-term estimate over this long, ms.
     pub jitter_floor_ms: f64,
-    /// Time constant of the smoothing of the eye line's direction that the signals are
-    /// measured along, ms (0: each frame's own).
+    /// Time constant of the smoothing of the eye line whose direction the signals are measured
+    /// along and whose length they are measured in, ms (0: each frame's own).
     pub axis_smoothing_ms: f64,
     /// A reversal counts once the signal has come back by this share of the swing before it
     /// (as well as by the amplitude): a nod or shake swings back and forth, a look aside that

@@ -79,11 +79,6 @@ impl Face {
         self.right_eye.to(self.left_eye)
     }
 
-    /// The inter-eye distance, in image units.
-    pub fn eye_distance(&self) -> f64 {
-        self.right_eye.dist(self.left_eye)
-    }
-
     /// (pitch, yaw) signals in inter-eye distances, measured along and across this frame's
     /// own eye line.
     pub fn signals(&self) -> (f64, f64) {
@@ -101,16 +96,28 @@ impl Face {
         // Perpendicular to the eye line, pointing down the face (y grows downwards).
         let across = P { x: -along.y, y: along.x };
         let across = if across.y < 0.0 { P { x: -across.x, y: -across.y } } else { across };
-        let mid_eyes =
-            P { x: (self.right_eye.x + self.left_eye.x) / 2.0, y: (self.right_eye.y + self.left_eye.y) / 2.0 };
-        let mid_sides =
-            P { x: (self.right_side.x + self.left_side.x) / 2.0, y: (self.right_side.y + self.left_side.y) / 2.0 };
+        let mid_eyes = midpoint(self.right_eye, self.left_eye);
+        let mid_sides = midpoint(self.right_side, self.left_side);
         (mid_eyes.to(self.nose).dot(across), mid_sides.to(self.nose).dot(along))
     }
 }
 
 fn midpoint(a: P, b: P) -> P {
     P { x: (a.x + b.x) / 2.0, y: (a.y + b.y) / 2.0 }
+}
+
+/// Exponential smoothing with time constant `tau_ms` (0: none), a time constant so that the
+/// frame rate does not matter: `state` holds the last sample's time and the smoothed values.
+fn follow<const N: usize>(state: &mut Option<(f64, [f64; N])>, t_ms: f64, now: [f64; N], tau_ms: f64) -> [f64; N] {
+    let out = match *state {
+        Some((t0, old)) if tau_ms > 0.0 => {
+            let a = 1.0 - (-(t_ms - t0).max(0.0) / tau_ms).exp();
+            std::array::from_fn(|k| old[k] + a * (now[k] - old[k]))
+        }
+        _ => now,
+    };
+    *state = Some((t_ms, out));
+    out
 }
 
 /// Counts direction reversals of one signal, with hysteresis.
@@ -198,9 +205,9 @@ pub struct HeadDetector {
     /// Recent smoothed signals, each in its own unit (pitch and yaw in their amplitudes, the
     /// face's position in `travel_per_amplitude`), with their time.
     history: std::collections::VecDeque<(f64, [f64; 4])>,
-    /// The face's smoothed eye line (right eye → left eye, image units), and when it was last
-    /// updated.
-    eyes: Option<(f64, P)>,
+    /// The time of the last sample, ms, and the smoothed eye line (right eye → left eye, x and
+    /// y in image units).
+    eyes: Option<(f64, [f64; 2])>,
     /// The pitch signal's landmark jitter, in image units (not eye distances: see
     /// [`HeadDetector::push`]).
     pitch_jitter: Jitter,
@@ -290,28 +297,13 @@ impl HeadDetector {
     /// the nose sits far below the face's sides (a look down) and into the pitch when it sits
     /// far aside (a look aside). Its length is the face's present size.
     fn eyes(&mut self, t_ms: f64, now: P, tau_ms: f64) -> P {
-        let eyes = match self.eyes {
-            Some((t0, old)) if tau_ms > 0.0 => {
-                let a = 1.0 - (-(t_ms - t0).max(0.0) / tau_ms).exp();
-                P { x: old.x + a * (now.x - old.x), y: old.y + a * (now.y - old.y) }
-            }
-            _ => now,
-        };
-        self.eyes = Some((t_ms, eyes));
-        eyes
+        let [x, y] = follow(&mut self.eyes, t_ms, [now.x, now.y], tau_ms);
+        P { x, y }
     }
 
-    /// Exponential smoothing with time constant `tau_ms` (0: none).
+    /// The signals (pitch, yaw, face x, face y) smoothed with time constant `tau_ms` (0: none).
     fn smooth(&mut self, t_ms: f64, now: [f64; 4], tau_ms: f64) -> [f64; 4] {
-        let out = match self.smoothed {
-            Some((t0, old)) if tau_ms > 0.0 => {
-                let a = 1.0 - (-(t_ms - t0).max(0.0) / tau_ms).exp();
-                std::array::from_fn(|k| old[k] + a * (now[k] - old[k]))
-            }
-            _ => now,
-        };
-        self.smoothed = Some((t_ms, out));
-        out
+        follow(&mut self.smoothed, t_ms, now, tau_ms)
     }
 
     /// Forget the reversals seen so far (a gesture was recognised).
