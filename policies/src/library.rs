@@ -30,11 +30,14 @@ use crate::policy::{Policy, PolicyError};
 /// Name of the primitive that rests between two lifts of G4 (stage 4 of the curriculum: the paw
 /// set down and lightly loaded).
 pub const REST: &str = "rest";
+/// The name of the policy that sets the paw down at the start of every return, where the models
+/// have one apart from the rest (without it the rest does).
+pub const SET_DOWN: &str = "set_down";
 /// Lift and rest times of G4, s.
 pub const WAITING_SEGMENT: f64 = 0.75;
 /// Active time of G4 unless the caller asks otherwise, s.
 pub const WAITING_ACTIVE: f64 = 8.0;
-/// How long a gesture's return runs the `rest` policy before blending to the stand, s.
+/// How long a gesture's return runs the set-down policy before handing back to the stand, s.
 pub const SET_DOWN_TIME: f64 = 0.75;
 /// Extend and hold times of G5, s.
 pub const WAVING_SEGMENT: f64 = 0.4;
@@ -90,7 +93,7 @@ impl PolicyLibrary {
             .filter(|p| p.extension().is_some_and(|x| x == "json") && !p.to_string_lossy().ends_with(".parity.json"))
             .collect();
         paths.sort();
-        let (mut lift_path, mut rest_path) = (None, None);
+        let (mut lift_path, mut set_down_path) = (None, None);
         for path in paths {
             let policy = Policy::load(&path, robot)?;
             warnings.extend(policy.warnings().iter().cloned());
@@ -105,8 +108,8 @@ impl PolicyLibrary {
                     programs.insert(gesture.name(), (gesture, Program::single(policy.clone())));
                 }
                 None if gesture_name == "none" => {
-                    if name == REST {
-                        rest_path = Some(path.clone());
+                    if name == SET_DOWN || (name == REST && set_down_path.is_none()) {
+                        set_down_path = Some(path.clone());
                     }
                 }
                 None => warnings.push(format!("{}: gesture {gesture_name:?} is unknown", path.display())),
@@ -115,7 +118,7 @@ impl PolicyLibrary {
         }
         let mut library = PolicyLibrary { primitives, programs, warnings };
         library.compose(robot, lift_path.as_deref());
-        library.attach_set_down(robot, rest_path.as_deref());
+        library.attach_set_down(robot, set_down_path.as_deref());
         Ok(library)
     }
 
@@ -146,34 +149,42 @@ impl PolicyLibrary {
         }
     }
 
-    /// Begin every gesture's return with the rest policy at `rest_path` (loaded again mirrored
-    /// for the mirrored gestures), where it fits the gesture's policies.
-    fn attach_set_down(&mut self, robot: &RobotSpec, rest_path: Option<&Path>) {
-        let Some(rest) = self.primitives.get(REST).cloned() else { return };
-        let load_rest_mirrored = || match rest_path {
+    /// Begin every gesture's return with the set-down policy at `path` (the `set_down`
+    /// policy, else the rest; loaded again mirrored for the mirrored gestures), where it fits
+    /// the gesture's policies. A gesture that rests in its active phase (G4) sets the paw down
+    /// with its own rest: switching to another policy from a rest jolts the loaded paw.
+    fn attach_set_down(&mut self, robot: &RobotSpec, path: Option<&Path>) {
+        let rest = self.primitives.get(REST).cloned();
+        let Some(set_down) = self.primitives.get(SET_DOWN).or(rest.as_ref()).cloned() else { return };
+        let load_mirrored_set_down = || match path {
             Some(path) => load_mirrored(path, robot).map_err(|e| e.to_string()),
             None => Err("its manifest's path is unknown".to_owned()),
         };
-        let mut rest_mirrored = None;
+        let mut set_down_mirrored = None;
         for (gesture, program) in self.programs.values_mut() {
-            let policy = if policy_mirror(&program.segments[0].policy) {
-                match rest_mirrored.get_or_insert_with(load_rest_mirrored) {
+            let rests = rest.as_ref().filter(|r| program.segments.iter().any(|s| Arc::ptr_eq(&s.policy, r)));
+            let policy = if let Some(rest) = rests {
+                rest.clone()
+            } else if policy_mirror(&program.segments[0].policy) {
+                match set_down_mirrored.get_or_insert_with(load_mirrored_set_down) {
                     Ok(policy) => policy.clone(),
                     Err(e) => {
-                        self.warnings
-                            .push(format!("{gesture}: the mirrored rest cannot be loaded ({e}); the return blends"));
+                        self.warnings.push(format!(
+                            "{gesture}: the mirrored set-down cannot be loaded ({e}); the return blends"
+                        ));
                         continue;
                     }
                 }
             } else {
-                rest.clone()
+                set_down.clone()
             };
             let fits = compatible(
                 &program.segments[0].policy.lock().unwrap_or_else(|e| e.into_inner()),
                 &policy.lock().unwrap_or_else(|e| e.into_inner()),
             );
             if !fits {
-                self.warnings.push(format!("{gesture}: the rest differs in gains, period or pose; the return blends"));
+                self.warnings
+                    .push(format!("{gesture}: the set-down differs in gains, period or pose; the return blends"));
                 continue;
             }
             program.set_down = Some(Segment { policy, seconds: SET_DOWN_TIME });

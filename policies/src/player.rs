@@ -1,7 +1,8 @@
 //! Policies wrapped into a gesture: settle (blend from the pose the robot was in into the first
 //! policy's targets), active (the policies of the gesture's program in turn, cycling, with the
 //! learned balance always in the loop), return (the program's set-down policy, closed-loop, where
-//! it has one, then a blend from the last targets to the stand), each phase timed in robot time.
+//! it has one, after which the gesture hands back to the stand controller; else a blend from the
+//! last targets to the stand), each phase timed in robot time.
 
 use std::sync::{Arc, Mutex};
 
@@ -46,7 +47,9 @@ pub struct Program {
     /// Active time of this gesture when the caller gives none of its own, s.
     pub default_active: Option<f64>,
     /// The policy that sets the paw down at the start of the return, closed-loop, and for how
-    /// long, before the blend to the stand; `None`: the blend alone.
+    /// long; the gesture then hands back to the stand controller, whose take-over ramps targets,
+    /// gains and weight support to the stand's. `None`: a blend of the targets to the stand,
+    /// [`GestureTiming::ret`] long, then the hand-back.
     pub set_down: Option<Segment>,
 }
 
@@ -163,15 +166,17 @@ impl GestureController for GesturePlayer {
         let q = match self.return_t {
             Some(t0) => {
                 self.phase = GesturePhase::Returning;
-                let set_down = self.program.set_down.as_ref().map(|s| (s.policy.clone(), s.seconds));
-                let set_down_time = set_down.as_ref().map_or(0.0, |(_, seconds)| *seconds);
-                match set_down {
+                match self.program.set_down.as_ref().map(|s| (s.policy.clone(), s.seconds)) {
                     Some((policy, seconds)) if sensors.t - t0 + slack < seconds => {
                         self.last_q = self.act(&policy, sensors)?;
                         self.last_q
                     }
-                    _ => {
-                        let s = (sensors.t - t0 - set_down_time) / self.timing.ret.max(self.period);
+                    // The paw is down: the stand controller takes over from these targets. (A
+                    // blend of the joints at the policy's gains, without the controller's weight
+                    // support, pitched the trunk by 3–4° on its way to the stand.)
+                    Some(_) => return Ok(None),
+                    None => {
+                        let s = (sensors.t - t0) / self.timing.ret.max(self.period);
                         if s + slack / self.timing.ret.max(self.period) > 1.0 + 1e-9 {
                             return Ok(None);
                         }

@@ -62,7 +62,8 @@ pub const AFTER_RETURN: f64 = 1.5;
 const RETURN_LIMIT: f64 = 10.0;
 /// A smooth return keeps roll and pitch within this of the stand's, degrees.
 pub const RETURN_TILT_DEG: f64 = 3.0;
-/// A smooth return loads no foot above this multiple of its load in the stand.
+/// A smooth return loads no foot above this multiple of the stand's load per foot (its
+/// weight on four feet; [`ReturnMetrics::load_ratio`]).
 pub const RETURN_LOAD_RATIO: f64 = 1.5;
 
 /// The figures of one episode.
@@ -103,6 +104,8 @@ pub struct EpisodeMetrics {
     /// The way back to the stand, from the end of the active phase to [`AFTER_RETURN`] after
     /// the gesture handed the robot back (none after a fall).
     pub ret: Option<ReturnMetrics>,
+    /// The same figures in the first state of the return: what it inherits from the gesture.
+    pub ret_start: Option<ReturnMetrics>,
 }
 
 /// How smoothly an episode came back to the four-leg stand, against the stand it started from
@@ -113,8 +116,13 @@ pub struct ReturnMetrics {
     pub roll_dev_deg: f64,
     /// Largest |pitch − the stand's pitch|, degrees.
     pub pitch_dev_deg: f64,
-    /// Largest force on any foot over that foot's load in the stand.
+    /// Largest force on any foot over the stand's load per foot: the weight the four feet
+    /// carried in the stand, shared by four. (The stand is statically indeterminate: how that
+    /// weight splits between the feet falls as the stand's joint offsets happen to, so one foot
+    /// carried 22–41 N across the evaluation's stands; policies/RESULTS.md, "Returns".)
     pub load_ratio: f64,
+    /// Largest force on any foot over that foot's own load in the stand.
+    pub own_load_ratio: f64,
 }
 
 impl ReturnMetrics {
@@ -124,11 +132,23 @@ impl ReturnMetrics {
             roll_dev_deg: self.roll_dev_deg.max(other.roll_dev_deg),
             pitch_dev_deg: self.pitch_dev_deg.max(other.pitch_dev_deg),
             load_ratio: self.load_ratio.max(other.load_ratio),
+            own_load_ratio: self.own_load_ratio.max(other.own_load_ratio),
         }
     }
 
+    /// Each figure's mean over `all` (`None` when empty).
+    pub fn mean(all: &[ReturnMetrics]) -> Option<ReturnMetrics> {
+        let average = |f: fn(&ReturnMetrics) -> f64| all.iter().map(f).sum::<f64>() / all.len() as f64;
+        (!all.is_empty()).then(|| ReturnMetrics {
+            roll_dev_deg: average(|r| r.roll_dev_deg),
+            pitch_dev_deg: average(|r| r.pitch_dev_deg),
+            load_ratio: average(|r| r.load_ratio),
+            own_load_ratio: average(|r| r.own_load_ratio),
+        })
+    }
+
     /// Whether roll and pitch stayed within [`RETURN_TILT_DEG`] and no foot passed
-    /// [`RETURN_LOAD_RATIO`] of its stand load.
+    /// [`RETURN_LOAD_RATIO`] of the stand's load per foot.
     pub fn smooth(&self) -> bool {
         self.roll_dev_deg <= RETURN_TILT_DEG
             && self.pitch_dev_deg <= RETURN_TILT_DEG
@@ -158,11 +178,14 @@ impl StandReference {
     /// How far `s` is from the mean stand: the return's figures for one state.
     fn judge(&self, s: &pawlink_robot::RobotSnapshot) -> ReturnMetrics {
         let n = self.samples.max(1) as f64;
-        let ratio = (0..4).map(|i| s.foot_force[i] / (self.load[i] / n).max(1.0)).fold(0.0, f64::max);
+        let per_foot = (self.load.iter().sum::<f64>() / (4.0 * n)).max(1.0);
+        let peak = s.foot_force.iter().copied().fold(0.0, f64::max);
+        let own = (0..4).map(|i| s.foot_force[i] / (self.load[i] / n).max(1.0)).fold(0.0, f64::max);
         ReturnMetrics {
             roll_dev_deg: (s.base.rpy[0] - self.roll / n).abs().to_degrees(),
             pitch_dev_deg: (s.base.rpy[1] - self.pitch / n).abs().to_degrees(),
-            load_ratio: ratio,
+            load_ratio: peak / per_foot,
+            own_load_ratio: own,
         }
     }
 }
@@ -230,6 +253,8 @@ pub struct EvalReport {
     pub return_worst: Option<ReturnMetrics>,
     /// Each return figure's mean over the episodes that came back.
     pub return_mean: Option<ReturnMetrics>,
+    /// Mean figures of the returns' first states (what the returns inherit from the gesture).
+    pub return_start_mean: Option<ReturnMetrics>,
 }
 
 /// One state of a traced episode, for plots (time from the gesture command).
@@ -402,6 +427,7 @@ fn run_episode(
     (m.rest_segments, m.touchdowns) = (rests.segments, rests.touchdowns);
     if !m.fell {
         let mut worst = ReturnMetrics::default();
+        let mut first = None;
         // Through the return (a set-down, then the blend), however long the program's is, and
         // AFTER_RETURN of stand after it.
         let mut end = robot.time() + RETURN_LIMIT;
@@ -418,7 +444,9 @@ fn run_episode(
                 returned = true;
                 end = s.t + AFTER_RETURN;
             }
-            worst = worst.max(stand.judge(&s));
+            let judged = stand.judge(&s);
+            first.get_or_insert(judged);
+            worst = worst.max(judged);
             if let Some(points) = trace.as_deref_mut()
                 && step.is_multiple_of(steps_per_state)
             {
@@ -426,6 +454,7 @@ fn run_episode(
             }
         }
         m.ret = (!m.fell).then_some(worst);
+        m.ret_start = first.filter(|_| !m.fell);
     }
     if n > 0 {
         m.on_target = config.measures_target.then(|| on_target as f64 / n as f64);
@@ -470,7 +499,7 @@ pub fn evaluate(
     let rest_segments = episodes.iter().map(|e| e.rest_segments).sum::<usize>();
     let returns: Vec<ReturnMetrics> = episodes.iter().filter_map(|e| e.ret).collect();
     let fallen_episodes: Vec<usize> = episodes.iter().enumerate().filter(|(_, e)| e.fell).map(|(i, _)| i).collect();
-    let average = |f: fn(&ReturnMetrics) -> f64| returns.iter().map(f).sum::<f64>() / returns.len() as f64;
+    let starts: Vec<ReturnMetrics> = episodes.iter().filter_map(|e| e.ret_start).collect();
     let report = EvalReport {
         gesture: config.gesture.to_string(),
         episodes: episodes.len(),
@@ -502,11 +531,8 @@ pub fn evaluate(
         smooth_returns: returns.iter().filter(|r| r.smooth()).count(),
         returns: returns.len(),
         return_worst: returns.iter().copied().reduce(ReturnMetrics::max),
-        return_mean: (!returns.is_empty()).then(|| ReturnMetrics {
-            roll_dev_deg: average(|r| r.roll_dev_deg),
-            pitch_dev_deg: average(|r| r.pitch_dev_deg),
-            load_ratio: average(|r| r.load_ratio),
-        }),
+        return_mean: ReturnMetrics::mean(&returns),
+        return_start_mean: ReturnMetrics::mean(&starts),
     };
     Ok((report, episodes))
 }
@@ -583,18 +609,24 @@ fn touchdown_cell(r: &EvalReport) -> String {
 
 /// The return row: how many returns were smooth, and the mean and worst figures.
 fn return_cell(r: &EvalReport) -> String {
-    let (Some(mean), Some(worst)) = (r.return_mean, r.return_worst) else {
+    let (Some(mean), Some(worst), Some(start)) = (r.return_mean, r.return_worst, r.return_start_mean) else {
         return "no episode came back".to_owned();
     };
     let pair = |a: f64, b: f64, unit: &str| format!("{a:.1}{unit} mean, {b:.1}{unit} worst");
     format!(
         "{} / {} smooth (roll and pitch within {RETURN_TILT_DEG}° of the stand, no foot above \
-         {RETURN_LOAD_RATIO}× its stand load); roll off by {}; pitch {}; peak foot load {}",
+         {RETURN_LOAD_RATIO}× the stand's load per foot); roll off by {}; pitch {}; peak foot load {} \
+         (over the foot's own stand load {}); at the return's start, mean: roll {:.1}°, pitch {:.1}°, \
+         load {:.2}×",
         r.smooth_returns,
         r.returns,
         pair(mean.roll_dev_deg, worst.roll_dev_deg, "°"),
         pair(mean.pitch_dev_deg, worst.pitch_dev_deg, "°"),
         pair(mean.load_ratio, worst.load_ratio, "×"),
+        pair(mean.own_load_ratio, worst.own_load_ratio, "×"),
+        start.roll_dev_deg,
+        start.pitch_dev_deg,
+        start.load_ratio,
     )
 }
 
@@ -613,19 +645,24 @@ mod tests {
         let mut stand = StandReference::default();
         stand.add(&state(1.0, -2.0, [30.0, 30.0, 40.0, 40.0]));
         stand.add(&state(1.0, -2.0, [30.0, 30.0, 40.0, 40.0]));
-        let calm = stand.judge(&state(2.5, -0.5, [44.0, 20.0, 40.0, 59.0]));
+        // 140 N on four feet: 35 N a foot.
+        let calm = stand.judge(&state(2.5, -0.5, [44.0, 20.0, 40.0, 51.0]));
         assert!((calm.roll_dev_deg - 1.5).abs() < 1e-9 && (calm.pitch_dev_deg - 1.5).abs() < 1e-9);
-        assert!((calm.load_ratio - 59.0 / 40.0).abs() < 1e-9);
+        assert!((calm.load_ratio - 51.0 / 35.0).abs() < 1e-9);
+        assert!((calm.own_load_ratio - 44.0 / 30.0).abs() < 1e-9, "44 N on a 30 N foot");
         assert!(calm.smooth());
         let swung = stand.judge(&state(-9.0, -2.0, [30.0, 30.0, 40.0, 40.0]));
         assert!((swung.roll_dev_deg - 10.0).abs() < 1e-9 && !swung.smooth());
-        let spike = stand.judge(&state(1.0, -2.0, [46.0, 30.0, 40.0, 40.0]));
-        assert!(spike.load_ratio > RETURN_LOAD_RATIO && !spike.smooth(), "46 N on a 30 N foot");
+        let spike = stand.judge(&state(1.0, -2.0, [30.0, 30.0, 55.0, 40.0]));
+        assert!(spike.load_ratio > RETURN_LOAD_RATIO && !spike.smooth(), "55 N against 35 N a foot");
         let worst = calm.max(swung).max(spike);
         assert_eq!(
             (worst.roll_dev_deg, worst.pitch_dev_deg, worst.load_ratio),
             (swung.roll_dev_deg, calm.pitch_dev_deg, spike.load_ratio),
             "each figure's worst"
         );
+        let mean = ReturnMetrics::mean(&[calm, spike]).unwrap();
+        assert!((mean.load_ratio - (51.0 + 55.0) / 70.0).abs() < 1e-9);
+        assert!(ReturnMetrics::mean(&[]).is_none());
     }
 }

@@ -67,9 +67,10 @@ fn g1_lifts_the_paw_within_1_5_s_holds_it_and_returns_to_a_four_leg_stand() {
     // The return begins on the last control period of the active window.
     assert_eq!(phases[..2], [Some(GesturePhase::Settling), Some(GesturePhase::Active)]);
     assert!(phases.len() == 2 || phases[2..] == [Some(GesturePhase::Returning)], "{phases:?}");
-    // Return (the set-down, then the blend), then the stand.
+    // Return (the set-down, then the stand controller's hand-back), then the stand.
     let set_down = pawlink_policies::library::SET_DOWN_TIME;
-    run_for(&mut robot, set_down + timing.ret + 1.0, |s| assert!(s.fault.is_none(), "{:?}", s.fault));
+    let hand_back = pawlink_robot::behaviour::TAKE_OVER_TIME;
+    run_for(&mut robot, set_down + hand_back + 0.5, |s| assert!(s.fault.is_none(), "{:?}", s.fault));
     let s = robot.snapshot();
     assert!(s.gesture.is_none(), "the gesture ended");
     assert_eq!(s.activity, Activity::Holding);
@@ -97,8 +98,8 @@ fn stop_during_the_gesture_returns_at_once_and_safely() {
         }
     });
     let ended = ended.expect("the robot is back in the stand");
-    // The set-down, the blend, and the stand controller's hand-back, with 0.25 s to spare.
-    let limit = pawlink_policies::library::SET_DOWN_TIME + timing.ret + pawlink_robot::behaviour::TAKE_OVER_TIME + 0.25;
+    // The set-down and the stand controller's hand-back, with 0.25 s to spare.
+    let limit = pawlink_policies::library::SET_DOWN_TIME + pawlink_robot::behaviour::TAKE_OVER_TIME + 0.25;
     assert!(ended < limit, "back in the stand {ended:.2} s after STOP");
     assert!(robot.snapshot().foot_force.iter().all(|&f| f > 10.0));
 }
@@ -225,12 +226,17 @@ fn pointing_begins_with_the_paw_lift_and_waving_alternates_lift_and_reach() {
 }
 
 #[test]
-fn every_return_begins_with_the_rest_policy_setting_the_paw_down() {
+fn every_return_begins_with_a_policy_setting_the_paw_down() {
     let library = shipped_library();
     for gesture in Gesture::ALL {
         let set_down = library.program(gesture).unwrap().set_down.as_ref().expect("a set-down");
         let name = set_down.policy.lock().unwrap().manifest().name.clone();
-        let expected = if gesture == Gesture::G3 { "rest_mirror" } else { "rest" };
+        // G4 rests in its active phase and sets the paw down with its own rest.
+        let expected = match gesture {
+            Gesture::G3 => "set_down_mirror",
+            Gesture::G4 => "rest",
+            _ => "set_down",
+        };
         assert_eq!(
             (name.as_str(), set_down.seconds),
             (expected, pawlink_policies::library::SET_DOWN_TIME),
@@ -240,27 +246,29 @@ fn every_return_begins_with_the_rest_policy_setting_the_paw_down() {
 }
 
 #[test]
-fn g1_returns_by_setting_the_paw_down_under_balance_then_blending_to_the_stand() {
+fn g1_returns_by_setting_the_paw_down_under_balance_then_handing_back_to_the_stand() {
     let timing = GestureTiming { settle: 0.5, active: Some(3.0), ret: 1.0 };
     let mut robot = standing_robot(timing);
     robot.apply(RobotCommand::Gesture(Gesture::G1));
     run_for(&mut robot, timing.settle + 3.0, |_| {});
     assert!(lifted(&robot.snapshot()), "the paw is up when the return begins");
     let mut returning = Vec::new();
-    run_for(&mut robot, pawlink_policies::library::SET_DOWN_TIME + timing.ret + 1.0, |s| {
+    let hand_back = pawlink_robot::behaviour::TAKE_OVER_TIME;
+    run_for(&mut robot, pawlink_policies::library::SET_DOWN_TIME + hand_back + 0.5, |s| {
         assert!(s.fault.is_none(), "{:?}", s.fault);
         if let Some(g) = s.gesture.as_ref().filter(|g| g.phase == GesturePhase::Returning) {
             returning.push((g.policy.clone(), s.foot_force[FL]));
         }
     });
-    let set_down: Vec<f64> = returning.iter().take_while(|(p, _)| p == "rest").map(|(_, f)| *f).collect();
+    let set_down: Vec<f64> = returning.iter().take_while(|(p, _)| p == "set_down").map(|(_, f)| *f).collect();
     let set_down_steps = (pawlink_policies::library::SET_DOWN_TIME / pawlink_robot::mjcf::TIMESTEP).round() as usize;
-    assert!(set_down.len() + 10 >= set_down_steps, "the rest policy ran first: {} steps", set_down.len());
+    assert!(set_down.len() + 10 >= set_down_steps, "the set-down policy ran first: {} steps", set_down.len());
+    assert_eq!(set_down.len(), returning.len(), "the set-down is the whole of the gesture's return");
     // The last third of the set-down: the paw down and loaded (a light paw's contact drops for a
     // physics step now and then, as the policy's targets change).
     let tail = &set_down[set_down.len() * 2 / 3..];
     let loaded = tail.iter().filter(|&&f| f > 10.0).count();
-    assert!(loaded * 10 >= tail.len() * 9, "the paw is down and loaded before the blend: {tail:?}");
+    assert!(loaded * 10 >= tail.len() * 9, "the paw is down and loaded before the hand-back: {tail:?}");
     let s = robot.snapshot();
     assert!(s.gesture.is_none() && s.activity == Activity::Holding, "back in the stand");
     assert!(s.foot_force.iter().all(|&f| f > 10.0), "four feet loaded: {:?}", s.foot_force);

@@ -24,8 +24,11 @@ pub const LYING_LEG_POSE: [f64; 3] = [0.0, 1.2, -2.7];
 const TRANSITION_SPEED: f64 = 1.5;
 /// The shortest settle from another pose to the stand, s.
 const SETTLE_TIME: f64 = 0.3;
-/// The shortest hand-back from a gesture to the stand ([`Controller::take_over_to_stand`]), s.
-pub const TAKE_OVER_TIME: f64 = 0.8;
+/// The shortest hand-back from a gesture to the stand ([`Controller::take_over_to_stand`]), s:
+/// the trunk rises 3–5 cm from a gesture's height to the stand's while the weight support
+/// ramps in; over 0.8 s that loaded a foot to 1.5–1.6× its four-leg share, over 2.4 s to
+/// 1.4× (policies/RESULTS.md, "Returns").
+pub const TAKE_OVER_TIME: f64 = 2.4;
 /// Shortest move to a new body pose, s: a pose asked for anew every cycle is followed smoothly.
 const BODY_POSE_TIME: f64 = 0.3;
 const GRAVITY: f64 = 9.81;

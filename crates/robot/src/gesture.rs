@@ -139,7 +139,8 @@ pub struct GestureTiming {
     /// The policy alone; `None`: the gesture's own default ([`DEFAULT_ACTIVE`], or longer for
     /// a gesture that needs it, such as G4's 8 s).
     pub active: Option<f64>,
-    /// Blend back to the stand.
+    /// Blend back to the stand, s, for a gesture without a set-down (one that has one sets the
+    /// paw down and hands back to the stand controller).
     pub ret: f64,
 }
 

@@ -139,6 +139,12 @@ class RewardConstants:
     k_t: float = 30.0
     #: r_touchdown: sharpness of the paw's sole height above the floor (1/m).
     k_z: float = 30.0
+    #: r_upright (rest stage): the tilt at which the term falls to 1/e (rad; 2°).
+    upright_tilt: float = 0.035
+    #: r_peak_load (rest stage): the largest multiple ρ of the four-leg share any foot should
+    #: carry (a foot of a tripod carries 4/3 with the weight centred over it) and sharpness k_l.
+    peak_load_ratio: float = 1.4
+    k_l: float = 10.0
     #: Target height: sharpness (1/m²).
     k_height: float = 2500.0
     #: Stability gate: orientation (|g_xy|², gravity projected in the body) and CoP speed scales.
@@ -264,6 +270,10 @@ class StageConfig:
     #: Fraction of episodes that start with the FL paw raised, as a lift leaves it
     #: (`RAISED_PAW_THIGH`, `RAISED_PAW_CALF` added to the FL joints of the stand).
     raised_start: float = 0.0
+    #: Fraction of episodes that start from a state of the deployed gestures holding the paw up
+    #: (`hold_states.py`: where a return's set-down and G4's rests begin); the others start as
+    #: `raised_start` says.
+    hold_start: float = 0.0
 
 
 STAGES: dict[int, StageConfig] = {
@@ -312,14 +322,15 @@ STAGES: dict[int, StageConfig] = {
     ),
     4: StageConfig(
         name="stage4_rest",
-        description="the rest between lifts (G4): FL set down and lightly loaded, from a raised paw or the stand",
-        weights={"distribute": 0.5, "cop": 0.5, "touchdown": 3.0, "height": 1.0},
+        description="the rest between lifts (G4) and the set-down of a return: FL set down and lightly loaded, the trunk level, no foot overloaded; from a gesture's hold, a raised paw or the stand",
+        weights={"distribute": 0.5, "cop": 0.5, "touchdown": 3.0, "height": 1.0, "upright": 1.0, "peak_load": 3.0},
         target_height=0.27,
         gamma=0.998,
         entropy_coef=0.01,
         budget_steps=480_000,
         init_stage=1,
         raised_start=0.5,
+        hold_start=0.5,
     ),
 }
 

@@ -69,9 +69,12 @@ class Go1GestureEnv:
     """N Go1s learning one curriculum stage."""
 
     def __init__(self, num_envs: int, stage: StageConfig, cfg: EnvConfig | None = None, seed: int = 0,
-                 randomise: bool = True, mjcf_path=MJCF_PATH):
+                 randomise: bool = True, mjcf_path=MJCF_PATH, hold_states=None):
         self.cfg = cfg or EnvConfig()
         self.stage = stage
+        #: The lift's hold states that `stage.hold_start` of the episodes begin from
+        #: (`hold_states.HoldStates`; None: none do).
+        self.hold_states = hold_states
         self.num_envs = num_envs
         self.randomise = randomise
         self.rng = np.random.default_rng(seed)
@@ -113,6 +116,7 @@ class Go1GestureEnv:
         self.last_cop = np.zeros((n, 2))
         self.last_feet_xy = np.zeros((n, 4, 2))
         self.tau = np.zeros((n, 12))
+        self.peak_load = np.zeros(n)
         self.support_mask = np.ones(12)
         if "no_contact" in stage.weights:
             self.support_mask[3 * LIFT_LEG : 3 * LIFT_LEG + 3] = 0.0
@@ -176,7 +180,8 @@ class Go1GestureEnv:
 
     # ----- reset ---------------------------------------------------------------------------
     def reset_env(self, i: int) -> None:
-        """New episode for environment i: randomised physics and a random stand-like state."""
+        """New episode for environment i: randomised physics and a random stand-like state (or,
+        for `stage.hold_start` of the episodes where hold states are given, one of those)."""
         rz = self.cfg.randomisation
         m, d = self.models[i], self.datas[i]
         if self.randomise:
@@ -192,6 +197,14 @@ class Go1GestureEnv:
             self.latency[i] = self.rng.integers(rz.latency_steps[0], rz.latency_steps[1] + 1)
             self.randomise_more(i)
         mujoco.mj_resetData(m, d)
+        self.episode_step[i] = 0
+        self.air_time[i] = 0.0
+        d.xfrc_applied[self.layout.trunk, :3] = 0.0
+        self.push_end[i] = 0.0
+        bank = self.hold_states
+        if bank is not None and self.stage.hold_start > 0.0 and self.rng.random() < self.stage.hold_start:
+            self.start_from_hold(i, int(self.rng.integers(len(bank))))
+            return
         q = self.q_default.copy()
         if self.randomise:
             q += self.rng.uniform(-rz.init_joint_noise, rz.init_joint_noise, 12)
@@ -218,11 +231,20 @@ class Go1GestureEnv:
         self.targets[i] = q
         self.target_history[i] = q
         self.sensor_history[i] = self.sensor_row(i)
-        d.xfrc_applied[self.layout.trunk, :3] = 0.0
-        self.push_end[i] = 0.0
         self.last_action[i] = 0.0
-        self.episode_step[i] = 0
-        self.air_time[i] = 0.0
+
+    def start_from_hold(self, i: int, row: int) -> None:
+        """Environment i from row `row` of the hold states: the simulator's state and the action
+        filter's, as the lift left them (the episode's physics stay as drawn)."""
+        bank, d = self.hold_states, self.datas[i]
+        d.qpos[:] = bank.qpos[row]
+        d.qvel[:] = bank.qvel[row]
+        mujoco.mj_forward(self.models[i], d)
+        d.sensordata[:] = bank.sensordata[row]
+        self.targets[i] = bank.targets[row]
+        self.target_history[i] = bank.target_history[row]
+        self.last_action[i] = bank.last_action[row]
+        self.sensor_history[i] = self.sensor_row(i)
 
     def randomise_more(self, i: int) -> None:
         """The randomisations beyond the first profile's (joint damping and friction, contact
@@ -270,6 +292,10 @@ class Go1GestureEnv:
             self.start_pushes()
         record = self.sensor_history.shape[1] > 1
         slots = self.sensor_history.shape[1]
+        touch, track_peak = self.layout.touch, "peak_load" in self.stage.weights
+        # The largest foot load of the period over the four-leg share, physics step by step: a
+        # jerk of the legs loads a foot for a few milliseconds between two control periods.
+        self.peak_load = np.zeros(self.num_envs)
         for i, (m, d) in enumerate(zip(self.models, self.datas)):
             kp, kd, strength, lat = self.kp[i], self.kd[i], self.strength[i], self.latency[i]
             for sub in range(self.decimation):
@@ -279,6 +305,8 @@ class Go1GestureEnv:
                 tau = pd_torque(strength * kp, strength * kd, target, d.qpos[7:], d.qvel[6:], self.torque_limits)
                 d.ctrl[:] = tau
                 mujoco.mj_step(m, d)
+                if track_peak:
+                    self.peak_load[i] = max(self.peak_load[i], R.peak_load(d.sensordata[None, touch])[0])
                 if record:
                     self.sensor_history[i, (self.cursor + sub + 1) % slots] = self.sensor_row(i)
             self.tau[i] = tau
@@ -340,6 +368,8 @@ class Go1GestureEnv:
             "extend": lambda: R.r_extend(fl_body, (FL_NOMINAL_XY[0] + k.extend_offset_x, FL_NOMINAL_XY[1]), k.k_p),
             "touchdown": lambda: R.r_touchdown(force, foot_height, k.touchdown_band, k.k_t, k.k_z),
             "height": lambda: R.r_height(h, self.stage.target_height, k.k_height),
+            "upright": lambda: R.r_upright(grav, k.upright_tilt),
+            "peak_load": lambda: R.r_peak_load(self.peak_load, k.peak_load_ratio, k.k_l),
         }
         gate = R.stability_gate(grav, cop_speed, k.gate_tilt, k.gate_cop_speed)
         values = {name: terms[name]() for name in w}

@@ -85,6 +85,27 @@ def r_touchdown(forces: np.ndarray, foot_height: np.ndarray, band: tuple[float, 
     return np.exp(-k_t * (relu(lo - phi) + relu(phi - hi)) - k_z * relu(foot_height))
 
 
+def r_upright(projected_gravity: np.ndarray, tilt: float) -> np.ndarray:
+    """exp(−(|g_xy| / sin θ)²): the trunk level, θ the tilt at which the term has fallen to 1/e
+    (stage 4: a rest, and the set-down that begins every return, held as level as the stand)."""
+    g_xy = np.linalg.norm(projected_gravity[:, :2], axis=1)
+    return np.exp(-((g_xy / np.sin(tilt)) ** 2))
+
+
+def peak_load(forces: np.ndarray) -> np.ndarray:
+    """max_i F_i / (ΣF / 4): the heaviest foot's load over the share it would carry on four feet
+    (0 for a dog in the air)."""
+    total = forces.sum(axis=1)
+    return np.where(total > 1e-6, forces.max(axis=1) / np.maximum(total / 4.0, 1e-6), 0.0)
+
+
+def r_peak_load(peak: np.ndarray, ratio: float, k_l: float) -> np.ndarray:
+    """exp(−k_l [peak − ρ]+) of a period's largest `peak_load`: no foot carries more than ρ
+    times its four-leg share (stage 4: a set-down moves no more weight onto the support feet
+    than the lift already put there)."""
+    return np.exp(-k_l * relu(peak - ratio))
+
+
 def r_support(forces: np.ndarray, f_min: float, k_s: float) -> np.ndarray:
     """Π over support feet of σ(k_s (F_z,i − F_min)): every support foot carries load."""
     return np.prod(sigmoid(k_s * (forces[:, SUPPORT_LEGS] - f_min)), axis=1)

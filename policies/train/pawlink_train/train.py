@@ -38,6 +38,7 @@ from .config import (
     wide_randomisation,
 )
 from .env import Go1GestureEnv
+from .hold_states import DEFAULT_MODELS, GESTURE_POLICIES, collect_gestures
 from .vecenv import RslVecEnv
 
 LOG_FIELDS = [
@@ -74,12 +75,13 @@ def rsl_config(ppo: PpoConfig, gamma: float, entropy_coef: float) -> dict:
     }
 
 
-def build(stage_id: int, num_envs: int, seed: int, ppo: PpoConfig, env_cfg: EnvConfig, randomise: bool = True):
+def build(stage_id: int, num_envs: int, seed: int, ppo: PpoConfig, env_cfg: EnvConfig, randomise: bool = True,
+          hold_states=None):
     """Environment, its rsl_rl adapter and a fresh PPO for one stage."""
     from rsl_rl.algorithms import PPO
 
     stage = STAGES[stage_id]
-    env = Go1GestureEnv(num_envs, stage, env_cfg, seed=seed, randomise=randomise)
+    env = Go1GestureEnv(num_envs, stage, env_cfg, seed=seed, randomise=randomise, hold_states=hold_states)
     venv = RslVecEnv(env)
     # Discounts are written per 50 Hz step: the same horizons in seconds at the env's rate.
     period = env_cfg.control.control_period
@@ -98,9 +100,12 @@ def save_checkpoint(path: Path, alg, state: dict) -> None:
 
 def train_stage(stage_id: int, run_dir: Path, seed: int, budget_steps: int | None, num_envs: int,
                 init_from: Path | None, ppo: PpoConfig | None = None, env_cfg: EnvConfig | None = None,
-                checkpoint_every: int = 10, quiet: bool = False) -> Path:
+                checkpoint_every: int = 10, quiet: bool = False, hold_models: Path = DEFAULT_MODELS,
+                hold_from=("g1",)) -> Path:
     """Train one stage to its step budget (resuming a checkpoint if there is one); returns the
-    path of the stage's final checkpoint."""
+    path of the stage's final checkpoint. A stage that starts episodes from the lift's hold
+    (`StageConfig.hold_start`) collects those states first, from the policies `hold_from` in
+    `hold_models`."""
     ppo = ppo or PpoConfig(num_envs=num_envs)
     env_cfg = env_cfg or EnvConfig()
     stage = STAGES[stage_id]
@@ -114,7 +119,12 @@ def train_stage(stage_id: int, run_dir: Path, seed: int, budget_steps: int | Non
             print(f"stage {stage_id}: already finished ({final_path})")
         return final_path
     torch.manual_seed(seed + 1000 * stage_id)
-    env, venv, alg, cfg = build(stage_id, ppo.num_envs, seed + 1000 * stage_id, ppo, env_cfg)
+    holds = None
+    if stage.hold_start > 0.0:
+        holds = collect_gestures(hold_models, env_cfg, hold_from, seed=seed + 1000 * stage_id + 1)
+        if not quiet:
+            print(f"stage {stage_id}: {len(holds)} hold states of {', '.join(hold_from)} in {hold_models}")
+    env, venv, alg, cfg = build(stage_id, ppo.num_envs, seed + 1000 * stage_id, ppo, env_cfg, hold_states=holds)
     per_iter = ppo.num_envs * ppo.steps_per_env
     iterations = max(1, math.ceil(budget / per_iter))
     start_it = 0
@@ -218,6 +228,10 @@ def main(argv=None) -> int:
     p.add_argument("--randomisation", choices=("default", "wide", "late"), default="default",
                    help="wide: also what the real dog differs in (config.wide_randomisation); late: wide with "
                    "the loop's delays from the upper half of their ranges (config.late_randomisation)")
+    p.add_argument("--hold-models", type=Path, default=DEFAULT_MODELS,
+                   help="the folder of the exported policies whose holds the rest stage starts from (stage 4)")
+    p.add_argument("--hold-from", nargs="+", choices=GESTURE_POLICIES, default=["g1"],
+                   help="whose holds: the lift g1 (shipped), and also the extension g2 (tried)")
     a = p.parse_args(argv)
     env_cfg = at_control_period(a.control_period)
     if a.randomisation == "wide":
@@ -237,7 +251,8 @@ def main(argv=None) -> int:
             p.error(f"stage {stages[0]} starts from stage {init_stage}'s policy: {candidate} is missing")
         previous = candidate
     for s in stages:
-        previous = train_stage(s, a.run_dir, a.seed, a.budget_steps, a.num_envs, previous, ppo=ppo, env_cfg=env_cfg)
+        previous = train_stage(s, a.run_dir, a.seed, a.budget_steps, a.num_envs, previous, ppo=ppo, env_cfg=env_cfg,
+                               hold_models=a.hold_models, hold_from=tuple(a.hold_from))
     return 0
 
 

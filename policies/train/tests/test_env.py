@@ -61,3 +61,37 @@ def test_the_rest_stage_counts_a_loaded_paw_as_success():
     _, _, _, _, info = env.step(np.zeros((16, 12)))
     assert (info.foot_force[~raised, LIFT_LEG] > 10.0).all(), info.foot_force
     assert (info.success == ~raised).all(), (info.success, raised)
+
+
+def test_a_rest_episode_can_start_from_the_lifts_hold():
+    from dataclasses import replace
+
+    from pawlink_train.hold_states import HoldStates
+
+    source = Go1GestureEnv(1, STAGES[2], seed=0, randomise=False)
+    for _ in range(10):
+        source.step(np.full((1, 12), 0.1))
+    d = source.datas[0]
+    bank = HoldStates(d.qpos[None].copy(), d.qvel[None].copy(), d.sensordata[None].copy(), source.targets.copy(),
+                      source.target_history.copy(), source.last_action.copy())
+    env = Go1GestureEnv(1, replace(STAGES[4], hold_start=1.0), seed=0, randomise=False, hold_states=bank)
+    assert np.array_equal(env.datas[0].qpos, d.qpos) and np.array_equal(env.datas[0].qvel, d.qvel)
+    assert np.array_equal(env.targets, source.targets) and np.array_equal(env.last_action, source.last_action)
+    assert np.array_equal(env.obs, source.observe(noise=False)), "the policy sees the hold as the lift left it"
+    plain = Go1GestureEnv(1, replace(STAGES[4], hold_start=0.0), seed=0, randomise=False, hold_states=bank)
+    assert not np.array_equal(plain.datas[0].qpos, d.qpos), "without hold_start the episode starts from a stand"
+
+
+def test_the_shipped_lift_and_extension_hold_the_paw_up_in_the_training_environment():
+    from dataclasses import replace
+
+    from pawlink_train.hold_states import DEFAULT_MODELS, collect_gestures
+
+    holds = collect_gestures(DEFAULT_MODELS, EnvConfig(), ("g1", "g2"), num_envs=4)
+    assert len(holds) >= 2 * 4 * 10, "most of the window's states of both hold the paw up"
+    # A rest episode from some of the states of each, stepped once with the gesture's last action.
+    env = Go1GestureEnv(16, replace(STAGES[4], hold_start=1.0), seed=0, randomise=False, hold_states=holds)
+    _, _, terminated, _, info = env.step(env.last_action.copy())
+    force = info.foot_force
+    assert not terminated.any()
+    assert (force[:, 1] < 5.0).all() and (force[:, [0, 2, 3]] > 10.0).all(), force

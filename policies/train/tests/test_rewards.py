@@ -107,3 +107,14 @@ def test_touchdown_rewards_a_paw_that_is_down_and_lightly_loaded():
     unloaded = forces(40, 0, 40, 40)
     assert R.r_touchdown(unloaded, down, band, 30.0, 30.0)[0] == pytest.approx(math.exp(-3.0))
     assert R.r_touchdown(unloaded, np.array([0.015]), band, 30.0, 30.0)[0] == pytest.approx(math.exp(-3.45))
+
+
+def test_upright_and_peak_load():
+    level, tilted = np.array([[0.0, 0.0, -1.0]]), np.array([[math.sin(0.035), 0.0, -math.cos(0.035)]])
+    assert R.r_upright(level, 0.035)[0] == pytest.approx(1.0)
+    assert R.r_upright(tilted, 0.035)[0] == pytest.approx(math.exp(-1.0))
+    # 120 N in all: 30 N a foot on four; the heaviest foot of an even tripod carries 4/3 of it.
+    assert R.peak_load(forces(40, 0, 40, 40))[0] == pytest.approx(4 / 3)
+    assert R.peak_load(forces(54, 0, 36, 30))[0] == pytest.approx(1.8)
+    assert R.peak_load(forces(0, 0, 0, 0))[0] == 0.0, "a dog in the air is not judged"
+    assert R.r_peak_load(np.array([4 / 3, 1.8]), 1.4, 5.0) == pytest.approx([1.0, math.exp(-5.0 * (1.8 - 1.4))])
