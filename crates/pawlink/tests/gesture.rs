@@ -246,6 +246,27 @@ fn every_return_begins_with_a_policy_setting_the_paw_down() {
 }
 
 #[test]
+fn without_a_set_down_policy_the_rest_sets_every_paw_down() {
+    let models = pawlink_policies::library::shipped_models_dir();
+    let dir = std::env::temp_dir().join(format!("pawlink-no-set-down-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for name in ["g1", "g2", "g3", "rest"] {
+        let path = models.join(format!("{name}.json"));
+        let mut manifest: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let onnx = models.join(manifest["onnx"].as_str().unwrap());
+        manifest["onnx"] = onnx.to_string_lossy().into_owned().into();
+        std::fs::write(dir.join(format!("{name}.json")), manifest.to_string()).unwrap();
+    }
+    let library = PolicyLibrary::load_dir(&dir, &RobotSpec::go1(Some(pawlink_sim::GO1_MJCF))).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    for gesture in Gesture::ALL {
+        let set_down = library.program(gesture).unwrap().set_down.as_ref().expect("a set-down");
+        let name = set_down.policy.lock().unwrap().manifest().name.clone();
+        assert_eq!(name, if gesture == Gesture::G3 { "rest_mirror" } else { "rest" }, "{gesture}");
+    }
+}
+
+#[test]
 fn g1_returns_by_setting_the_paw_down_under_balance_then_handing_back_to_the_stand() {
     let timing = GestureTiming { settle: 0.5, active: Some(3.0), ret: 1.0 };
     let mut robot = standing_robot(timing);
