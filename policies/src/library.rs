@@ -13,9 +13,10 @@
 //! - **G5 waving**: the paw-lift policy (G1) and the extension policy (G2) in turn, 0.4 s each,
 //!   starting with the lift: the raised paw swings between held up and reaching forward.
 //!
-//! Where the `rest` policy is present, every gesture's return begins with it for
-//! [`SET_DOWN_TIME`] (mirrored for G3): the paw is set down under the learned balance before the
-//! joints blend to the stand, instead of the blend lowering it while the weight shifts open-loop.
+//! Where the `set_down` policy (else the `rest`) is present, every gesture's return begins with
+//! it for [`SET_DOWN_TIME`] (mirrored for G3; G4 with its own rest): the paw is set down under the
+//! learned balance before the stand controller takes over, instead of a blend lowering it while
+//! the weight shifts open-loop.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -56,7 +56,7 @@ pub const RAISED_HEIGHT: f64 = 0.03;
 pub const CONTACT_FORCE: f64 = 5.0;
 /// The stand the return is judged against: the last this long of the stand before the command, s.
 pub const STAND_WINDOW: f64 = 0.3;
-/// The return is watched until this long after its blend ends, s (the stand settling).
+/// The return is watched until this long after the gesture hands back, s (the stand settling).
 pub const AFTER_RETURN: f64 = 1.5;
 /// Longest a return may take before the episode is judged without the rest of it, s.
 const RETURN_LIMIT: f64 = 10.0;
@@ -428,7 +428,7 @@ fn run_episode(
     if !m.fell {
         let mut worst = ReturnMetrics::default();
         let mut first = None;
-        // Through the return (a set-down, then the blend), however long the program's is, and
+        // Through the return (a set-down, else a blend), however long the program's is, and
         // AFTER_RETURN of stand after it.
         let mut end = robot.time() + RETURN_LIMIT;
         let mut returned = false;
@@ -453,8 +453,9 @@ fn run_episode(
                 points.push(trace_point(&s, t0, leg));
             }
         }
-        m.ret = (!m.fell).then_some(worst);
-        m.ret_start = first.filter(|_| !m.fell);
+        if !m.fell {
+            (m.ret, m.ret_start) = (Some(worst), first);
+        }
     }
     if n > 0 {
         m.on_target = config.measures_target.then(|| on_target as f64 / n as f64);

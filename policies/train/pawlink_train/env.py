@@ -72,7 +72,7 @@ class Go1GestureEnv:
                  randomise: bool = True, mjcf_path=MJCF_PATH, hold_states=None):
         self.cfg = cfg or EnvConfig()
         self.stage = stage
-        #: The lift's hold states that `stage.hold_start` of the episodes begin from
+        #: The gestures' hold states that `stage.hold_start` of the episodes begin from
         #: (`hold_states.HoldStates`; None: none do).
         self.hold_states = hold_states
         self.num_envs = num_envs
