@@ -104,7 +104,8 @@ pub struct HeadConfig {
     pub reversals: usize,
     /// Window for the reversals, ms (the paper's 400 ms is too short for a 1 Hz nod).
     pub window_ms: f64,
-    /// Time constant of the signals' exponential smoothing, ms (0: none).
+    /// Time constant of the signals' smoothing, ms (0: none): two exponential stages of half
+    /// this each.
     pub smoothing_ms: f64,
     /// Longest time between two reversals of one gesture, ms: half the period of the slowest
     /// nod or shake recognised (700 ms: 0.7 Hz; people nod at 1–2.5 Hz, a lean, a slow look
@@ -135,16 +136,19 @@ pub struct HeadConfig {
 impl Default for HeadConfig {
     fn default() -> Self {
         // Measured on a real face's turned mesh (tests/browser/tools/make_head_media.py): a 10°
-        // nod (±5°) moves the nose ≈ 0.09–0.12 eye distances across the eye line from one turn
-        // to the next, a 10° shake ≈ 0.2–0.3 along it; landmark jitter is ≈ 0.01 a frame (0.02–0.03
-        // from the detector on a face moving across the frame), about a third of that after 80 ms
-        // of smoothing.
+        // nod (±5°) moves the nose ≈ 0.26 eye distances across the eye line against the face
+        // sides from one turn to the next, a 10° shake ≈ 0.2–0.3 along it; landmark jitter is
+        // ≈ 0.01 a frame (0.02–0.03 from the detector on a face moving across the frame). The
+        // amplitudes, the smoothing and the jitter margin were tuned on the generated sequences'
+        // tuning seeds (crate::head_sim::TUNING_SEEDS): no look-alike gives a command there, nor
+        // at smoothing of 110–130 ms; 120 ms misses the rendered 2.5 Hz 10° shake through the real
+        // FaceDetector (docs/gestures.md).
         HeadConfig {
-            nod_amplitude: 0.045,
+            nod_amplitude: 0.1,
             shake_amplitude: 0.08,
             reversals: 2,
             window_ms: 1500.0,
-            smoothing_ms: 80.0,
+            smoothing_ms: 115.0,
             max_swing_ms: 700.0,
             travel_per_amplitude: 0.3,
             jitter_margin: 5.0,

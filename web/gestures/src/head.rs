@@ -7,8 +7,12 @@
 //! (nose tip 1, the eyes' centres between their corners 33–133 and 362–263, face sides 234 and
 //! 454), the same points as the keypoints name.
 //!
-//! - pitch signal: the nose tip's offset from the eyes' midpoint, across the eye line, in
-//!   inter-eye distances (it grows as the head tips forward);
+//! - pitch signal: the nose tip's offset from the face sides' midpoint, across the eye line,
+//!   in inter-eye distances (it grows as the head tips forward). The sides lie far behind the
+//!   nose (in the real face's mesh the nose tip stands 0.28 face widths in front of the eyes and
+//!   0.70 in front of the sides), so a nod moves the nose 2.5 times as far against them as
+//!   against the eyes, for the same jitter where every point jitters alike (two points
+//!   averaged either way; the real FaceDetector's ear points jitter more: docs/gestures.md);
 //! - yaw signal: the nose tip's offset from the ears' (face sides') midpoint, along the eye
 //!   line, in inter-eye distances (it follows the head turning).
 //!
@@ -88,17 +92,15 @@ impl Face {
         (pitch / size, yaw / size)
     }
 
-    /// The nose's (pitch, yaw) offsets in image units, across and along `along` (a unit vector
-    /// near the eye line: the detector smooths it over time, see
-    /// [`crate::config::HeadConfig::axis_smoothing_ms`]): across from the eyes' midpoint, along
-    /// from the face sides' midpoint.
+    /// The nose's (pitch, yaw) offsets in image units from the face sides' midpoint, across and
+    /// along `along` (a unit vector near the eye line: the detector smooths it over time, see
+    /// [`crate::config::HeadConfig::axis_smoothing_ms`]).
     pub fn offsets_along(&self, along: P) -> (f64, f64) {
         // Perpendicular to the eye line, pointing down the face (y grows downwards).
         let across = P { x: -along.y, y: along.x };
         let across = if across.y < 0.0 { P { x: -across.x, y: -across.y } } else { across };
-        let mid_eyes = midpoint(self.right_eye, self.left_eye);
-        let mid_sides = midpoint(self.right_side, self.left_side);
-        (mid_eyes.to(self.nose).dot(across), mid_sides.to(self.nose).dot(along))
+        let offset = midpoint(self.right_side, self.left_side).to(self.nose);
+        (offset.dot(across), offset.dot(along))
     }
 }
 
@@ -200,8 +202,8 @@ impl Reversals {
 pub struct HeadDetector {
     pitch: Reversals,
     yaw: Reversals,
-    /// The time of the last sample, ms, and the smoothed signals: pitch, yaw, face x, face y.
-    smoothed: Option<(f64, [f64; 4])>,
+    /// The two smoothing stages' last sample time, ms, and signals: pitch, yaw, face x, face y.
+    smoothed: [Option<(f64, [f64; 4])>; 2],
     /// Recent smoothed signals, each in its own unit (pitch and yaw in their amplitudes, the
     /// face's position in `travel_per_amplitude`), with their time.
     history: std::collections::VecDeque<(f64, [f64; 4])>,
@@ -301,9 +303,14 @@ impl HeadDetector {
         P { x, y }
     }
 
-    /// The signals (pitch, yaw, face x, face y) smoothed with time constant `tau_ms` (0: none).
+    /// The signals (pitch, yaw, face x, face y) through two exponential stages of `tau_ms / 2`
+    /// each (0: none). It falls off more steeply than one stage of `tau_ms`, letting through the
+    /// same share of white landmark jitter: at 115 ms, 0.55 of a 2.5 Hz nod's swing (one stage:
+    /// 0.48) and 0.18 of a 6 Hz wobble of the head while talking (one stage: 0.23).
     fn smooth(&mut self, t_ms: f64, now: [f64; 4], tau_ms: f64) -> [f64; 4] {
-        follow(&mut self.smoothed, t_ms, now, tau_ms)
+        let [first, second] = &mut self.smoothed;
+        let once = follow(first, t_ms, now, tau_ms / 2.0);
+        follow(second, t_ms, once, tau_ms / 2.0)
     }
 
     /// Forget the reversals seen so far (a gesture was recognised).

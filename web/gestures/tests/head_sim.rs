@@ -25,6 +25,8 @@ fn held_back_heads_give_their_command_and_look_alikes_give_nothing() {
     let config = GestureConfig::default();
     // Per kind: sequences judged, right, and commands that were not the kind's.
     let mut tally: BTreeMap<Kind, (u32, u32, u32)> = BTreeMap::new();
+    // Every nod, the faint ones included: judged and recognised.
+    let (mut nods, mut nods_right) = (0u32, 0u32);
     for kind in Kind::ALL {
         for source in [Source::Keypoints, Source::Mesh] {
             for with_size in [true, false] {
@@ -33,6 +35,10 @@ fn held_back_heads_give_their_command_and_look_alikes_give_nothing() {
                     let out = outcome(&mesh, &s, &config);
                     let entry = tally.entry(kind).or_default();
                     entry.2 += u32::from(out.wrong_command(kind));
+                    if kind == Kind::Nod {
+                        nods += 1;
+                        nods_right += u32::from(out.right(kind));
+                    }
                     // Nods and shakes are judged where they stand clear of the jitter.
                     if out.clarity.is_some_and(|c| c < CLEAR) {
                         continue;
@@ -48,6 +54,11 @@ fn held_back_heads_give_their_command_and_look_alikes_give_nothing() {
         eprintln!("{}: {right} / {n} right ({:.1} %), {wrong} wrong commands", kind.name(), 100.0 * rate);
         assert!(rate >= 0.98, "{}: {:.1} % right", kind.name(), 100.0 * rate);
     }
+    // With the pitch read against the eyes (before 2026-12-24) 61-75 % per source were: the
+    // faint ones, 8-12° at 1.2 m under 2 px of jitter, are still missed.
+    let all_nods = f64::from(nods_right) / f64::from(nods.max(1));
+    eprintln!("all nods, the faint ones included: {nods_right} / {nods} ({:.1} %)", 100.0 * all_nods);
+    assert!(all_nods >= 0.88, "{:.1} % of all nods recognised", 100.0 * all_nods);
     assert_eq!(tally[&Kind::Still].2, 0, "a still face never gives a command");
     let look_alikes: u32 = tally.iter().filter(|(k, _)| !matches!(k, Kind::Nod | Kind::Shake)).map(|(_, t)| t.2).sum();
     assert_eq!(look_alikes, 0, "no look-alike gives STAND or SIT");
