@@ -119,9 +119,12 @@ pub struct HeadConfig {
     /// A swing must exceed this many times the landmark jitter of its signal (see
     /// [`crate::jitter`]), when that is more than its amplitude above.
     pub jitter_margin: f64,
-    /// Time constant of the short-term jitter estimate, ms; nothing counts before a face has
-    /// been seen this long.
+    /// Nothing counts before a face has been seen this long, ms (its jitter is not measured
+    /// yet).
     pub jitter_window_ms: f64,
+    /// Time constant of the short-term jitter estimate, ms (the floor below is the lowest of
+    /// these estimates, and reads lower the fewer frames each averages).
+    pub jitter_average_ms: f64,
     /// The jitter used is the lowest short-term estimate over this long, ms.
     pub jitter_floor_ms: f64,
     /// Time constant of the smoothing of the eye line whose direction the signals are measured
@@ -139,10 +142,10 @@ impl Default for HeadConfig {
         // nod (±5°) moves the nose ≈ 0.26 eye distances across the eye line against the face
         // sides from one turn to the next, a 10° shake ≈ 0.2–0.3 along it; landmark jitter is
         // ≈ 0.01 a frame (0.02–0.03 from the detector on a face moving across the frame). The
-        // amplitudes, the smoothing and the jitter margin were tuned on the generated sequences'
-        // tuning seeds (crate::head_sim::TUNING_SEEDS): no look-alike gives a command there, nor
-        // at smoothing of 110–130 ms; 120 ms misses the rendered 2.5 Hz 10° shake through the real
-        // FaceDetector (docs/gestures.md).
+        // amplitudes, the smoothing and the jitter margin and average were tuned on the generated
+        // sequences' tuning seeds (crate::head_sim::TUNING_SEEDS): no look-alike gives a command
+        // there, nor with smoothing of 115–130 ms or a margin of 4.25–5; 120 ms misses the
+        // rendered 2.5 Hz 10° shake through the real FaceDetector (docs/gestures.md).
         HeadConfig {
             nod_amplitude: 0.1,
             shake_amplitude: 0.08,
@@ -151,8 +154,9 @@ impl Default for HeadConfig {
             smoothing_ms: 115.0,
             max_swing_ms: 700.0,
             travel_per_amplitude: 0.3,
-            jitter_margin: 5.0,
+            jitter_margin: 4.5,
             jitter_window_ms: 1000.0,
+            jitter_average_ms: 2000.0,
             jitter_floor_ms: 3000.0,
             axis_smoothing_ms: 300.0,
             return_share: 0.6,

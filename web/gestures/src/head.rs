@@ -233,8 +233,20 @@ impl HeadDetector {
         // at the face's present size. A face turned aside shows its eyes closer together, so the
         // same pixels of jitter are more of each signal than they were while it faced the camera.
         let floors = (
-            self.pitch_jitter.push(t_ms, pitch_offset, config.jitter_window_ms, config.jitter_floor_ms),
-            self.yaw_jitter.push(t_ms, yaw_offset, config.jitter_window_ms, config.jitter_floor_ms),
+            self.pitch_jitter.push(
+                t_ms,
+                pitch_offset,
+                config.jitter_average_ms,
+                config.jitter_window_ms,
+                config.jitter_floor_ms,
+            ),
+            self.yaw_jitter.push(
+                t_ms,
+                yaw_offset,
+                config.jitter_average_ms,
+                config.jitter_window_ms,
+                config.jitter_floor_ms,
+            ),
         );
         let (pitch, yaw) = (pitch_offset / size, yaw_offset / size);
         let at = face.position();

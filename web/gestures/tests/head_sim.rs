@@ -58,7 +58,7 @@ fn held_back_heads_give_their_command_and_look_alikes_give_nothing() {
     // faint ones, 8-12° at 1.2 m under 2 px of jitter, are still missed.
     let all_nods = f64::from(nods_right) / f64::from(nods.max(1));
     eprintln!("all nods, the faint ones included: {nods_right} / {nods} ({:.1} %)", 100.0 * all_nods);
-    assert!(all_nods >= 0.88, "{:.1} % of all nods recognised", 100.0 * all_nods);
+    assert!(all_nods >= 0.90, "{:.1} % of all nods recognised", 100.0 * all_nods);
     assert_eq!(tally[&Kind::Still].2, 0, "a still face never gives a command");
     let look_alikes: u32 = tally.iter().filter(|(k, _)| !matches!(k, Kind::Nod | Kind::Shake)).map(|(_, t)| t.2).sum();
     assert_eq!(look_alikes, 0, "no look-alike gives STAND or SIT");
