@@ -309,14 +309,13 @@ fn table(rows: &[Row], predicted: &[Option<&'static str>], sources: &[String]) -
 /// run through the whole temporal pipeline.
 /// The head rules on the generated sequences of the held-back seeds (`pawlink_gestures::head_sim`).
 fn generated_heads_section(root: &Path) -> Result<String, String> {
-    use pawlink_gestures::head_sim::{CLEAR, FaceMesh, HELD_BACK_SEEDS, Kind, Scenario, Source, TUNING_SEEDS, outcome};
+    use pawlink_gestures::head_sim::{CLEAR, FaceMesh, HELD_BACK_SEEDS, Kind, TUNING_SEEDS, VARIANTS, tally};
     let path = root.join(crate::head_media::HEAD_MEDIA).join("face_mesh.json");
     let Ok(text) = std::fs::read_to_string(&path) else {
         return Ok("\n## Generated head sequences\n\nNot measured: run `cargo xtask setup --tests` first.\n".into());
     };
     let mesh = FaceMesh::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))?;
     let config = GestureConfig::default();
-    let variants = [(Source::Keypoints, true), (Source::Keypoints, false), (Source::Mesh, true), (Source::Mesh, false)];
     let mut doc = format!(
         "\n## Generated head sequences (held-back seeds)\n\n`pawlink_gestures::head_sim` turns the same \
          real face mesh in 3-D and adds what a webcam does: faces 60–200 px wide in a 640 × 480 frame \
@@ -339,18 +338,10 @@ fn generated_heads_section(root: &Path) -> Result<String, String> {
     for kind in Kind::ALL {
         let mut cells = Vec::new();
         let mut wrong = 0;
-        for (source, with_size) in variants {
-            let (mut all, mut right, mut clear, mut clear_right) = (0, 0, 0, 0);
-            for seed in HELD_BACK_SEEDS {
-                let out = outcome(&mesh, &Scenario::draw(kind, source, with_size, seed), &config);
-                wrong += u32::from(out.wrong_command(kind));
-                all += 1;
-                right += u32::from(out.right(kind));
-                if out.clarity.is_none_or(|c| c >= CLEAR) {
-                    clear += 1;
-                    clear_right += u32::from(out.right(kind));
-                }
-            }
+        for variant in VARIANTS {
+            let t = tally(&mesh, kind, variant, HELD_BACK_SEEDS, &config);
+            wrong += t.wrong.len();
+            let (all, right, clear, clear_right) = (t.all, t.right, t.clear, t.clear_right);
             let pct = |a: u32, b: u32| 100.0 * f64::from(a) / f64::from(b.max(1));
             let mark = |a: u32, b: u32| if pct(a, b) < 100.0 * HEAD_GOAL { " ✗" } else { "" };
             cells.push(if kind.command().is_some() {

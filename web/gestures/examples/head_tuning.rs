@@ -14,7 +14,7 @@
 use std::ops::Range;
 
 use pawlink_gestures::GestureConfig;
-use pawlink_gestures::head_sim::{CLEAR, FaceMesh, Kind, Scenario, Source, TUNING_SEEDS, outcome};
+use pawlink_gestures::head_sim::{FaceMesh, Kind, TUNING_SEEDS, VARIANTS, tally};
 
 const MESH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../.cache/media/head/face_mesh.json");
 
@@ -47,8 +47,6 @@ fn main() -> Result<(), String> {
     let config = config(args.get(1).map(String::as_str))?;
     let text = std::fs::read_to_string(MESH).map_err(|e| format!("{MESH}: {e} (run `cargo xtask setup --tests`)"))?;
     let mesh = FaceMesh::from_json(&text)?;
-    let count = u32::try_from(seeds.end.saturating_sub(seeds.start)).map_err(|_| "too many seeds")?;
-    let variants = [(Source::Keypoints, true), (Source::Keypoints, false), (Source::Mesh, true), (Source::Mesh, false)];
     println!(
         "seeds {}..{}; per variant: % right of all, % right of the clear ones / how many are clear",
         seeds.start, seeds.end
@@ -57,26 +55,15 @@ fn main() -> Result<(), String> {
     for kind in Kind::ALL {
         let mut line = format!("{:>22}", kind.name());
         let mut wrong = Vec::new();
-        for (source, with_size) in variants {
-            let (mut right, mut clear, mut clear_right) = (0, 0, 0);
-            for seed in seeds.clone() {
-                let scenario = Scenario::draw(kind, source, with_size, seed);
-                let out = outcome(&mesh, &scenario, &config);
-                if out.wrong_command(kind) {
-                    wrong.push(format!("    {:?} from {scenario:?}", out.commands));
-                }
-                right += u32::from(out.right(kind));
-                if out.clarity.is_none_or(|c| c >= CLEAR) {
-                    clear += 1;
-                    clear_right += u32::from(out.right(kind));
-                }
-            }
+        for variant in VARIANTS {
+            let t = tally(&mesh, kind, variant, seeds.clone(), &config);
             let pct = |a: u32, b: u32| 100.0 * f64::from(a) / f64::from(b.max(1));
-            line += &format!(" | {:5.1} {:5.1}/{clear:<3}", pct(right, count), pct(clear_right, clear));
+            line += &format!(" | {:5.1} {:5.1}/{:<3}", pct(t.right, t.all), pct(t.clear_right, t.clear), t.clear);
+            wrong.extend(t.wrong);
         }
         println!("{line} | {} wrong", wrong.len());
-        for w in wrong {
-            println!("{w}");
+        for (scenario, commands) in wrong {
+            println!("    {commands:?} from {scenario:?}");
         }
     }
     Ok(())

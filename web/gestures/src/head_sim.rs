@@ -426,3 +426,49 @@ pub fn outcome(mesh: &FaceMesh, s: &Scenario, config: &GestureConfig) -> Outcome
     let commands = noisy.iter().flat_map(|f| recognizer.push(f)).map(|e| e.command).collect();
     Outcome { commands, clarity: clarity(mesh, s, &noisy) }
 }
+
+/// The four ways the rules receive a face: keypoints or mesh points, with and without the
+/// frame's size.
+pub const VARIANTS: [(Source, bool); 4] =
+    [(Source::Keypoints, true), (Source::Keypoints, false), (Source::Mesh, true), (Source::Mesh, false)];
+
+/// What the rules made of the sequences of one kind, source and size setting over some seeds.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Tally {
+    /// Sequences run.
+    pub all: u32,
+    /// Of those, right ([`Outcome::right`]).
+    pub right: u32,
+    /// Sequences that stand clear of their jitter ([`CLEAR`]; every look-alike does).
+    pub clear: u32,
+    /// Of the clear ones, right.
+    pub clear_right: u32,
+    /// The sequences that gave a command other than their kind's, with the commands.
+    pub wrong: Vec<(Scenario, Vec<&'static str>)>,
+}
+
+/// Run the sequences of `kind` for every seed of `seeds` through the whole pipeline ([`outcome`]).
+pub fn tally(
+    mesh: &FaceMesh,
+    kind: Kind,
+    (source, with_size): (Source, bool),
+    seeds: Range<u64>,
+    config: &GestureConfig,
+) -> Tally {
+    let mut t = Tally::default();
+    for seed in seeds {
+        let scenario = Scenario::draw(kind, source, with_size, seed);
+        let out = outcome(mesh, &scenario, config);
+        let right = u32::from(out.right(kind));
+        t.all += 1;
+        t.right += right;
+        if out.clarity.is_none_or(|c| c >= CLEAR) {
+            t.clear += 1;
+            t.clear_right += right;
+        }
+        if out.wrong_command(kind) {
+            t.wrong.push((scenario, out.commands));
+        }
+    }
+    t
+}

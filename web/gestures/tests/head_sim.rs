@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use pawlink_gestures::GestureConfig;
-use pawlink_gestures::head_sim::{CLEAR, FaceMesh, HELD_BACK_SEEDS, Kind, Scenario, Source, outcome};
+use pawlink_gestures::head_sim::{FaceMesh, HELD_BACK_SEEDS, Kind, Scenario, Source, VARIANTS, tally};
 
 fn mesh() -> Option<FaceMesh> {
     let path = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../.cache/media/head/face_mesh.json"));
@@ -24,32 +24,24 @@ fn held_back_heads_give_their_command_and_look_alikes_give_nothing() {
     let Some(mesh) = mesh() else { return };
     let config = GestureConfig::default();
     // Per kind: sequences judged, right, and commands that were not the kind's.
-    let mut tally: BTreeMap<Kind, (u32, u32, u32)> = BTreeMap::new();
+    let mut tallies: BTreeMap<Kind, (u32, u32, u32)> = BTreeMap::new();
     // Every nod, the faint ones included: judged and recognised.
     let (mut nods, mut nods_right) = (0u32, 0u32);
     for kind in Kind::ALL {
-        for source in [Source::Keypoints, Source::Mesh] {
-            for with_size in [true, false] {
-                for seed in HELD_BACK_SEEDS {
-                    let s = Scenario::draw(kind, source, with_size, seed);
-                    let out = outcome(&mesh, &s, &config);
-                    let entry = tally.entry(kind).or_default();
-                    entry.2 += u32::from(out.wrong_command(kind));
-                    if kind == Kind::Nod {
-                        nods += 1;
-                        nods_right += u32::from(out.right(kind));
-                    }
-                    // Nods and shakes are judged where they stand clear of the jitter.
-                    if out.clarity.is_some_and(|c| c < CLEAR) {
-                        continue;
-                    }
-                    entry.0 += 1;
-                    entry.1 += u32::from(out.right(kind));
-                }
+        for variant in VARIANTS {
+            let t = tally(&mesh, kind, variant, HELD_BACK_SEEDS, &config);
+            // Nods and shakes are judged where they stand clear of the jitter.
+            let entry = tallies.entry(kind).or_default();
+            entry.0 += t.clear;
+            entry.1 += t.clear_right;
+            entry.2 += t.wrong.len() as u32;
+            if kind == Kind::Nod {
+                nods += t.all;
+                nods_right += t.right;
             }
         }
     }
-    for (kind, (n, right, wrong)) in &tally {
+    for (kind, (n, right, wrong)) in &tallies {
         let rate = f64::from(*right) / f64::from((*n).max(1));
         eprintln!("{}: {right} / {n} right ({:.1} %), {wrong} wrong commands", kind.name(), 100.0 * rate);
         assert!(rate >= 0.98, "{}: {:.1} % right", kind.name(), 100.0 * rate);
@@ -59,11 +51,12 @@ fn held_back_heads_give_their_command_and_look_alikes_give_nothing() {
     let all_nods = f64::from(nods_right) / f64::from(nods.max(1));
     eprintln!("all nods, the faint ones included: {nods_right} / {nods} ({:.1} %)", 100.0 * all_nods);
     assert!(all_nods >= 0.90, "{:.1} % of all nods recognised", 100.0 * all_nods);
-    assert_eq!(tally[&Kind::Still].2, 0, "a still face never gives a command");
-    let look_alikes: u32 = tally.iter().filter(|(k, _)| !matches!(k, Kind::Nod | Kind::Shake)).map(|(_, t)| t.2).sum();
+    assert_eq!(tallies[&Kind::Still].2, 0, "a still face never gives a command");
+    let look_alikes: u32 =
+        tallies.iter().filter(|(k, _)| !matches!(k, Kind::Nod | Kind::Shake)).map(|(_, t)| t.2).sum();
     assert_eq!(look_alikes, 0, "no look-alike gives STAND or SIT");
-    assert_eq!(tally[&Kind::Nod].2, 0, "a nod never gives SIT");
-    assert_eq!(tally[&Kind::Shake].2, 0, "a shake never gives STAND");
+    assert_eq!(tallies[&Kind::Nod].2, 0, "a nod never gives SIT");
+    assert_eq!(tallies[&Kind::Shake].2, 0, "a shake never gives STAND");
 }
 
 #[test]
