@@ -12,6 +12,7 @@ pub mod manifest;
 pub mod mirror;
 pub mod observation;
 pub mod onnx;
+pub mod placement;
 pub mod player;
 pub mod policy;
 

@@ -13,32 +13,29 @@
 //! - **G5 waving**: the paw-lift policy (G1) and the extension policy (G2) in turn, 0.4 s each,
 //!   starting with the lift: the raised paw swings between held up and reaching forward.
 //!
-//! Where the `set_down` policy (else the `rest`) is present, every gesture's return begins with
-//! it for [`SET_DOWN_TIME`] (mirrored for G3; G4 with its own rest): the paw is set down under the
-//! learned balance before the stand controller takes over, instead of a blend lowering it while
-//! the weight shifts open-loop.
+//! Every gesture's return sets the paw down before the stand controller takes over, instead of a
+//! blend lowering it while the weight shifts open-loop: G1, G2, G3 and G5 place the raised paw
+//! ([`crate::placement`]) under the balance of the policy that was running; G4, which rests in
+//! its active phase, runs its rest for [`SET_DOWN_TIME`].
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
-use pawlink_robot::{Gesture, GestureController, GestureLibrary, GestureTiming, JointSensors};
+use pawlink_robot::{Gesture, GestureController, GestureLibrary, GestureTiming, JointSensors, Leg};
 
 use crate::manifest::RobotSpec;
-use crate::player::{GesturePlayer, Program, Segment};
+use crate::player::{GesturePlayer, Program, Segment, SetDown};
 use crate::policy::{Policy, PolicyError};
 
 /// Name of the primitive that rests between two lifts of G4 (stage 4 of the curriculum: the paw
 /// set down and lightly loaded).
 pub const REST: &str = "rest";
-/// The name of the policy that sets the paw down at the start of every return, where the models
-/// have one apart from the rest (without it the rest does).
-pub const SET_DOWN: &str = "set_down";
 /// Lift and rest times of G4, s.
 pub const WAITING_SEGMENT: f64 = 0.75;
 /// Active time of G4 unless the caller asks otherwise, s.
 pub const WAITING_ACTIVE: f64 = 8.0;
-/// How long a gesture's return runs the set-down policy before handing back to the stand, s.
+/// How long G4's return runs its rest before handing back to the stand, s.
 pub const SET_DOWN_TIME: f64 = 0.75;
 /// Extend and hold times of G5, s.
 pub const WAVING_SEGMENT: f64 = 0.4;
@@ -94,7 +91,7 @@ impl PolicyLibrary {
             .filter(|p| p.extension().is_some_and(|x| x == "json") && !p.to_string_lossy().ends_with(".parity.json"))
             .collect();
         paths.sort();
-        let (mut lift_path, mut set_down_path) = (None, None);
+        let mut lift_path = None;
         for path in paths {
             let policy = Policy::load(&path, robot)?;
             warnings.extend(policy.warnings().iter().cloned());
@@ -108,18 +105,14 @@ impl PolicyLibrary {
                 Some(gesture) => {
                     programs.insert(gesture.name(), (gesture, Program::single(policy.clone())));
                 }
-                None if gesture_name == "none" => {
-                    if name == SET_DOWN || (name == REST && set_down_path.is_none()) {
-                        set_down_path = Some(path.clone());
-                    }
-                }
+                None if gesture_name == "none" => {}
                 None => warnings.push(format!("{}: gesture {gesture_name:?} is unknown", path.display())),
             }
             primitives.insert(name, policy);
         }
         let mut library = PolicyLibrary { primitives, programs, warnings };
         library.compose(robot, lift_path.as_deref());
-        library.attach_set_down(robot, set_down_path.as_deref());
+        library.attach_set_downs();
         Ok(library)
     }
 
@@ -150,45 +143,19 @@ impl PolicyLibrary {
         }
     }
 
-    /// Begin every gesture's return with the set-down policy at `path` (the `set_down`
-    /// policy, else the rest; loaded again mirrored for the mirrored gestures), where it fits
-    /// the gesture's policies. A gesture that rests in its active phase (G4) sets the paw down
-    /// with its own rest: switching to another policy from a rest jolts the loaded paw.
-    fn attach_set_down(&mut self, robot: &RobotSpec, path: Option<&Path>) {
+    /// Give every gesture's return its set-down: a gesture that rests in its active phase (G4)
+    /// sets the paw down with its own rest (placing the paw from a rest would lift it first);
+    /// every other places the raised paw, the front-left one or, for a mirrored policy, the
+    /// front-right.
+    fn attach_set_downs(&mut self) {
         let rest = self.primitives.get(REST).cloned();
-        let Some(set_down) = self.primitives.get(SET_DOWN).or(rest.as_ref()).cloned() else { return };
-        let load_mirrored_set_down = || match path {
-            Some(path) => load_mirrored(path, robot).map_err(|e| e.to_string()),
-            None => Err("its manifest's path is unknown".to_owned()),
-        };
-        let mut set_down_mirrored = None;
-        for (gesture, program) in self.programs.values_mut() {
+        for program in self.programs.values_mut().map(|(_, p)| p) {
             let rests = rest.as_ref().filter(|r| program.segments.iter().any(|s| Arc::ptr_eq(&s.policy, r)));
-            let policy = if let Some(rest) = rests {
-                rest.clone()
-            } else if policy_mirror(&program.segments[0].policy) {
-                match set_down_mirrored.get_or_insert_with(load_mirrored_set_down) {
-                    Ok(policy) => policy.clone(),
-                    Err(e) => {
-                        self.warnings.push(format!(
-                            "{gesture}: the mirrored set-down cannot be loaded ({e}); the return blends"
-                        ));
-                        continue;
-                    }
-                }
-            } else {
-                set_down.clone()
-            };
-            let fits = compatible(
-                &program.segments[0].policy.lock().unwrap_or_else(|e| e.into_inner()),
-                &policy.lock().unwrap_or_else(|e| e.into_inner()),
-            );
-            if !fits {
-                self.warnings
-                    .push(format!("{gesture}: the set-down differs in gains, period or pose; the return blends"));
-                continue;
-            }
-            program.set_down = Some(Segment { policy, seconds: SET_DOWN_TIME });
+            program.set_down = Some(match rests {
+                Some(rest) => SetDown::Policy(Segment { policy: rest.clone(), seconds: SET_DOWN_TIME }),
+                None if policy_mirror(&program.segments[0].policy) => SetDown::Place { leg: Leg::FrontRight },
+                None => SetDown::Place { leg: Leg::FrontLeft },
+            });
         }
     }
 

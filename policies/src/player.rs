@@ -1,16 +1,18 @@
 //! Policies wrapped into a gesture: settle (blend from the pose the robot was in into the first
 //! policy's targets), active (the policies of the gesture's program in turn, cycling, with the
-//! learned balance always in the loop), return (the program's set-down policy, closed-loop, where
-//! it has one, after which the gesture hands back to the stand controller; else a blend from the
-//! last targets to the stand), each phase timed in robot time.
+//! learned balance always in the loop), return (the program's set-down — the raised paw placed
+//! under the active policy's balance, or a set-down policy — after which the gesture hands back
+//! to the stand controller; else a blend from the last targets to the stand), each phase timed
+//! in robot time.
 
 use std::sync::{Arc, Mutex};
 
 use pawlink_robot::{
-    Gesture, GestureController, GesturePhase, GestureStatus, GestureTiming, JointCommand, JointSensors, NUM_JOINTS,
+    Gesture, GestureController, GesturePhase, GestureStatus, GestureTiming, JointCommand, JointSensors, Leg, NUM_JOINTS,
 };
 
 use crate::action::ActionFilter;
+use crate::placement::Placement;
 use crate::policy::Policy;
 
 /// Smooth 0 → 1 ramp (zero slope at both ends) of `x` clamped to [0, 1].
@@ -38,6 +40,21 @@ pub struct Segment {
     pub seconds: f64,
 }
 
+/// How a gesture's return sets the paw down before it hands back to the stand controller, whose
+/// take-over ramps targets, gains and weight support to the stand's.
+#[derive(Clone)]
+pub enum SetDown {
+    /// The raised paw of `leg` is placed ([`crate::placement`]) while the policy that was running
+    /// when the return began keeps balancing on the other three legs.
+    Place {
+        /// The lifted leg.
+        leg: Leg,
+    },
+    /// A policy sets the paw down, closed-loop, for the segment's time (G4: its rest, which it
+    /// runs in its active phase too).
+    Policy(Segment),
+}
+
 /// What a gesture runs in its active phase: its segments in turn, cycling; and how it begins
 /// its return.
 #[derive(Clone)]
@@ -46,11 +63,9 @@ pub struct Program {
     pub segments: Vec<Segment>,
     /// Active time of this gesture when the caller gives none of its own, s.
     pub default_active: Option<f64>,
-    /// The policy that sets the paw down at the start of the return, closed-loop, and for how
-    /// long; the gesture then hands back to the stand controller, whose take-over ramps targets,
-    /// gains and weight support to the stand's. `None`: a blend of the targets to the stand,
+    /// How the return sets the paw down. `None`: a blend of the targets to the stand,
     /// [`GestureTiming::ret`] long, then the hand-back.
-    pub set_down: Option<Segment>,
+    pub set_down: Option<SetDown>,
 }
 
 impl Program {
@@ -93,6 +108,10 @@ pub struct GesturePlayer {
     last_q: [f64; NUM_JOINTS],
     /// Robot time at which the return began, once it has.
     return_t: Option<f64>,
+    /// The policy running when the return began (it balances a placement), and the placement.
+    placing: Option<(Arc<Mutex<Policy>>, Placement)>,
+    /// The joints' limits (the placed leg's targets are clamped to them).
+    limits: [[f64; 2]; NUM_JOINTS],
     finish_requested: bool,
     phase: GesturePhase,
 }
@@ -108,6 +127,7 @@ impl GesturePlayer {
         let (name, kp, kd, period) = (m.name.clone(), m.kp, m.kd, m.control_period);
         let foot_target_body = robot_frame_target(m);
         let stand = std::array::from_fn(|i| m.default_pose[i]);
+        let limits = std::array::from_fn(|i| m.position_limits[i]);
         let filter = p.filter(sensors.q);
         drop(p);
         GesturePlayer {
@@ -126,6 +146,8 @@ impl GesturePlayer {
             start_q: sensors.q,
             last_q: sensors.q,
             return_t: None,
+            placing: None,
+            limits,
             finish_requested: false,
             phase: GesturePhase::Settling,
         }
@@ -139,6 +161,23 @@ impl GesturePlayer {
             self.foot_target_body = robot_frame_target(policy.manifest());
         }
         policy.act(sensors, &mut self.filter)
+    }
+
+    /// One period of the placement of `leg`'s paw: the balancing policy's targets for the other
+    /// legs, the placement's for `leg` (clamped to its limits); `None` once the paw is down.
+    fn place(&mut self, leg: Leg, sensors: &JointSensors) -> Result<Option<[f64; NUM_JOINTS]>, String> {
+        let Some((policy, mut placement)) = self.placing.take() else { return Ok(None) };
+        let Some(angles) = placement.step(sensors.t, sensors.foot_force[leg.index()], self.period) else {
+            return Ok(None);
+        };
+        let mut q = self.act(&policy, sensors)?;
+        for (k, angle) in angles.into_iter().enumerate() {
+            let i = 3 * leg.index() + k;
+            q[i] = angle.clamp(self.limits[i][0], self.limits[i][1]);
+        }
+        self.placing = Some((policy, placement));
+        self.last_q = q;
+        Ok(Some(q))
     }
 }
 
@@ -162,19 +201,29 @@ impl GestureController for GesturePlayer {
         let slack = 0.5 * self.period;
         if self.return_t.is_none() && (self.finish_requested || elapsed + slack >= self.timing.settle + self.active) {
             self.return_t = Some(sensors.t);
+            if let Some(SetDown::Place { leg }) = self.program.set_down {
+                let active = (elapsed - self.timing.settle).max(0.0);
+                let policy = self.program.segment_at(active).policy.clone();
+                self.placing = Some((policy, Placement::new(leg, sensors.t, &self.last_q, &sensors.q, &self.stand)));
+            }
         }
         let q = match self.return_t {
             Some(t0) => {
                 self.phase = GesturePhase::Returning;
-                match self.program.set_down.as_ref().map(|s| (s.policy.clone(), s.seconds)) {
-                    Some((policy, seconds)) if sensors.t - t0 + slack < seconds => {
-                        self.last_q = self.act(&policy, sensors)?;
+                match self.program.set_down.clone() {
+                    Some(SetDown::Place { leg }) => match self.place(leg, sensors)? {
+                        Some(q) => q,
+                        // The paw is down: the stand controller takes over from these targets.
+                        None => return Ok(None),
+                    },
+                    Some(SetDown::Policy(segment)) if sensors.t - t0 + slack < segment.seconds => {
+                        self.last_q = self.act(&segment.policy, sensors)?;
                         self.last_q
                     }
                     // The paw is down: the stand controller takes over from these targets. (A
                     // blend of the joints at the policy's gains, without the controller's weight
                     // support, pitched the trunk by 3–4° on its way to the stand.)
-                    Some(_) => return Ok(None),
+                    Some(SetDown::Policy(_)) => return Ok(None),
                     None => {
                         let s = (sensors.t - t0) / self.timing.ret.max(self.period);
                         if s + slack / self.timing.ret.max(self.period) > 1.0 + 1e-9 {

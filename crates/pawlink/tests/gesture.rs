@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 
+use pawlink_policies::player::SetDown;
 use pawlink_policies::{PolicyLibrary, RobotSpec};
 use pawlink_robot::{Activity, Gesture, GesturePhase, GestureTiming, Leg, RobotCommand, RobotSnapshot};
 use pawlink_sim::{PhysicsParams, SimulatedGo1};
@@ -67,10 +68,10 @@ fn g1_lifts_the_paw_within_1_5_s_holds_it_and_returns_to_a_four_leg_stand() {
     // The return begins on the last control period of the active window.
     assert_eq!(phases[..2], [Some(GesturePhase::Settling), Some(GesturePhase::Active)]);
     assert!(phases.len() == 2 || phases[2..] == [Some(GesturePhase::Returning)], "{phases:?}");
-    // Return (the set-down, then the stand controller's hand-back), then the stand.
-    let set_down = pawlink_policies::library::SET_DOWN_TIME;
+    // Return (the paw placed, then the stand controller's hand-back), then the stand.
+    let place = pawlink_policies::placement::LONGEST;
     let hand_back = pawlink_robot::behaviour::TAKE_OVER_TIME;
-    run_for(&mut robot, set_down + hand_back + 0.5, |s| assert!(s.fault.is_none(), "{:?}", s.fault));
+    run_for(&mut robot, place + hand_back + 0.5, |s| assert!(s.fault.is_none(), "{:?}", s.fault));
     let s = robot.snapshot();
     assert!(s.gesture.is_none(), "the gesture ended");
     assert_eq!(s.activity, Activity::Holding);
@@ -90,16 +91,16 @@ fn stop_during_the_gesture_returns_at_once_and_safely() {
     let mut returning = false;
     run_for(&mut robot, 0.1, |s| returning |= s.gesture.as_ref().is_some_and(|g| g.phase == GesturePhase::Returning));
     assert!(returning, "STOP started the return");
+    // The paw placed (at the longest) and the stand controller's hand-back, with 0.25 s to spare.
+    let limit = pawlink_policies::placement::LONGEST + pawlink_robot::behaviour::TAKE_OVER_TIME + 0.25;
     let mut ended = None;
-    run_for(&mut robot, 3.5, |s| {
+    run_for(&mut robot, limit, |s| {
         assert!(s.fault.is_none(), "{:?}", s.fault);
         if ended.is_none() && s.gesture.is_none() && s.activity == Activity::Holding {
             ended = Some(s.t - stopped);
         }
     });
-    let ended = ended.expect("the robot is back in the stand");
-    // The set-down and the stand controller's hand-back, with 0.25 s to spare.
-    let limit = pawlink_policies::library::SET_DOWN_TIME + pawlink_robot::behaviour::TAKE_OVER_TIME + 0.25;
+    let ended = ended.unwrap_or_else(|| panic!("the robot is back in the stand within {limit:.2} s of STOP"));
     assert!(ended < limit, "back in the stand {ended:.2} s after STOP");
     assert!(robot.snapshot().foot_force.iter().all(|&f| f > 10.0));
 }
@@ -226,70 +227,66 @@ fn pointing_begins_with_the_paw_lift_and_waving_alternates_lift_and_reach() {
 }
 
 #[test]
-fn every_return_begins_with_a_policy_setting_the_paw_down() {
+fn every_return_sets_the_paw_down_first() {
     let library = shipped_library();
     for gesture in Gesture::ALL {
         let set_down = library.program(gesture).unwrap().set_down.as_ref().expect("a set-down");
-        let name = set_down.policy.lock().unwrap().manifest().name.clone();
-        // G4 rests in its active phase and sets the paw down with its own rest.
-        let expected = match gesture {
-            Gesture::G3 => "set_down_mirror",
-            Gesture::G4 => "rest",
-            _ => "set_down",
-        };
-        assert_eq!(
-            (name.as_str(), set_down.seconds),
-            (expected, pawlink_policies::library::SET_DOWN_TIME),
-            "{gesture}"
-        );
+        // G4 rests in its active phase and sets the paw down with its own rest; the others place
+        // the paw they hold up.
+        match (gesture, set_down) {
+            (Gesture::G4, SetDown::Policy(rest)) => {
+                let name = rest.policy.lock().unwrap().manifest().name.clone();
+                assert_eq!((name.as_str(), rest.seconds), ("rest", pawlink_policies::library::SET_DOWN_TIME));
+            }
+            (Gesture::G3, SetDown::Place { leg }) => assert_eq!(*leg, Leg::FrontRight),
+            (Gesture::G1 | Gesture::G2 | Gesture::G5, SetDown::Place { leg }) => assert_eq!(*leg, Leg::FrontLeft),
+            _ => panic!("{gesture}: not the set-down expected"),
+        }
     }
 }
 
 #[test]
-fn without_a_set_down_policy_the_rest_sets_every_paw_down() {
-    let models = pawlink_policies::library::shipped_models_dir();
-    let dir = std::env::temp_dir().join(format!("pawlink-no-set-down-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    for name in ["g1", "g2", "g3", "rest"] {
-        let path = models.join(format!("{name}.json"));
-        let mut manifest: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-        let onnx = models.join(manifest["onnx"].as_str().unwrap());
-        manifest["onnx"] = onnx.to_string_lossy().into_owned().into();
-        std::fs::write(dir.join(format!("{name}.json")), manifest.to_string()).unwrap();
-    }
-    let library = PolicyLibrary::load_dir(&dir, &RobotSpec::go1(Some(pawlink_sim::GO1_MJCF))).unwrap();
-    std::fs::remove_dir_all(&dir).unwrap();
-    for gesture in Gesture::ALL {
-        let set_down = library.program(gesture).unwrap().set_down.as_ref().expect("a set-down");
-        let name = set_down.policy.lock().unwrap().manifest().name.clone();
-        assert_eq!(name, if gesture == Gesture::G3 { "rest_mirror" } else { "rest" }, "{gesture}");
-    }
-}
-
-#[test]
-fn g1_returns_by_setting_the_paw_down_under_balance_then_handing_back_to_the_stand() {
+fn g1_returns_by_placing_the_paw_under_balance_then_handing_back_to_the_stand() {
     let timing = GestureTiming { settle: 0.5, active: Some(3.0), ret: 1.0 };
     let mut robot = standing_robot(timing);
     robot.apply(RobotCommand::Gesture(Gesture::G1));
     run_for(&mut robot, timing.settle + 3.0, |_| {});
-    assert!(lifted(&robot.snapshot()), "the paw is up when the return begins");
+    let hold = robot.snapshot();
+    assert!(lifted(&hold), "the paw is up when the return begins");
     let mut returning = Vec::new();
     let hand_back = pawlink_robot::behaviour::TAKE_OVER_TIME;
-    run_for(&mut robot, pawlink_policies::library::SET_DOWN_TIME + hand_back + 0.5, |s| {
+    run_for(&mut robot, pawlink_policies::placement::LONGEST + hand_back + 0.5, |s| {
         assert!(s.fault.is_none(), "{:?}", s.fault);
         if let Some(g) = s.gesture.as_ref().filter(|g| g.phase == GesturePhase::Returning) {
-            returning.push((g.policy.clone(), s.foot_force[FL]));
+            returning.push((g.policy.clone(), s.foot_force, foot_height(s, FL)));
         }
     });
-    let set_down: Vec<f64> = returning.iter().take_while(|(p, _)| p == "set_down").map(|(_, f)| *f).collect();
-    let set_down_steps = (pawlink_policies::library::SET_DOWN_TIME / pawlink_robot::mjcf::TIMESTEP).round() as usize;
-    assert!(set_down.len() + 10 >= set_down_steps, "the set-down policy ran first: {} steps", set_down.len());
-    assert_eq!(set_down.len(), returning.len(), "the set-down is the whole of the gesture's return");
-    // The last third of the set-down: the paw down and loaded (a light paw's contact drops for a
-    // physics step now and then, as the policy's targets change).
-    let tail = &set_down[set_down.len() * 2 / 3..];
-    let loaded = tail.iter().filter(|&&f| f > 10.0).count();
-    assert!(loaded * 10 >= tail.len() * 9, "the paw is down and loaded before the hand-back: {tail:?}");
+    assert!(!returning.is_empty(), "the gesture returned");
+    assert!(returning.iter().all(|(p, ..)| p == "g1"), "the lift balances the placement");
+    assert!(
+        returning.len() as f64 * pawlink_robot::mjcf::TIMESTEP <= pawlink_policies::placement::LONGEST + 0.05,
+        "the placement ended in time: {} steps",
+        returning.len()
+    );
+    // The paw comes down without a fall: it is lowered, never raised above where it was held,
+    // and the gesture hands back only once it carries weight.
+    let held_height = foot_height(&hold, FL);
+    assert!(returning.iter().all(|(_, _, h)| *h <= held_height + 0.01), "the paw only comes down");
+    let (_, last_force, last_height) = returning.last().unwrap();
+    assert!(last_force[FL] > pawlink_policies::placement::TOUCHDOWN_FORCE - 2.0, "the paw is loaded: {last_force:?}");
+    assert!(*last_height < 0.01, "the paw is on the floor: {last_height:.3} m");
+    // Until it touches, the support feet keep the hold's loads within a quarter of the share.
+    let share = hold.foot_force.iter().sum::<f64>() / 4.0;
+    for (_, f, h) in returning.iter().filter(|(_, f, _)| f[FL] < 1.0) {
+        for leg in [0, 2, 3] {
+            assert!(
+                f[leg] < hold.foot_force[leg] + 0.25 * share,
+                "a support foot took {:.1} N (hold {:.1}) at {h:.3} m",
+                f[leg],
+                hold.foot_force[leg]
+            );
+        }
+    }
     let s = robot.snapshot();
     assert!(s.gesture.is_none() && s.activity == Activity::Holding, "back in the stand");
     assert!(s.foot_force.iter().all(|&f| f > 10.0), "four feet loaded: {:?}", s.foot_force);

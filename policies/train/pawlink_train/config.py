@@ -271,7 +271,7 @@ class StageConfig:
     #: (`RAISED_PAW_THIGH`, `RAISED_PAW_CALF` added to the FL joints of the stand).
     raised_start: float = 0.0
     #: Fraction of episodes that start from a state of the deployed gestures holding the paw up
-    #: (`hold_states.py`: where a return's set-down and G4's rests begin); the others start as
+    #: (`hold_states.py`: where G4's rests, and its return, begin); the others start as
     #: `raised_start` says.
     hold_start: float = 0.0
 
@@ -322,7 +322,7 @@ STAGES: dict[int, StageConfig] = {
     ),
     4: StageConfig(
         name="stage4_rest",
-        description="the rest between lifts (G4) and the set-down of a return: FL set down and lightly loaded, the trunk level, no foot overloaded; from a gesture's hold, a raised paw or the stand",
+        description="the rest between lifts (G4), which also begins its return: FL set down and lightly loaded, the trunk level, no foot overloaded; from a gesture's hold, a raised paw or the stand",
         weights={"distribute": 0.5, "cop": 0.5, "touchdown": 3.0, "height": 1.0, "upright": 1.0, "peak_load": 3.0},
         target_height=0.27,
         gamma=0.998,

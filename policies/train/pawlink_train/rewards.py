@@ -87,7 +87,7 @@ def r_touchdown(forces: np.ndarray, foot_height: np.ndarray, band: tuple[float, 
 
 def r_upright(projected_gravity: np.ndarray, tilt: float) -> np.ndarray:
     """exp(−(|g_xy| / sin θ)²): the trunk level, θ the tilt at which the term has fallen to 1/e
-    (stage 4: a rest, and the set-down that begins every return, held as level as the stand)."""
+    (stage 4: a rest, held as level as the stand)."""
     g_xy = np.linalg.norm(projected_gravity[:, :2], axis=1)
     return np.exp(-((g_xy / np.sin(tilt)) ** 2))
 
@@ -101,7 +101,7 @@ def peak_load(forces: np.ndarray) -> np.ndarray:
 
 def r_peak_load(peak: np.ndarray, ratio: float, k_l: float) -> np.ndarray:
     """exp(−k_l [peak − ρ]+) of a period's largest `peak_load`: no foot carries more than ρ
-    times its four-leg share (stage 4: a set-down moves no more weight onto the support feet
+    times its four-leg share (stage 4: setting the paw down moves no more weight onto the support feet
     than the lift already put there)."""
     return np.exp(-k_l * relu(peak - ratio))
 
