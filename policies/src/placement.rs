@@ -8,9 +8,9 @@
 //! shifted the trunk as they lowered the paw and loaded a support foot to 1.7–1.9× its four-leg
 //! share; the support legs held still at the hold's targets (no policy) keep the loads where
 //! the hold had them until the touchdown, but nothing then balances the trunk: under the
-//! perturbations of `pawlink eval --perturb` it fell in 6–18 of 20 returns. With the lift's
-//! balance in the loop and the paw placed, the support loads change by a few newtons
-//! (policies/RESULTS.md, "Returns").
+//! perturbations of `pawlink eval --perturb` it fell in 6–18 of 20 returns. With the gesture's
+//! balance in the loop and the paw placed, the heaviest support foot carries 1.6× its share
+//! (the hold: 1.47×) and nothing falls (policies/RESULTS.md, "Returns").
 
 use pawlink_robot::description::HIP_OFFSET;
 use pawlink_robot::kinematics::{feet_in_body, foot_position, inverse};

@@ -109,7 +109,7 @@ test('STOP during G1 lowers the paw at once and leaves the dog standing', { skip
   await page.waitForFunction(() => document.getElementById('gesture').innerText.startsWith('G1'));
   if (SHOTS) await page.screenshot({ path: join(SHOTS, 'operator-g1.png') });
   await page.keyboard.press(' ');
-  // The return: the rest policy sets the paw down (0.75 s), then the stand controller takes over (2.4 s).
+  // The return: the paw is placed (about 1.8 s), then the stand controller takes over (2.4 s).
   const after = await stream.collect('stop', 4, (s) => s.mode === 'standing' && fourFeetDown(s));
   const last = after.at(-1);
   assert.equal(last.mode, 'standing', 'standing after STOP');
