@@ -16,13 +16,17 @@ use pawlink_robot::description::HIP_OFFSET;
 use pawlink_robot::kinematics::{feet_in_body, foot_position, inverse};
 use pawlink_robot::{Leg, NUM_JOINTS};
 
+use crate::player::smoothstep;
+
 /// Time to carry the foot from the hold to above its stand position, s.
 pub const MOVE_TIME: f64 = 0.8;
 /// Height above the ground under the hips at which the carry ends and the descent begins, m.
 pub const CLEARANCE: f64 = 0.015;
 /// Speed of the descent, m/s.
 pub const DESCENT_SPEED: f64 = 0.03;
-/// Load on the lowered foot at which it counts as down, N (≈ a third of its four-leg share).
+/// Load on the lowered foot at which it counts as down, N (≈ a third of its four-leg share). On
+/// a real Go1 this reads the same foot forces the policies observe; a paw that never reads it is
+/// handed to the stand once the descent reaches [`MAX_DEPTH`].
 pub const TOUCHDOWN_FORCE: f64 = 10.0;
 /// How far below the ground estimate the descent goes looking for the floor, m: a paw that has
 /// not touched by then (a floor lower than the support feet's) is handed to the stand as it is.
@@ -49,11 +53,6 @@ fn ground_under(lifted: Leg, q: &[f64; NUM_JOINTS], xy: [f64; 2]) -> f64 {
         return (a[2] + b[2] + c[2]) / 3.0;
     }
     a[2] - (n[0] * (xy[0] - a[0]) + n[1] * (xy[1] - a[1])) / n[2]
-}
-
-fn smoothstep(x: f64) -> f64 {
-    let x = x.clamp(0.0, 1.0);
-    x * x * (3.0 - 2.0 * x)
 }
 
 /// One placement of `leg`'s foot (positions in that leg's hip frame, trunk-aligned).
