@@ -12,7 +12,6 @@
 //! balance in the loop and the paw placed, the heaviest support foot carries 1.6× its share
 //! (the hold: 1.47×) and nothing falls (policies/RESULTS.md, "Returns").
 
-use pawlink_robot::description::HIP_OFFSET;
 use pawlink_robot::kinematics::{feet_in_body, foot_position, inverse};
 use pawlink_robot::{Leg, NUM_JOINTS};
 
@@ -76,8 +75,8 @@ impl Placement {
     /// joints `q` (the support feet tell where the ground is) and the stand's joint pose `stand`.
     pub fn new(leg: Leg, t: f64, hold: &[f64; NUM_JOINTS], q: &[f64; NUM_JOINTS], stand: &[f64; NUM_JOINTS]) -> Self {
         let stand_foot = foot_position(leg, leg_angles(stand, leg));
-        let hip = [leg.fore_aft_sign() * HIP_OFFSET[0], leg.side_sign() * HIP_OFFSET[1]];
-        let ground = ground_under(leg, q, [hip[0] + stand_foot[0], hip[1] + stand_foot[1]]);
+        let [x, y, _] = feet_in_body(stand)[leg.index()];
+        let ground = ground_under(leg, q, [x, y]);
         Placement {
             leg,
             start_t: t,
@@ -179,7 +178,7 @@ mod tests {
             assert!(t < 10.0, "the descent ends");
         }
         assert!(t - MOVE_TIME <= LONGEST - MOVE_TIME + 0.05, "gave up after {:.2} s of descent", t - MOVE_TIME);
-        let ground = foot_position(Leg::RearRight, leg_angles(&stand, Leg::RearRight))[2];
+        let ground = stand_foot_z(&stand);
         assert!((lowest - (ground - MAX_DEPTH)).abs() < 1e-3, "lowest {lowest:.3}, ground {ground:.3}");
 
         let mut p = Placement::new(Leg::FrontLeft, 0.0, &hold, &stand, &stand);
