@@ -335,6 +335,28 @@ STAGES: dict[int, StageConfig] = {
 }
 
 
+#: The reward terms a stage may weight (`Go1GestureEnv.compute_rewards` computes each by name).
+REWARD_TERMS = (
+    "distribute", "cop", "unload", "support", "no_contact", "clearance", "air_time", "clearance_extend",
+    "extend", "touchdown", "height", "upright", "peak_load",
+)
+
+
+def check_reward_terms(names) -> None:
+    """Raise ValueError naming any of `names` that is not a reward term."""
+    unknown = sorted(set(names) - set(REWARD_TERMS))
+    if unknown:
+        raise ValueError(f"unknown reward term(s) {', '.join(unknown)}; known: {', '.join(REWARD_TERMS)}")
+
+
+def with_weights(stage: StageConfig, overrides: dict[str, float]) -> StageConfig:
+    """The stage with some reward weights changed or added (a fine-tune that asks for more of one
+    term, e.g. an even tripod); a weight of 0 removes the term. Unknown names are an error."""
+    check_reward_terms(overrides)
+    weights = {**stage.weights, **overrides}
+    return replace(stage, weights={name: w for name, w in weights.items() if w != 0.0})
+
+
 @dataclass(frozen=True)
 class PpoConfig:
     """PPO hyper-parameters (the paper's where it gives them)."""

@@ -9,7 +9,8 @@ same command again resumes where it stopped. Stage k > 1 starts from stage k −
 `--control-period 0.05` trains policies that run at 20 Hz (`config.at_control_period`);
 `--randomisation wide` randomises what the real dog differs in (`config.wide_randomisation`);
 `--randomisation late` the same with the loop's delays from the upper half of their ranges
-(`config.late_randomisation`, for a short fine-tune).
+(`config.late_randomisation`, for a short fine-tune); `--weight distribute=2` changes one reward
+term's weight for the run (`config.with_weights`; the run's `config.json` records the weights used).
 """
 
 from __future__ import annotations
@@ -33,9 +34,11 @@ from .config import (
     PpoConfig,
     as_dict,
     at_control_period,
+    check_reward_terms,
     late_randomisation,
     per_step_discount,
     wide_randomisation,
+    with_weights,
 )
 from .env import Go1GestureEnv
 from .hold_states import DEFAULT_MODELS, GESTURE_POLICIES, collect_gestures
@@ -76,11 +79,12 @@ def rsl_config(ppo: PpoConfig, gamma: float, entropy_coef: float) -> dict:
 
 
 def build(stage_id: int, num_envs: int, seed: int, ppo: PpoConfig, env_cfg: EnvConfig, randomise: bool = True,
-          hold_states=None):
-    """Environment, its rsl_rl adapter and a fresh PPO for one stage."""
+          hold_states=None, weights: dict[str, float] | None = None):
+    """Environment, its rsl_rl adapter and a fresh PPO for one stage (its reward weights changed
+    as `weights` says)."""
     from rsl_rl.algorithms import PPO
 
-    stage = STAGES[stage_id]
+    stage = with_weights(STAGES[stage_id], weights or {})
     env = Go1GestureEnv(num_envs, stage, env_cfg, seed=seed, randomise=randomise, hold_states=hold_states)
     venv = RslVecEnv(env)
     # Discounts are written per 50 Hz step: the same horizons in seconds at the env's rate.
@@ -101,14 +105,14 @@ def save_checkpoint(path: Path, alg, state: dict) -> None:
 def train_stage(stage_id: int, run_dir: Path, seed: int, budget_steps: int | None, num_envs: int,
                 init_from: Path | None, ppo: PpoConfig | None = None, env_cfg: EnvConfig | None = None,
                 checkpoint_every: int = 10, quiet: bool = False, hold_models: Path = DEFAULT_MODELS,
-                hold_from=("g1",)) -> Path:
+                hold_from=("g1",), weights: dict[str, float] | None = None) -> Path:
     """Train one stage to its step budget (resuming a checkpoint if there is one); returns the
     path of the stage's final checkpoint. A stage that starts episodes from the lift's hold
     (`StageConfig.hold_start`) collects those states first, from the policies `hold_from` in
-    `hold_models`."""
+    `hold_models`. `weights` changes or adds reward weights (`config.with_weights`)."""
     ppo = ppo or PpoConfig(num_envs=num_envs)
     env_cfg = env_cfg or EnvConfig()
-    stage = STAGES[stage_id]
+    stage = with_weights(STAGES[stage_id], weights or {})
     budget = budget_steps if budget_steps is not None else stage.budget_steps
     out = run_dir / f"stage{stage_id}"
     out.mkdir(parents=True, exist_ok=True)
@@ -124,16 +128,21 @@ def train_stage(stage_id: int, run_dir: Path, seed: int, budget_steps: int | Non
         holds = collect_gestures(hold_models, env_cfg, hold_from, seed=seed + 1000 * stage_id + 1)
         if not quiet:
             print(f"stage {stage_id}: {len(holds)} hold states of {', '.join(hold_from)} in {hold_models}")
-    env, venv, alg, cfg = build(stage_id, ppo.num_envs, seed + 1000 * stage_id, ppo, env_cfg, hold_states=holds)
+    env, venv, alg, cfg = build(stage_id, ppo.num_envs, seed + 1000 * stage_id, ppo, env_cfg, hold_states=holds,
+                                weights=weights)
     per_iter = ppo.num_envs * ppo.steps_per_env
     iterations = max(1, math.ceil(budget / per_iter))
     start_it = 0
     written = out / "config.json"
     if written.exists():
-        period = json.loads(written.read_text())["env"]["control"]["control_period"]
+        before = json.loads(written.read_text())
+        period = before["env"]["control"]["control_period"]
         if period != env_cfg.control.control_period:
             raise SystemExit(f"stage {stage_id}: {out} was trained with a control period of {period} s, "
                              f"not {env_cfg.control.control_period} s: use another --run-dir")
+        if before["stage_config"]["weights"] != stage.weights:
+            raise SystemExit(f"stage {stage_id}: {out} was trained with the reward weights "
+                             f"{before['stage_config']['weights']}, not {stage.weights}: use another --run-dir")
     if ckpt_path.exists():
         saved = torch.load(ckpt_path, weights_only=False)
         alg.load(saved["alg"], None, strict=True)
@@ -208,6 +217,17 @@ def train_stage(stage_id: int, run_dir: Path, seed: int, budget_steps: int | Non
     return final_path
 
 
+def reward_weight(text: str) -> tuple[str, float]:
+    """`TERM=W` of `--weight`, as (term, weight)."""
+    name, sep, value = text.partition("=")
+    try:
+        if not sep:
+            raise ValueError
+        return name.strip(), float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected TERM=WEIGHT (e.g. distribute=2), got {text!r}") from None
+
+
 def main(argv=None) -> int:
     """Command line."""
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -232,7 +252,14 @@ def main(argv=None) -> int:
                    help="the folder of the exported policies whose holds the rest stage starts from (stage 4)")
     p.add_argument("--hold-from", nargs="+", choices=GESTURE_POLICIES, default=["g1"],
                    help="whose holds: the lift g1 (shipped), and also the extension g2 (tried)")
+    p.add_argument("--weight", action="append", default=[], metavar="TERM=W", type=reward_weight,
+                   help="change (or add, or with 0 remove) one reward term's weight for this run; repeatable")
     a = p.parse_args(argv)
+    weights = dict(a.weight)
+    try:
+        check_reward_terms(weights)
+    except ValueError as e:
+        p.error(str(e))
     env_cfg = at_control_period(a.control_period)
     if a.randomisation == "wide":
         env_cfg = replace(env_cfg, randomisation=wide_randomisation(a.control_period))
@@ -252,7 +279,7 @@ def main(argv=None) -> int:
         previous = candidate
     for s in stages:
         previous = train_stage(s, a.run_dir, a.seed, a.budget_steps, a.num_envs, previous, ppo=ppo, env_cfg=env_cfg,
-                               hold_models=a.hold_models, hold_from=tuple(a.hold_from))
+                               hold_models=a.hold_models, hold_from=tuple(a.hold_from), weights=weights)
     return 0
 
 

@@ -95,3 +95,13 @@ def test_the_shipped_lift_and_extension_hold_the_paw_up_in_the_training_environm
     force = info.foot_force
     assert not terminated.any()
     assert (force[:, 1] < 5.0).all() and (force[:, [0, 2, 3]] > 10.0).all(), force
+
+
+def test_every_reward_term_a_stage_may_weight_is_computed():
+    from pawlink_train.config import REWARD_TERMS, with_weights
+
+    stage = with_weights(STAGES[2], {name: 1.0 for name in REWARD_TERMS})
+    env = Go1GestureEnv(2, stage, seed=0, randomise=False)
+    _, reward, _, _, info = env.step(np.zeros((2, 12)))
+    assert np.isfinite(reward).all()
+    assert set(REWARD_TERMS) <= set(info.reward_terms), sorted(info.reward_terms)

@@ -118,3 +118,25 @@ def test_upright_and_peak_load():
     assert R.peak_load(forces(54, 0, 36, 30))[0] == pytest.approx(1.8)
     assert R.peak_load(forces(0, 0, 0, 0))[0] == 0.0, "a dog in the air is not judged"
     assert R.r_peak_load(np.array([4 / 3, 1.8]), 1.4, 5.0) == pytest.approx([1.0, math.exp(-5.0 * (1.8 - 1.4))])
+
+
+def test_a_run_may_change_a_stage_s_reward_weights_but_not_invent_terms():
+    from pawlink_train.config import STAGES, with_weights
+
+    stage = with_weights(STAGES[2], {"distribute": 2.0, "peak_load": 3.0, "air_time": 0.0})
+    assert stage.weights["distribute"] == 2.0 and stage.weights["peak_load"] == 3.0
+    assert "air_time" not in stage.weights and stage.weights["clearance"] == STAGES[2].weights["clearance"]
+    assert STAGES[2].weights["distribute"] == 0.5, "the shipped stage is left as it was"
+    with pytest.raises(ValueError, match="distribut"):
+        with_weights(STAGES[2], {"distribut": 1.0})
+
+
+def test_the_weight_option_parses_term_and_weight():
+    import argparse
+
+    from pawlink_train.train import reward_weight
+
+    assert reward_weight("distribute=2") == ("distribute", 2.0)
+    for bad in ("distribute", "distribute=x", "distribute:2"):
+        with pytest.raises(argparse.ArgumentTypeError):
+            reward_weight(bad)
