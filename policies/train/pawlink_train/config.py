@@ -27,6 +27,8 @@ SUPPORT_LEGS = (0, 2, 3)
 # Robot geometry (the same figures as crates/robot/src/description.rs).
 LEG_SEGMENT_LENGTH = 0.213
 THIGH_OFFSET_Y = 0.08
+#: Fore-aft and lateral offsets of the hip (abduction) joints from the trunk origin, magnitudes (m).
+HIP_OFFSET = (0.1881, 0.04675)
 FOOT_RADIUS = 0.022
 #: Hip-to-foot height of the default (balanced stand) pose, m: crates/sim/src/controller.rs STAND_LEG_HEIGHT.
 STAND_LEG_HEIGHT = 0.28
@@ -274,6 +276,11 @@ class StageConfig:
     #: (`hold_states.py`: where G4's rests, and its return, begin); the others start as
     #: `raised_start` says.
     hold_start: float = 0.0
+    #: Fraction of episodes that end in the deployed return's placed set-down (`placement.py`):
+    #: at a time drawn from `place_after` (s) the placement takes the lifted leg over while the
+    #: policy balances on the other three, and the episode ends when the paw is down.
+    place_return: float = 0.0
+    place_after: tuple[float, float] = (3.0, 12.0)
 
 
 STAGES: dict[int, StageConfig] = {

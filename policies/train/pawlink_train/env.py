@@ -27,10 +27,14 @@ from .config import (
     default_pose,
     joint_kind,
 )
-from .observation import build_observation, clip_action, joint_targets, pd_torque, projected_gravity
+from .observation import build_observation, clip_action, joint_targets, pd_torque, position_limits, projected_gravity
+from .placement import Placement
 
 #: Nominal body-frame xy of the FL foot in the default pose (hip offset + thigh offset).
 FL_NOMINAL_XY = (0.1881, 0.04675 + 0.08)
+#: The lifted paw's reward terms, which a placed set-down (`StageConfig.place_return`) holds at
+#: their best while it lowers the paw: the policy does not move that leg then.
+PAW_TERMS = ("no_contact", "clearance", "air_time", "clearance_extend", "extend", "cop")
 
 
 @dataclass
@@ -97,7 +101,13 @@ class Go1GestureEnv:
         n = num_envs
         self.episode_step = np.zeros(n, dtype=np.int64)
         self.last_action = np.zeros((n, 12))
+        #: The action filter's targets (the policy's); `sent` has the lifted leg's replaced
+        #: while a placement lowers it, as the deployed player does.
         self.targets = np.zeros((n, 12))
+        self.sent = np.zeros((n, 12))
+        self.placements: list[Placement | None] = [None] * n
+        self.place_at = np.full(n, np.inf)
+        self.joint_lo, self.joint_hi = position_limits()
         self.kp = np.full(n, self.cfg.control.kp)
         self.kd = np.full(n, self.cfg.control.kd)
         self.strength = np.ones(n)
@@ -199,6 +209,10 @@ class Go1GestureEnv:
         mujoco.mj_resetData(m, d)
         self.episode_step[i] = 0
         self.air_time[i] = 0.0
+        self.placements[i] = None
+        self.place_at[i] = np.inf
+        if self.stage.place_return > 0.0 and self.rng.random() < self.stage.place_return:
+            self.place_at[i] = self.rng.uniform(*self.stage.place_after)
         d.xfrc_applied[self.layout.trunk, :3] = 0.0
         self.push_end[i] = 0.0
         bank = self.hold_states
@@ -229,6 +243,7 @@ class Go1GestureEnv:
             d.qvel[6:] = self.rng.normal(0.0, rz.init_velocity_noise, 12)
         mujoco.mj_forward(m, d)
         self.targets[i] = q
+        self.sent[i] = q
         self.target_history[i] = q
         self.sensor_history[i] = self.sensor_row(i)
         self.last_action[i] = 0.0
@@ -242,6 +257,7 @@ class Go1GestureEnv:
         mujoco.mj_forward(self.models[i], d)
         d.sensordata[:] = bank.sensordata[row]
         self.targets[i] = bank.targets[row]
+        self.sent[i] = bank.targets[row]
         self.target_history[i] = bank.target_history[row]
         self.last_action[i] = bank.last_action[row]
         self.sensor_history[i] = self.sensor_row(i)
@@ -286,8 +302,9 @@ class Go1GestureEnv:
         clipped = clip_action(c, np.asarray(actions, dtype=np.float64))
         previous = self.targets.copy()
         self.targets = joint_targets(c, clipped, previous, self.q_default)
-        self.target_history = np.concatenate([self.targets[:, None], self.target_history[:, :2]], axis=1)
         before = self.read()
+        placed = self.place(before)
+        self.target_history = np.concatenate([self.sent[:, None], self.target_history[:, :2]], axis=1)
         if self.randomise:
             self.start_pushes()
         record = self.sensor_history.shape[1] > 1
@@ -313,16 +330,40 @@ class Go1GestureEnv:
         if record:
             self.cursor = (self.cursor + self.decimation) % slots
         after = self.read()
-        reward, info = self.compute_rewards(before, after, clipped)
+        reward, info = self.compute_rewards(before, after, clipped, placing=np.array([p is not None for p in self.placements]))
         self.last_action = clipped
         self.episode_step += 1
         terminated = self.fallen(after)
-        timed_out = (self.episode_step >= self.max_steps) & ~terminated
+        # A placed set-down ends its episode once the paw is down: the stand controller's then.
+        timed_out = ((self.episode_step >= self.max_steps) | placed) & ~terminated
         reward = reward - terminated * self.cfg.termination.fall_penalty
         for i in np.nonzero(terminated | timed_out)[0]:
             self.reset_env(int(i))
         self.obs = self.observe()
         return self.obs, reward.astype(np.float32), terminated, timed_out, info
+
+    def place(self, before) -> np.ndarray:
+        """Begin the placements that are due, and send every running one's targets for the
+        lifted leg instead of the policy's (clamped to the joint limits); returns the
+        environments whose paw is down (their placement over)."""
+        period = self.cfg.control.control_period
+        t = self.episode_step * period
+        self.sent = self.targets.copy()
+        done = np.zeros(self.num_envs, dtype=bool)
+        j = slice(3 * LIFT_LEG, 3 * LIFT_LEG + 3)
+        for i in np.nonzero(t >= self.place_at)[0]:
+            if self.placements[i] is None:
+                self.placements[i] = Placement(LIFT_LEG, t[i], self.target_history[i, 0], before["q"][i], self.q_default)
+                self.place_at[i] = np.inf
+        for i, placement in enumerate(self.placements):
+            if placement is None:
+                continue
+            angles = placement.step(t[i], before["force"][i, LIFT_LEG], period)
+            if angles is None:
+                done[i] = True
+                angles = self.target_history[i, 0, j]
+            self.sent[i, j] = np.clip(angles, self.joint_lo[j], self.joint_hi[j])
+        return done
 
     def fallen(self, r) -> np.ndarray:
         """Roll/pitch beyond the limit, the base out of its height band, or the body on the floor."""
@@ -337,8 +378,9 @@ class Go1GestureEnv:
                 body_contact[i] = np.isin(geoms, self.layout.forbidden).any()
         return (tilt > t.max_tilt) | (h < t.min_height) | (h > t.max_height) | body_contact
 
-    def compute_rewards(self, before, after, clipped):
-        """The stage's weighted reward terms and regularisers for one control period."""
+    def compute_rewards(self, before, after, clipped, placing=None):
+        """The stage's weighted reward terms and regularisers for one control period (the paw's
+        terms at their best in the environments `placing` their paw)."""
         k = self.cfg.rewards
         w = self.stage.weights
         dt = self.cfg.control.control_period
@@ -373,6 +415,10 @@ class Go1GestureEnv:
         }
         gate = R.stability_gate(grav, cop_speed, k.gate_tilt, k.gate_cop_speed)
         values = {name: terms[name]() for name in w}
+        if placing is not None and placing.any():
+            for name in PAW_TERMS:
+                if name in values:
+                    values[name] = np.where(placing, 1.0, values[name])
         task = gate * sum(w[name] * values[name] for name in w)
         reg = self.cfg.regularisers
         feet_speed = np.linalg.norm(feet_xy - before["feet"][:, :, :2], axis=2) / dt

@@ -32,6 +32,7 @@ from .config import (
     STAGES,
     EnvConfig,
     PpoConfig,
+    StageConfig,
     as_dict,
     at_control_period,
     check_reward_terms,
@@ -79,12 +80,12 @@ def rsl_config(ppo: PpoConfig, gamma: float, entropy_coef: float) -> dict:
 
 
 def build(stage_id: int, num_envs: int, seed: int, ppo: PpoConfig, env_cfg: EnvConfig, randomise: bool = True,
-          hold_states=None, weights: dict[str, float] | None = None):
-    """Environment, its rsl_rl adapter and a fresh PPO for one stage (its reward weights changed
-    as `weights` says)."""
+          hold_states=None, stage: StageConfig | None = None):
+    """Environment, its rsl_rl adapter and a fresh PPO for one stage (`stage`: the stage's
+    configuration as changed for this run; default `STAGES[stage_id]`)."""
     from rsl_rl.algorithms import PPO
 
-    stage = with_weights(STAGES[stage_id], weights or {})
+    stage = stage or STAGES[stage_id]
     env = Go1GestureEnv(num_envs, stage, env_cfg, seed=seed, randomise=randomise, hold_states=hold_states)
     venv = RslVecEnv(env)
     # Discounts are written per 50 Hz step: the same horizons in seconds at the env's rate.
@@ -105,14 +106,18 @@ def save_checkpoint(path: Path, alg, state: dict) -> None:
 def train_stage(stage_id: int, run_dir: Path, seed: int, budget_steps: int | None, num_envs: int,
                 init_from: Path | None, ppo: PpoConfig | None = None, env_cfg: EnvConfig | None = None,
                 checkpoint_every: int = 10, quiet: bool = False, hold_models: Path = DEFAULT_MODELS,
-                hold_from=("g1",), weights: dict[str, float] | None = None) -> Path:
+                hold_from=("g1",), weights: dict[str, float] | None = None, place_return: float = 0.0) -> Path:
     """Train one stage to its step budget (resuming a checkpoint if there is one); returns the
     path of the stage's final checkpoint. A stage that starts episodes from the lift's hold
     (`StageConfig.hold_start`) collects those states first, from the policies `hold_from` in
-    `hold_models`. `weights` changes or adds reward weights (`config.with_weights`)."""
+    `hold_models`. `weights` changes or adds reward weights (`config.with_weights`);
+    `place_return` ends that fraction of the episodes in the deployed return's placed set-down
+    (`StageConfig.place_return`)."""
     ppo = ppo or PpoConfig(num_envs=num_envs)
     env_cfg = env_cfg or EnvConfig()
     stage = with_weights(STAGES[stage_id], weights or {})
+    if place_return:
+        stage = replace(stage, place_return=place_return)
     budget = budget_steps if budget_steps is not None else stage.budget_steps
     out = run_dir / f"stage{stage_id}"
     out.mkdir(parents=True, exist_ok=True)
@@ -129,7 +134,7 @@ def train_stage(stage_id: int, run_dir: Path, seed: int, budget_steps: int | Non
         if not quiet:
             print(f"stage {stage_id}: {len(holds)} hold states of {', '.join(hold_from)} in {hold_models}")
     env, venv, alg, cfg = build(stage_id, ppo.num_envs, seed + 1000 * stage_id, ppo, env_cfg, hold_states=holds,
-                                weights=weights)
+                                stage=stage)
     per_iter = ppo.num_envs * ppo.steps_per_env
     iterations = max(1, math.ceil(budget / per_iter))
     start_it = 0
@@ -140,9 +145,12 @@ def train_stage(stage_id: int, run_dir: Path, seed: int, budget_steps: int | Non
         if period != env_cfg.control.control_period:
             raise SystemExit(f"stage {stage_id}: {out} was trained with a control period of {period} s, "
                              f"not {env_cfg.control.control_period} s: use another --run-dir")
-        if before["stage_config"]["weights"] != stage.weights:
-            raise SystemExit(f"stage {stage_id}: {out} was trained with the reward weights "
-                             f"{before['stage_config']['weights']}, not {stage.weights}: use another --run-dir")
+        changed = {key: (before["stage_config"].get(key, STAGES[stage_id].__dict__[key]), getattr(stage, key))
+                   for key in ("weights", "place_return")}
+        changed = {key: pair for key, pair in changed.items() if pair[0] != pair[1]}
+        if changed:
+            raise SystemExit(f"stage {stage_id}: {out} was trained with other settings (then, now: {changed}): "
+                             "use another --run-dir")
     if ckpt_path.exists():
         saved = torch.load(ckpt_path, weights_only=False)
         alg.load(saved["alg"], None, strict=True)
@@ -252,6 +260,8 @@ def main(argv=None) -> int:
                    help="the folder of the exported policies whose holds the rest stage starts from (stage 4)")
     p.add_argument("--hold-from", nargs="+", choices=GESTURE_POLICIES, default=["g1"],
                    help="whose holds: the lift g1 (shipped), and also the extension g2 (tried)")
+    p.add_argument("--place-returns", type=float, default=0.0, metavar="FRACTION",
+                   help="end this fraction of the episodes in the deployed return's placed set-down (placement.py)")
     p.add_argument("--weight", action="append", default=[], metavar="TERM=W", type=reward_weight,
                    help="change (or add, or with 0 remove) one reward term's weight for this run; repeatable")
     a = p.parse_args(argv)
@@ -279,7 +289,8 @@ def main(argv=None) -> int:
         previous = candidate
     for s in stages:
         previous = train_stage(s, a.run_dir, a.seed, a.budget_steps, a.num_envs, previous, ppo=ppo, env_cfg=env_cfg,
-                               hold_models=a.hold_models, hold_from=tuple(a.hold_from), weights=weights)
+                               hold_models=a.hold_models, hold_from=tuple(a.hold_from), weights=weights,
+                               place_return=a.place_returns)
     return 0
 
 
