@@ -330,7 +330,8 @@ class Go1GestureEnv:
         if record:
             self.cursor = (self.cursor + self.decimation) % slots
         after = self.read()
-        reward, info = self.compute_rewards(before, after, clipped, placing=np.array([p is not None for p in self.placements]))
+        placing = np.array([p is not None for p in self.placements])
+        reward, info = self.compute_rewards(before, after, clipped, placing=placing)
         self.last_action = clipped
         self.episode_step += 1
         terminated = self.fallen(after)
@@ -352,9 +353,9 @@ class Go1GestureEnv:
         done = np.zeros(self.num_envs, dtype=bool)
         j = slice(3 * LIFT_LEG, 3 * LIFT_LEG + 3)
         for i in np.nonzero(t >= self.place_at)[0]:
-            if self.placements[i] is None:
-                self.placements[i] = Placement(LIFT_LEG, t[i], self.target_history[i, 0], before["q"][i], self.q_default)
-                self.place_at[i] = np.inf
+            hold = self.target_history[i, 0]
+            self.placements[i] = Placement(LIFT_LEG, t[i], hold, before["q"][i], self.q_default)
+            self.place_at[i] = np.inf
         for i, placement in enumerate(self.placements):
             if placement is None:
                 continue
