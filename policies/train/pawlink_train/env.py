@@ -15,12 +15,14 @@ import numpy as np
 from . import rewards as R
 from .config import (
     FOOT_RADIUS,
+    HIP_OFFSET,
     LEGS,
     LIFT_LEG,
     MJCF_PATH,
     RAISED_PAW_CALF,
     RAISED_PAW_THIGH,
     SUPPORT_LEGS,
+    THIGH_OFFSET_Y,
     TORQUE_LIMITS,
     EnvConfig,
     StageConfig,
@@ -31,7 +33,7 @@ from .observation import build_observation, clip_action, joint_targets, pd_torqu
 from .placement import Placement
 
 #: Nominal body-frame xy of the FL foot in the default pose (hip offset + thigh offset).
-FL_NOMINAL_XY = (0.1881, 0.04675 + 0.08)
+FL_NOMINAL_XY = (HIP_OFFSET[0], HIP_OFFSET[1] + THIGH_OFFSET_Y)
 #: The lifted paw's reward terms, which a placed set-down (`StageConfig.place_return`) holds at
 #: their best while it lowers the paw: the policy does not move that leg then.
 PAW_TERMS = ("no_contact", "clearance", "air_time", "clearance_extend", "extend", "cop")
@@ -101,10 +103,9 @@ class Go1GestureEnv:
         n = num_envs
         self.episode_step = np.zeros(n, dtype=np.int64)
         self.last_action = np.zeros((n, 12))
-        #: The action filter's targets (the policy's); `sent` has the lifted leg's replaced
-        #: while a placement lowers it, as the deployed player does.
+        #: The action filter's targets (the policy's); what is sent has the lifted leg's
+        #: replaced while a placement lowers it (`place`), as the deployed player does.
         self.targets = np.zeros((n, 12))
-        self.sent = np.zeros((n, 12))
         self.placements: list[Placement | None] = [None] * n
         self.place_at = np.full(n, np.inf)
         self.joint_lo, self.joint_hi = position_limits()
@@ -243,7 +244,6 @@ class Go1GestureEnv:
             d.qvel[6:] = self.rng.normal(0.0, rz.init_velocity_noise, 12)
         mujoco.mj_forward(m, d)
         self.targets[i] = q
-        self.sent[i] = q
         self.target_history[i] = q
         self.sensor_history[i] = self.sensor_row(i)
         self.last_action[i] = 0.0
@@ -257,7 +257,6 @@ class Go1GestureEnv:
         mujoco.mj_forward(self.models[i], d)
         d.sensordata[:] = bank.sensordata[row]
         self.targets[i] = bank.targets[row]
-        self.sent[i] = bank.targets[row]
         self.target_history[i] = bank.target_history[row]
         self.last_action[i] = bank.last_action[row]
         self.sensor_history[i] = self.sensor_row(i)
@@ -303,8 +302,8 @@ class Go1GestureEnv:
         previous = self.targets.copy()
         self.targets = joint_targets(c, clipped, previous, self.q_default)
         before = self.read()
-        placed = self.place(before)
-        self.target_history = np.concatenate([self.sent[:, None], self.target_history[:, :2]], axis=1)
+        sent, placed = self.place(before)
+        self.target_history = np.concatenate([sent[:, None], self.target_history[:, :2]], axis=1)
         if self.randomise:
             self.start_pushes()
         record = self.sensor_history.shape[1] > 1
@@ -343,13 +342,13 @@ class Go1GestureEnv:
         self.obs = self.observe()
         return self.obs, reward.astype(np.float32), terminated, timed_out, info
 
-    def place(self, before) -> np.ndarray:
-        """Begin the placements that are due, and send every running one's targets for the
-        lifted leg instead of the policy's (clamped to the joint limits); returns the
+    def place(self, before) -> tuple[np.ndarray, np.ndarray]:
+        """Begin the placements that are due; returns the targets to send (the policy's, with
+        every running placement's for the lifted leg, clamped to the joint limits) and the
         environments whose paw is down (their placement over)."""
         period = self.cfg.control.control_period
         t = self.episode_step * period
-        self.sent = self.targets.copy()
+        sent = self.targets.copy()
         done = np.zeros(self.num_envs, dtype=bool)
         j = slice(3 * LIFT_LEG, 3 * LIFT_LEG + 3)
         for i in np.nonzero(t >= self.place_at)[0]:
@@ -363,8 +362,8 @@ class Go1GestureEnv:
             if angles is None:
                 done[i] = True
                 angles = self.target_history[i, 0, j]
-            self.sent[i, j] = np.clip(angles, self.joint_lo[j], self.joint_hi[j])
-        return done
+            sent[i, j] = np.clip(angles, self.joint_lo[j], self.joint_hi[j])
+        return sent, done
 
     def fallen(self, r) -> np.ndarray:
         """Roll/pitch beyond the limit, the base out of its height band, or the body on the floor."""

@@ -145,7 +145,7 @@ def train_stage(stage_id: int, run_dir: Path, seed: int, budget_steps: int | Non
         if period != env_cfg.control.control_period:
             raise SystemExit(f"stage {stage_id}: {out} was trained with a control period of {period} s, "
                              f"not {env_cfg.control.control_period} s: use another --run-dir")
-        changed = {key: (before["stage_config"].get(key, STAGES[stage_id].__dict__[key]), getattr(stage, key))
+        changed = {key: (before["stage_config"].get(key, getattr(STAGES[stage_id], key)), getattr(stage, key))
                    for key in ("weights", "place_return")}
         changed = {key: pair for key, pair in changed.items() if pair[0] != pair[1]}
         if changed:
