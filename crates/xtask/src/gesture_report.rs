@@ -5,17 +5,21 @@
 //! source but one (the same recipe as `cargo xtask fit-fingers`, on all labelled sets) and the
 //! rules are judged on the source left out, for each source in turn. A gesture that only one
 //! source has (thumb down) cannot be judged that way with any of it in the fit, so it is also
-//! judged on its recording sessions, each held out in turn within that source. Then the shipped
+//! judged on its recording sessions, each held out in turn within that source. The same folds
+//! also play every session through the temporal pipeline ([`crate::gesture_sessions`]: what the
+//! dog would do). Then the shipped
 //! networks (fitted on every set) on every source, marked in-sample, and the head sequences.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
+use std::sync::Arc;
 
 use pawlink_gestures::config::HandConfig;
 use pawlink_gestures::fingers::FingerNet;
 use pawlink_gestures::{GestureConfig, Recognizer};
 
 use crate::fit_fingers::{self, Row};
+use crate::gesture_sessions;
 
 const OUTPUT: &str = "docs/gesture-accuracy.md";
 const NONE: &str = "none";
@@ -46,7 +50,14 @@ pub fn report(root: &Path, args: &[String]) -> Result<(), String> {
         return print_why(&rows, &sources);
     }
     println!("fitting the digit networks without each of {} sources (a few minutes)…", sources.len());
-    let held_out = leave_one_source_out(&rows, &sources);
+    let folds = source_folds(&rows, &sources);
+    let nets: Vec<Arc<FingerNet>> = fit_folds(&rows, &folds).into_iter().map(Arc::new).collect();
+    let held_out = judge_with(&rows, &folds, &nets);
+    let sessions: Vec<gesture_sessions::Session> = folds
+        .iter()
+        .zip(&nets)
+        .flat_map(|((_, judged), net)| gesture_sessions::play(&rows, judged, &|| gesture_sessions::pipeline(net)))
+        .collect();
     let lone = lone_classes(&rows);
     let mut within = Vec::new();
     for (class, source) in &lone {
@@ -94,6 +105,7 @@ pub fn report(root: &Path, args: &[String]) -> Result<(), String> {
             if recall < RECALL_GOAL { " ✗" } else { "" }
         ));
     }
+    doc.push_str(&gesture_sessions::section(&sessions, &GESTURES));
     doc.push_str(
         "\n## In-sample: the shipped networks\n\nThe networks in `web/gestures/src/finger_model.rs` \
          are fitted on every labelled set (`cargo xtask fit-fingers`), so every column below is \
@@ -164,23 +176,23 @@ fn fit_folds(rows: &[Row], folds: &[(Vec<usize>, Vec<usize>)]) -> Vec<FingerNet>
     })
 }
 
-/// Run `fits` (each: the rows to fit on, the rows to judge) two at a time, and give every judged
-/// row the rules' answer with its fold's network.
+/// Fit `folds` (each: the rows to fit on, the rows to judge) two at a time, and give every
+/// judged row the rules' answer with its fold's network.
 fn judge_folds(rows: &[Row], folds: Vec<(Vec<usize>, Vec<usize>)>) -> Vec<Option<&'static str>> {
+    let nets: Vec<Arc<FingerNet>> = fit_folds(rows, &folds).into_iter().map(Arc::new).collect();
+    judge_with(rows, &folds, &nets)
+}
+
+/// Every judged row's answer from the rules with its fold's network `nets[k]`.
+fn judge_with(rows: &[Row], folds: &[(Vec<usize>, Vec<usize>)], nets: &[Arc<FingerNet>]) -> Vec<Option<&'static str>> {
     let config = HandConfig::default();
-    let nets = fit_folds(rows, &folds);
     let mut predicted = vec![None; rows.len()];
-    for ((_, judged), net) in folds.iter().zip(&nets) {
+    for ((_, judged), net) in folds.iter().zip(nets) {
         for &i in judged {
             predicted[i] = rows[i].hand.classify_with(&config, net).map(|g| g.name());
         }
     }
     predicted
-}
-
-/// Every row's answer from a network fitted without its source.
-fn leave_one_source_out(rows: &[Row], sources: &[String]) -> Vec<Option<&'static str>> {
-    judge_folds(rows, source_folds(rows, sources))
 }
 
 /// One fold per source: fit on every other source's rows, judge that source's.

@@ -18,6 +18,7 @@
 mod bench;
 mod fit_fingers;
 mod gesture_report;
+mod gesture_sessions;
 mod head_media;
 mod mlp_fit;
 mod models;

@@ -1,7 +1,11 @@
 //! The temporal layer: smoothing, hold time, emission on change and cooldown, for the hand and
 //! the head channels independently (a nod while a hand is visible is still a nod).
 
+use std::sync::Arc;
+
 use crate::config::GestureConfig;
+use crate::finger_model::NET;
+use crate::fingers::FingerNet;
 use crate::gesture::Gesture;
 use crate::hand::{Hand, Reading};
 use crate::head::{Face, HeadDetector};
@@ -55,6 +59,8 @@ struct HandChannel {
 #[derive(Debug, Clone, Default)]
 pub struct Recognizer {
     config: GestureConfig,
+    /// Another digit network than the shipped one, if one is given.
+    net: Option<Arc<FingerNet>>,
     hand: HandChannel,
     head: HeadDetector,
     head_seen: Option<f64>,
@@ -66,6 +72,12 @@ impl Recognizer {
     /// A recognizer with these thresholds.
     pub fn new(config: GestureConfig) -> Self {
         Recognizer { config, ..Recognizer::default() }
+    }
+
+    /// A recognizer with these thresholds and another digit network than the shipped one (for
+    /// judging a network fitted without some of the data).
+    pub fn with_net(config: GestureConfig, net: Arc<FingerNet>) -> Self {
+        Recognizer { config, net: Some(net), ..Recognizer::default() }
     }
 
     /// The thresholds.
@@ -122,7 +134,8 @@ impl Recognizer {
         };
         let smoothed = Hand::new(points.clone()).ok();
         ch.smoothed = Some(points);
-        let reading = smoothed.map(|h| h.read(&self.config.hand));
+        let net = self.net.as_deref().unwrap_or(&NET);
+        let reading = smoothed.map(|h| h.read_with(&self.config.hand, net));
         let gesture = reading.and_then(|r| r.gesture);
         match (gesture, ch.candidate) {
             (Some(g), Some((c, _))) if g == c => {}
