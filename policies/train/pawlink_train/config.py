@@ -281,6 +281,13 @@ class StageConfig:
     #: policy balances on the other three, and the episode ends when the paw is down.
     place_return: float = 0.0
     place_after: tuple[float, float] = (3.0, 12.0)
+    #: Fraction of episodes that start as a deployed gesture does (`env.STAND_TIME`,
+    #: `env.SETTLE_TIME`): the robot first stood at the default pose for 1.0–1.5 s, then the
+    #: policy's targets blended in from the stood joints over 0.5 s, the player's settle. The
+    #: lift reaches another hold from there than from the plain start (a trunk 8 mm higher under
+    #: G1), and a policy trained only from the plain start shifts its weight in the placement
+    #: from that hold where it does not from its own.
+    stand_start: float = 0.0
 
 
 STAGES: dict[int, StageConfig] = {

@@ -30,13 +30,22 @@ from .config import (
     joint_kind,
 )
 from .observation import build_observation, clip_action, joint_targets, pd_torque, position_limits, projected_gravity
-from .placement import Placement
+from .placement import Placement, foot_jacobian, smoothstep
 
 #: Nominal body-frame xy of the FL foot in the default pose (hip offset + thigh offset).
 FL_NOMINAL_XY = (HIP_OFFSET[0], HIP_OFFSET[1] + THIGH_OFFSET_Y)
 #: The lifted paw's reward terms, which a placed set-down (`StageConfig.place_return`) holds at
 #: their best while it lowers the paw: the policy does not move that leg then.
 PAW_TERMS = ("no_contact", "clearance", "air_time", "clearance_extend", "extend", "cop")
+#: How long an episode that starts standing (`StageConfig.stand_start`) stands first, s: the
+#: deployed evaluation's stand before the command (`crates/pawlink/src/eval.rs`).
+STAND_TIME = (1.0, 1.5)
+#: The stand controller's gains while it stands the robot (`KP`, `KD` in
+#: crates/robot/src/behaviour.rs), with the weight carried by feed-forward torques as there.
+STAND_KP, STAND_KD = 100.0, 3.0
+#: The blend into the policy's targets of such an episode, s: the player's settle
+#: (`GestureTiming::default().settle` in crates/robot/src/gesture.rs).
+SETTLE_TIME = 0.5
 
 
 @dataclass
@@ -92,6 +101,9 @@ class Go1GestureEnv:
             raise ValueError("the control period must be a whole number of physics steps")
         self.nominal_mass = float(base.body_mass[self.layout.trunk])
         self.nominal_inertia = base.body_inertia[self.layout.trunk].copy()
+        #: The weight the stand controller carries (its description's mass, however the
+        #: episode's trunk mass is drawn).
+        self.nominal_weight = float(base.body_mass.sum()) * 9.81
         self.nominal_damping = base.dof_damping[6:].copy()
         self.nominal_frictionloss = base.dof_frictionloss[6:].copy()
         self.nsensordata = base.nsensordata
@@ -108,6 +120,10 @@ class Go1GestureEnv:
         self.targets = np.zeros((n, 12))
         self.placements: list[Placement | None] = [None] * n
         self.place_at = np.full(n, np.inf)
+        #: Episodes that started standing (`StageConfig.stand_start`), and the stood joints
+        #: their settle blends from.
+        self.settling = np.zeros(n, dtype=bool)
+        self.settle_from = np.zeros((n, 12))
         self.joint_lo, self.joint_hi = position_limits()
         self.kp = np.full(n, self.cfg.control.kp)
         self.kd = np.full(n, self.cfg.control.kd)
@@ -212,6 +228,7 @@ class Go1GestureEnv:
         self.air_time[i] = 0.0
         self.placements[i] = None
         self.place_at[i] = np.inf
+        self.settling[i] = False
         if self.stage.place_return > 0.0 and self.rng.random() < self.stage.place_return:
             self.place_at[i] = self.rng.uniform(*self.stage.place_after)
         d.xfrc_applied[self.layout.trunk, :3] = 0.0
@@ -243,10 +260,32 @@ class Go1GestureEnv:
             d.qvel[:6] = self.rng.normal(0.0, rz.init_velocity_noise * 0.5, 6)
             d.qvel[6:] = self.rng.normal(0.0, rz.init_velocity_noise, 12)
         mujoco.mj_forward(m, d)
+        if self.stage.stand_start > 0.0 and self.rng.random() < self.stage.stand_start:
+            q = self.stand(i)
         self.targets[i] = q
         self.target_history[i] = q
         self.sensor_history[i] = self.sensor_row(i)
         self.last_action[i] = 0.0
+
+    def stand(self, i: int) -> np.ndarray:
+        """Stand environment i at the default pose for a time drawn from `STAND_TIME` as the stand
+        controller does before a gesture starts (its gains and weight support, no policy, before
+        the episode's first step); its settle then blends from the joints it stood at, which
+        this returns."""
+        m, d = self.models[i], self.datas[i]
+        share = self.nominal_weight / 4.0
+        for _ in range(int(round(self.rng.uniform(*STAND_TIME) / m.opt.timestep))):
+            q = d.qpos[7:]
+            # Each foot pushes a quarter of the weight on the floor (trunk frame): τ = Jᵀ·F.
+            down = d.xmat[self.layout.trunk].reshape(3, 3).T @ np.array([0.0, 0.0, -share])
+            carry = np.concatenate([foot_jacobian(leg, q[3 * leg : 3 * leg + 3]).T @ down for leg in range(4)])
+            tau = STAND_KP * (self.q_default - q) - STAND_KD * d.qvel[6:] + carry
+            d.ctrl[:] = np.clip(self.strength[i] * tau, -self.torque_limits, self.torque_limits)
+            mujoco.mj_step(m, d)
+        mujoco.mj_forward(m, d)
+        self.settling[i] = True
+        self.settle_from[i] = d.qpos[7:].copy()
+        return self.settle_from[i].copy()
 
     def start_from_hold(self, i: int, row: int) -> None:
         """Environment i from row `row` of the hold states: the simulator's state and the action
@@ -303,6 +342,7 @@ class Go1GestureEnv:
         self.targets = joint_targets(c, clipped, previous, self.q_default)
         before = self.read()
         sent, placed = self.place(before)
+        sent = self.settle(sent)
         self.target_history = np.concatenate([sent[:, None], self.target_history[:, :2]], axis=1)
         if self.randomise:
             self.start_pushes()
@@ -341,6 +381,15 @@ class Go1GestureEnv:
             self.reset_env(int(i))
         self.obs = self.observe()
         return self.obs, reward.astype(np.float32), terminated, timed_out, info
+
+    def settle(self, sent: np.ndarray) -> np.ndarray:
+        """In the episodes that started standing, the targets `sent` blended from the stood joints
+        over `SETTLE_TIME` (the deployed player's settle: a smoothstep in time)."""
+        t = self.episode_step * self.cfg.control.control_period
+        for i in np.nonzero(self.settling & (t < SETTLE_TIME))[0]:
+            w = smoothstep(t[i] / SETTLE_TIME)
+            sent[i] = self.settle_from[i] + w * (sent[i] - self.settle_from[i])
+        return sent
 
     def place(self, before) -> tuple[np.ndarray, np.ndarray]:
         """Begin the placements that are due; returns the targets to send (the policy's, with

@@ -41,6 +41,13 @@ def foot_position(leg: int, q) -> np.ndarray:
     return np.array([x, y * c0 - z * s0, y * s0 + z * c0])
 
 
+def foot_jacobian(leg: int, q, h: float = 1e-6) -> np.ndarray:
+    """d(foot position)/d(joint angles), 3 × 3, by central differences of `foot_position`."""
+    q = np.asarray(q, dtype=float)
+    columns = [(foot_position(leg, q + h * e) - foot_position(leg, q - h * e)) / (2 * h) for e in np.eye(3)]
+    return np.stack(columns, axis=1)
+
+
 def inverse(leg: int, p) -> np.ndarray | None:
     """Joint angles (knee bent backwards) that put the foot at `p`; None out of reach."""
     l, y = LEG_SEGMENT_LENGTH, side_sign(leg) * THIGH_OFFSET_Y

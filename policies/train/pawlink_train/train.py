@@ -32,6 +32,7 @@ from .config import (
     STAGES,
     EnvConfig,
     PpoConfig,
+    RewardConstants,
     StageConfig,
     as_dict,
     at_control_period,
@@ -106,18 +107,22 @@ def save_checkpoint(path: Path, alg, state: dict) -> None:
 def train_stage(stage_id: int, run_dir: Path, seed: int, budget_steps: int | None, num_envs: int,
                 init_from: Path | None, ppo: PpoConfig | None = None, env_cfg: EnvConfig | None = None,
                 checkpoint_every: int = 10, quiet: bool = False, hold_models: Path = DEFAULT_MODELS,
-                hold_from=("g1",), weights: dict[str, float] | None = None, place_return: float = 0.0) -> Path:
+                hold_from=("g1",), weights: dict[str, float] | None = None, place_return: float = 0.0,
+                stand_start: float = 0.0) -> Path:
     """Train one stage to its step budget (resuming a checkpoint if there is one); returns the
     path of the stage's final checkpoint. A stage that starts episodes from the lift's hold
     (`StageConfig.hold_start`) collects those states first, from the policies `hold_from` in
     `hold_models`. `weights` changes or adds reward weights (`config.with_weights`);
     `place_return` ends that fraction of the episodes in the deployed return's placed set-down
-    (`StageConfig.place_return`)."""
+    (`StageConfig.place_return`); `stand_start` starts that fraction as a deployed gesture starts
+    (`StageConfig.stand_start`)."""
     ppo = ppo or PpoConfig(num_envs=num_envs)
     env_cfg = env_cfg or EnvConfig()
     stage = with_weights(STAGES[stage_id], weights or {})
     if place_return:
         stage = replace(stage, place_return=place_return)
+    if stand_start:
+        stage = replace(stage, stand_start=stand_start)
     budget = budget_steps if budget_steps is not None else stage.budget_steps
     out = run_dir / f"stage{stage_id}"
     out.mkdir(parents=True, exist_ok=True)
@@ -146,7 +151,9 @@ def train_stage(stage_id: int, run_dir: Path, seed: int, budget_steps: int | Non
             raise SystemExit(f"stage {stage_id}: {out} was trained with a control period of {period} s, "
                              f"not {env_cfg.control.control_period} s: use another --run-dir")
         changed = {key: (before["stage_config"].get(key, getattr(STAGES[stage_id], key)), getattr(stage, key))
-                   for key in ("weights", "place_return")}
+                   for key in ("weights", "place_return", "stand_start")}
+        then_alpha = before["env"].get("rewards", {}).get("alpha_target", list(RewardConstants().alpha_target))
+        changed["alpha_target"] = (then_alpha, list(env_cfg.rewards.alpha_target))
         changed = {key: pair for key, pair in changed.items() if pair[0] != pair[1]}
         if changed:
             raise SystemExit(f"stage {stage_id}: {out} was trained with other settings (then, now: {changed}): "
@@ -262,6 +269,12 @@ def main(argv=None) -> int:
                    help="whose holds: the lift g1 (shipped), and also the extension g2 (tried)")
     p.add_argument("--place-returns", type=float, default=0.0, metavar="FRACTION",
                    help="end this fraction of the episodes in the deployed return's placed set-down (placement.py)")
+    p.add_argument("--alpha-target", type=float, nargs=3, metavar=("FR", "RR", "RL"),
+                   help="r_distribute's target shares of the three support feet (RewardConstants.alpha_target; "
+                   "default a third each)")
+    p.add_argument("--stand-starts", type=float, default=0.0, metavar="FRACTION",
+                   help="start this fraction of the episodes as a deployed gesture starts: stood at the default "
+                   "pose first, then the player's settle blend")
     p.add_argument("--weight", action="append", default=[], metavar="TERM=W", type=reward_weight,
                    help="change (or add, or with 0 remove) one reward term's weight for this run; repeatable")
     a = p.parse_args(argv)
@@ -275,6 +288,10 @@ def main(argv=None) -> int:
         env_cfg = replace(env_cfg, randomisation=wide_randomisation(a.control_period))
     elif a.randomisation == "late":
         env_cfg = replace(env_cfg, randomisation=late_randomisation(a.control_period))
+    if a.alpha_target:
+        if min(a.alpha_target) < 0.0 or abs(sum(a.alpha_target) - 1.0) > 1e-6:
+            p.error(f"--alpha-target: three shares of at least 0 that add up to 1, not {a.alpha_target}")
+        env_cfg = replace(env_cfg, rewards=replace(env_cfg.rewards, alpha_target=tuple(a.alpha_target)))
     torch.set_num_threads(a.threads)
     ppo = PpoConfig(num_envs=a.num_envs)
     if a.steps_per_env:
@@ -290,7 +307,7 @@ def main(argv=None) -> int:
     for s in stages:
         previous = train_stage(s, a.run_dir, a.seed, a.budget_steps, a.num_envs, previous, ppo=ppo, env_cfg=env_cfg,
                                hold_models=a.hold_models, hold_from=tuple(a.hold_from), weights=weights,
-                               place_return=a.place_returns)
+                               place_return=a.place_returns, stand_start=a.stand_starts)
     return 0
 
 

@@ -105,3 +105,54 @@ def test_every_reward_term_a_stage_may_weight_is_computed():
     _, reward, _, _, info = env.step(np.zeros((2, 12)))
     assert np.isfinite(reward).all()
     assert set(REWARD_TERMS) <= set(info.reward_terms), sorted(info.reward_terms)
+
+
+def test_a_standing_start_stands_first_then_blends_into_the_policy_like_the_player():
+    from dataclasses import replace
+
+    from pawlink_train.env import SETTLE_TIME
+
+    env = Go1GestureEnv(2, replace(STAGES[2], stand_start=1.0), seed=0, randomise=False)
+    plain = Go1GestureEnv(2, STAGES[2], seed=0, randomise=False)
+    assert env.settling.all() and not plain.settling.any()
+    # Stood at the default pose: four feet loaded, not where the plain start drops the robot.
+    assert (env.read()["force"] > 15.0).all() and (plain.read()["force"] < 15.0).any()
+    stood = env.settle_from.copy()
+    # At the default pose, the weight spread over the four feet, as the stand controller holds it.
+    assert np.abs(stood - env.q_default).max() < 0.02, stood - env.q_default
+    force = env.read()["force"]
+    share = force.sum(axis=1, keepdims=True) / 4
+    assert (np.abs(force - share) < 0.15 * share).all(), force
+    action = np.full((2, 12), 2.0)
+    env.step(action)
+    # The first period sends the stood joints (the blend's weight is 0), then the policy's
+    # targets take over within the settle time.
+    np.testing.assert_allclose(env.target_history[:, 0], stood)
+    for _ in range(int(round(SETTLE_TIME / env.cfg.control.control_period))):
+        env.step(action)
+    np.testing.assert_allclose(env.target_history[:, 0], env.targets)
+    assert np.abs(env.targets - stood).max() > 0.1
+
+
+def test_the_alpha_target_option_refuses_shares_that_do_not_add_up_to_one():
+    import pytest
+
+    from pawlink_train import train
+
+    with pytest.raises(SystemExit):
+        train.main(["--stage", "2", "--run-dir", "/nonexistent", "--alpha-target", "0.5", "0.3", "0.3"])
+
+
+def test_the_standing_start_uses_the_deployed_stand_and_settle():
+    import re
+
+    from pawlink_train import env as E
+    from pawlink_train.config import REPO_ROOT
+
+    behaviour = (REPO_ROOT / "crates" / "robot" / "src" / "behaviour.rs").read_text()
+    for name, value in (("KP", E.STAND_KP), ("KD", E.STAND_KD)):
+        m = re.search(rf"pub const {name}: f64 = ([0-9.]+);", behaviour)
+        assert m and float(m.group(1)) == value, name
+    gesture = (REPO_ROOT / "crates" / "robot" / "src" / "gesture.rs").read_text()
+    m = re.search(r"GestureTiming \{ settle: ([0-9.]+),", gesture)
+    assert m and float(m.group(1)) == E.SETTLE_TIME
