@@ -25,6 +25,7 @@ use std::sync::{Arc, Mutex};
 use pawlink_robot::{Gesture, GestureController, GestureLibrary, GestureTiming, JointSensors, Leg};
 
 use crate::manifest::RobotSpec;
+use crate::placement::Balance;
 use crate::player::{GesturePlayer, Program, Segment, SetDown};
 use crate::policy::{Policy, PolicyError};
 
@@ -146,15 +147,19 @@ impl PolicyLibrary {
     /// Give every gesture's return its set-down: a gesture that rests in its active phase (G4)
     /// sets the paw down with its own rest (placing the paw from a rest would lift it first);
     /// every other places the raised paw, the front-left one or, for a mirrored policy, the
-    /// front-right.
+    /// front-right. A gesture that ends holding one policy's pose (G1, G2, G3) has its support
+    /// legs levelled meanwhile; one that still cycles when it returns (G5's wave) keeps its
+    /// policy balancing.
     fn attach_set_downs(&mut self) {
         let rest = self.primitives.get(REST).cloned();
         for program in self.programs.values_mut().map(|(_, p)| p) {
             let rests = rest.as_ref().filter(|r| program.segments.iter().any(|s| Arc::ptr_eq(&s.policy, r)));
+            let holds = program.segments.last().is_some_and(|s| s.seconds.is_infinite());
+            let balance = if holds { Balance::Level } else { Balance::Policy };
             program.set_down = Some(match rests {
                 Some(rest) => SetDown::Policy(Segment { policy: rest.clone(), seconds: SET_DOWN_TIME }),
-                None if policy_mirror(&program.segments[0].policy) => SetDown::Place { leg: Leg::FrontRight },
-                None => SetDown::Place { leg: Leg::FrontLeft },
+                None if policy_mirror(&program.segments[0].policy) => SetDown::Place { leg: Leg::FrontRight, balance },
+                None => SetDown::Place { leg: Leg::FrontLeft, balance },
             });
         }
     }

@@ -12,7 +12,7 @@ use pawlink_robot::{
 };
 
 use crate::action::ActionFilter;
-use crate::placement::Placement;
+use crate::placement::{Balance, Placement};
 use crate::policy::Policy;
 
 /// Smooth 0 → 1 ramp (zero slope at both ends) of `x` clamped to [0, 1].
@@ -44,11 +44,14 @@ pub struct Segment {
 /// take-over ramps targets, gains and weight support to the stand's.
 #[derive(Clone)]
 pub enum SetDown {
-    /// The raised paw of `leg` is placed ([`crate::placement`]) while the policy that was running
-    /// when the return began keeps balancing on the other three legs.
+    /// The raised paw of `leg` is placed ([`crate::placement`]), the other three legs held by
+    /// `balance`: levelled at the hold's foot positions, or balanced by the policy that was
+    /// running when the return began.
     Place {
         /// The lifted leg.
         leg: Leg,
+        /// What holds the trunk up meanwhile.
+        balance: Balance,
     },
     /// A policy sets the paw down, closed-loop, for the segment's time (G4: its rest, which it
     /// runs in its active phase too).
@@ -163,14 +166,21 @@ impl GesturePlayer {
         policy.act(sensors, &mut self.filter)
     }
 
-    /// One period of the placement of `leg`'s paw: the balancing policy's targets for the other
-    /// legs, the placement's for `leg` (clamped to its limits); `None` once the paw is down.
+    /// One period of the placement of `leg`'s paw: the other legs' targets from the placement's
+    /// levelling or from the balancing policy, the placement's for `leg`, all clamped to the
+    /// joints' limits; `None` once the paw is down.
     fn place(&mut self, leg: Leg, sensors: &JointSensors) -> Result<Option<[f64; NUM_JOINTS]>, String> {
         let Some((policy, mut placement)) = self.placing.take() else { return Ok(None) };
-        let Some(angles) = placement.step(sensors.t, sensors.foot_force[leg.index()], self.period) else {
+        let Some(angles) = placement.step(sensors.t, sensors.foot_force[leg.index()], sensors.quat, self.period) else {
             return Ok(None);
         };
-        let mut q = self.act(&policy, sensors)?;
+        let mut q = match placement.balance() {
+            Balance::Level => placement.support(sensors.t, sensors.quat),
+            Balance::Policy => self.act(&policy, sensors)?,
+        };
+        for (i, target) in q.iter_mut().enumerate() {
+            *target = target.clamp(self.limits[i][0], self.limits[i][1]);
+        }
         for (k, angle) in angles.into_iter().enumerate() {
             let i = 3 * leg.index() + k;
             q[i] = angle.clamp(self.limits[i][0], self.limits[i][1]);
@@ -201,17 +211,18 @@ impl GestureController for GesturePlayer {
         let slack = 0.5 * self.period;
         if self.return_t.is_none() && (self.finish_requested || elapsed + slack >= self.timing.settle + self.active) {
             self.return_t = Some(sensors.t);
-            if let Some(SetDown::Place { leg }) = self.program.set_down {
+            if let Some(SetDown::Place { leg, balance }) = self.program.set_down {
                 let active = (elapsed - self.timing.settle).max(0.0);
                 let policy = self.program.segment_at(active).policy.clone();
-                self.placing = Some((policy, Placement::new(leg, sensors.t, &self.last_q, &sensors.q, &self.stand)));
+                let placement = Placement::new(leg, balance, &self.last_q, sensors, &self.stand);
+                self.placing = Some((policy, placement));
             }
         }
         let q = match self.return_t {
             Some(t0) => {
                 self.phase = GesturePhase::Returning;
                 match self.program.set_down.clone() {
-                    Some(SetDown::Place { leg }) => match self.place(leg, sensors)? {
+                    Some(SetDown::Place { leg, .. }) => match self.place(leg, sensors)? {
                         Some(q) => q,
                         // The paw is down: the stand controller takes over from these targets.
                         None => return Ok(None),

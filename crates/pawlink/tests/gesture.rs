@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 
+use pawlink_policies::placement::Balance;
 use pawlink_policies::player::SetDown;
 use pawlink_policies::{PolicyLibrary, RobotSpec};
 use pawlink_robot::{Activity, Gesture, GesturePhase, GestureTiming, Leg, RobotCommand, RobotSnapshot};
@@ -238,8 +239,15 @@ fn every_return_sets_the_paw_down_first() {
                 let name = rest.policy.lock().unwrap().manifest().name.clone();
                 assert_eq!((name.as_str(), rest.seconds), ("rest", pawlink_policies::library::SET_DOWN_TIME));
             }
-            (Gesture::G3, SetDown::Place { leg }) => assert_eq!(*leg, Leg::FrontRight),
-            (Gesture::G1 | Gesture::G2 | Gesture::G5, SetDown::Place { leg }) => assert_eq!(*leg, Leg::FrontLeft),
+            (Gesture::G3, SetDown::Place { leg, balance }) => {
+                assert_eq!((*leg, *balance), (Leg::FrontRight, Balance::Level))
+            }
+            (Gesture::G1 | Gesture::G2, SetDown::Place { leg, balance }) => {
+                assert_eq!((*leg, *balance), (Leg::FrontLeft, Balance::Level))
+            }
+            (Gesture::G5, SetDown::Place { leg, balance }) => {
+                assert_eq!((*leg, *balance), (Leg::FrontLeft, Balance::Policy))
+            }
             _ => panic!("{gesture}: not the set-down expected"),
         }
     }
