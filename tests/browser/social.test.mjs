@@ -76,7 +76,7 @@ test('G1 from the page: the paw lifts within 1.5 s, stays up, and the dog return
   const button = page.getByRole('button', { name: /Paw lift/ });
   assert.equal(await button.isEnabled(), true, 'G1 is offered');
   let seen = false;
-  const watching = stream.collect('gesture', 10, (s) => {
+  const watching = stream.collect('gesture', 12, (s) => {
     seen ||= s.gesture !== null;
     return seen && s.gesture === null && s.mode === 'standing';
   });
@@ -110,7 +110,7 @@ test('STOP during G1 lowers the paw at once and leaves the dog standing', { skip
   if (SHOTS) await page.screenshot({ path: join(SHOTS, 'operator-g1.png') });
   await page.keyboard.press(' ');
   // The return: the paw is placed (about 1.8 s), then the stand controller takes over (2.4 s).
-  const after = await stream.collect('stop', 4, (s) => s.mode === 'standing' && fourFeetDown(s));
+  const after = await stream.collect('stop', 7, (s) => s.mode === 'standing' && fourFeetDown(s));
   const last = after.at(-1);
   assert.equal(last.mode, 'standing', 'standing after STOP');
   assert.ok(fourFeetDown(last), 'four feet down after STOP');
@@ -154,7 +154,7 @@ test('G2–G5 from the page: each lifts its paw (G2/G3 reach their target), show
       if (gesture === 'G3') assert.ok(judged[0].gesture.foot_target_body[1] < 0, 'G3 points to the right');
     }
     await page.keyboard.press(' ');
-    const after = await stream.collect(`STOP during ${gesture}`, 4, (s) => s.mode === 'standing' && s.gesture === null && fourFeetDown(s));
+    const after = await stream.collect(`STOP during ${gesture}`, 7, (s) => s.mode === 'standing' && s.gesture === null && fourFeetDown(s));
     assert.ok(fourFeetDown(after.at(-1)) && after.at(-1).mode === 'standing', `${gesture}: four feet down after STOP`);
     assert.ok(after.every((s) => Math.abs(s.base.rpy[0]) < 0.5 && Math.abs(s.base.rpy[1]) < 0.5), `${gesture}: no tipping`);
   }

@@ -126,7 +126,8 @@ fn g1_through_the_low_level_path_lifts_the_paw_like_the_direct_simulation() {
             lift.add(s, s.t - start);
         }
         assert!(s.fault.is_none(), "fault at {:.2}: {:?}", s.t, s.fault);
-        s.t > start + TIMING.settle + 5.0 + TIMING.ret + 1.0
+        // The placed return at its longest, then half a second of the stand controller.
+        s.t > start + TIMING.settle + 5.0 + pawlink_policies::placement::LONGEST + 0.5
     });
     let reference = direct();
     eprintln!(
