@@ -362,10 +362,6 @@ mod tests {
         assert_eq!(p.step(MOVE_TIME + 0.14, 0.0, LEVEL, 0.02), None, "and stays done");
     }
 
-    fn feet(q: &[f64; NUM_JOINTS]) -> [[f64; 3]; 4] {
-        feet_in_body(q)
-    }
-
     #[test]
     fn levelled_support_legs_keep_the_hold_and_push_back_against_a_tilt() {
         let (hold, stand) = (hold(), stand_pose());
@@ -377,8 +373,8 @@ mod tests {
         // Rolled 2° onto the right side: the right feet go down, the left (RL) up, by the gain
         // times the roll times the lever.
         let roll = 2f64.to_radians();
-        let tilted = feet(&p.support(0.5, rpy_to_quat([roll, 0.0, 0.0])));
-        let held = feet(&hold);
+        let tilted = feet_in_body(&p.support(0.5, rpy_to_quat([roll, 0.0, 0.0])));
+        let held = feet_in_body(&hold);
         for leg in [Leg::FrontRight, Leg::RearRight, Leg::RearLeft] {
             let i = leg.index();
             let want = LEVEL_GAIN * roll * held[i][1];
@@ -387,7 +383,7 @@ mod tests {
         assert!(tilted[Leg::FrontRight.index()][2] < held[Leg::FrontRight.index()][2]);
         assert!(tilted[Leg::RearLeft.index()][2] > held[Leg::RearLeft.index()][2]);
         // Nose down: the front foot goes down, the rear ones up.
-        let nosed = feet(&p.support(0.5, rpy_to_quat([0.0, roll, 0.0])));
+        let nosed = feet_in_body(&p.support(0.5, rpy_to_quat([0.0, roll, 0.0])));
         assert!(nosed[Leg::FrontRight.index()][2] < held[Leg::FrontRight.index()][2]);
         assert!(nosed[Leg::RearRight.index()][2] > held[Leg::RearRight.index()][2]);
     }
@@ -405,7 +401,7 @@ mod tests {
         let touched = p.step(t, 8.0, LEVEL, 0.02).unwrap();
         assert_eq!(touched, before, "the touch keeps the paw where it was sent");
         let t0 = t;
-        let start = feet(&p.support(t0, LEVEL));
+        let start = feet_in_body(&p.support(t0, LEVEL));
         let paw = foot_position(Leg::FrontLeft, touched);
         let mut last = touched;
         while let Some(angles) = p.step(t + 0.02, 30.0, LEVEL, 0.02) {
@@ -418,7 +414,7 @@ mod tests {
         assert!(pressed[2] < paw[2] - 0.9 * LOAD_PRESS, "pressed {pressed:?} from {paw:?}");
         // The feet move under the trunk away from the paw (the trunk goes towards it): back and
         // to the right for the front-left paw, every support foot alike.
-        let end = feet(&p.support(t, LEVEL));
+        let end = feet_in_body(&p.support(t, LEVEL));
         for leg in [Leg::FrontRight, Leg::RearRight, Leg::RearLeft] {
             let (dx, dy) = (end[leg.index()][0] - start[leg.index()][0], end[leg.index()][1] - start[leg.index()][1]);
             assert!(dx < -0.005 && dy < -0.001, "{leg:?} moved {dx:.3}, {dy:.3}");
