@@ -15,8 +15,8 @@
 //!
 //! Every gesture's return sets the paw down before the stand controller takes over, instead of a
 //! blend lowering it while the weight shifts open-loop: G1, G2, G3 and G5 place the raised paw
-//! ([`crate::placement`]) under the balance of the policy that was running; G4, which rests in
-//! its active phase, runs its rest for [`SET_DOWN_TIME`].
+//! ([`crate::placement`]), G5 after [`WAVE_STILL`] of the policy it was in, to place it from a
+//! still hold; G4, which rests in its active phase, runs its rest for [`SET_DOWN_TIME`].
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -25,7 +25,6 @@ use std::sync::{Arc, Mutex};
 use pawlink_robot::{Gesture, GestureController, GestureLibrary, GestureTiming, JointSensors, Leg};
 
 use crate::manifest::RobotSpec;
-use crate::placement::Balance;
 use crate::player::{GesturePlayer, Program, Segment, SetDown};
 use crate::policy::{Policy, PolicyError};
 
@@ -42,6 +41,10 @@ pub const SET_DOWN_TIME: f64 = 0.75;
 pub const WAVING_SEGMENT: f64 = 0.4;
 /// How long the pointing gestures (G2, G3) run the paw lift before the extension, s.
 pub const EXTENSION_LEAD_IN: f64 = 1.0;
+/// How long G5's return runs alone the policy of the wave's segment it began in (the paw held
+/// up, or reaching forward), ending the wave in that policy's still hold before the paw is
+/// placed, s.
+pub const WAVE_STILL: f64 = 0.6;
 
 /// The folder of shipped policies in this checkout (`policies/models`).
 pub fn shipped_models_dir() -> PathBuf {
@@ -147,19 +150,19 @@ impl PolicyLibrary {
     /// Give every gesture's return its set-down: a gesture that rests in its active phase (G4)
     /// sets the paw down with its own rest (placing the paw from a rest would lift it first);
     /// every other places the raised paw, the front-left one or, for a mirrored policy, the
-    /// front-right. A gesture that ends holding one policy's pose (G1, G2, G3) has its support
-    /// legs levelled meanwhile; one that still cycles when it returns (G5's wave) keeps its
-    /// policy balancing.
+    /// front-right, with the support legs levelled. A gesture that still cycles when it returns
+    /// (G5's wave) first runs the policy it was in alone for [`WAVE_STILL`] (no switch to another
+    /// policy's pose), to be placed from that policy's still hold.
     fn attach_set_downs(&mut self) {
         let rest = self.primitives.get(REST).cloned();
         for program in self.programs.values_mut().map(|(_, p)| p) {
             let rests = rest.as_ref().filter(|r| program.segments.iter().any(|s| Arc::ptr_eq(&s.policy, r)));
             let holds = program.segments.last().is_some_and(|s| s.seconds.is_infinite());
-            let balance = if holds { Balance::Level } else { Balance::Policy };
+            let still = if holds { 0.0 } else { WAVE_STILL };
+            let leg = if policy_mirror(&program.segments[0].policy) { Leg::FrontRight } else { Leg::FrontLeft };
             program.set_down = Some(match rests {
                 Some(rest) => SetDown::Policy(Segment { policy: rest.clone(), seconds: SET_DOWN_TIME }),
-                None if policy_mirror(&program.segments[0].policy) => SetDown::Place { leg: Leg::FrontRight, balance },
-                None => SetDown::Place { leg: Leg::FrontLeft, balance },
+                None => SetDown::Place { leg, still },
             });
         }
     }

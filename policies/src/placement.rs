@@ -2,19 +2,20 @@
 //! foot is carried by inverse kinematics to just above where it stands in the four-leg stand,
 //! then lowered straight down until it touches the floor. Then the stand controller takes over.
 //!
-//! The support legs are held one of two ways ([`Balance`]). Where the gesture holds still when
-//! its return begins (G1, G2, G3), they keep the hold's foot positions, raised or lowered by the
-//! IMU to keep the trunk at the attitude the return began in ([`LEVEL_GAIN`]); at the first
-//! touch ([`FIRST_TOUCH`]) the paw is pressed down while the trunk is moved part of the way
-//! towards the four feet's centre ([`LOAD_TIME`], [`LOAD_SHIFT`], [`LOAD_PRESS`]), so that the
-//! stand controller takes over a dog already on four loaded feet. Where it moves (G5's wave),
-//! the gesture's own policy keeps balancing until the paw carries [`TOUCHDOWN_FORCE`].
+//! The support legs are held one of two ways ([`Balance`]). From a still hold (G1, G2, G3, and
+//! G5 once its return has held the wave still), they keep the hold's foot positions, raised or
+//! lowered by the IMU to keep the trunk at the attitude the return began in ([`LEVEL_GAIN`]); at
+//! the first touch ([`FIRST_TOUCH`]) the paw is pressed down while the trunk is moved part of
+//! the way towards the four feet's centre ([`LOAD_TIME`], [`LOAD_SHIFT`], [`LOAD_PRESS`]), so
+//! that the stand controller takes over a dog already on four loaded feet. From a hold that is
+//! not still ([`STILL_LOAD`], [`STILL_RATE`]: a push has just swung it), the gesture's own policy
+//! keeps balancing until the paw carries [`TOUCHDOWN_FORCE`].
 //!
 //! Why: under the policy the weight shifts onto one support foot as the paw comes down (1.6× its
 //! four-leg share), and pressing a paw onto the floor twists the trunk about the diagonal; the
 //! support legs held still without levelling roll over once the paw presses. Levelled and
-//! loaded first, G1–G3 come back within 1.5× and 3° in most returns (policies/RESULTS.md,
-//! "Returns").
+//! loaded first, G1, G2, G3 and G5 come back within 1.5× and 3° in most returns
+//! (policies/RESULTS.md, "Returns").
 
 use pawlink_robot::geometry::quat_to_rpy;
 use pawlink_robot::kinematics::{feet_in_body, foot_position, inverse};
@@ -127,17 +128,11 @@ pub struct Placement {
 }
 
 impl Placement {
-    /// Start placing `leg`'s foot, the support legs held by `balance` (by the policy where the
-    /// hold is not still, see [`STILL_LOAD`]): the hold's joint targets `hold`, the sensors at
+    /// Start placing `leg`'s foot, the support legs levelled, or held by the policy where the
+    /// hold is not still (see [`STILL_LOAD`]): the hold's joint targets `hold`, the sensors at
     /// the start (the support feet's joints tell where the ground is, the IMU the attitude to
     /// keep) and the stand's joint pose `stand`.
-    pub fn new(
-        leg: Leg,
-        balance: Balance,
-        hold: &[f64; NUM_JOINTS],
-        sensors: &JointSensors,
-        stand: &[f64; NUM_JOINTS],
-    ) -> Self {
+    pub fn new(leg: Leg, hold: &[f64; NUM_JOINTS], sensors: &JointSensors, stand: &[f64; NUM_JOINTS]) -> Self {
         let stand_foot = foot_position(leg, leg_angles(stand, leg));
         let [x, y, _] = feet_in_body(stand)[leg.index()];
         let ground = ground_under(leg, &sensors.q, [x, y]);
@@ -148,7 +143,7 @@ impl Placement {
         let t = sensors.t;
         Placement {
             leg,
-            balance: if still { balance } else { Balance::Policy },
+            balance: if still { Balance::Level } else { Balance::Policy },
             hold: *hold,
             attitude: [roll, pitch],
             load: 0.0,
@@ -293,6 +288,11 @@ mod tests {
         }
     }
 
+    /// The same, the trunk turning (a hold swung by a push): placed under the policy.
+    fn swaying(t: f64, q: &[f64; NUM_JOINTS]) -> JointSensors {
+        JointSensors { gyro: [0.4, 0.0, 0.0], ..standing(t, q) }
+    }
+
     /// A hold like G1's: FL raised (thigh up, knee bent), the support legs as in the stand.
     fn hold() -> [f64; NUM_JOINTS] {
         let mut q = stand_pose();
@@ -304,7 +304,7 @@ mod tests {
     #[test]
     fn the_first_targets_are_the_holds_and_the_carry_ends_above_the_stand_foot() {
         let (hold, stand) = (hold(), stand_pose());
-        let mut p = Placement::new(Leg::FrontLeft, Balance::Policy, &hold, &standing(1.0, &stand), &stand);
+        let mut p = Placement::new(Leg::FrontLeft, &hold, &standing(1.0, &stand), &stand);
         let first = p.step(1.0, 0.0, LEVEL, 0.02).unwrap();
         for (a, b) in first.iter().zip(&hold[3..6]) {
             assert!((a - b).abs() < 1e-9, "{first:?} vs the hold {:?}", &hold[3..6]);
@@ -344,7 +344,7 @@ mod tests {
     #[test]
     fn the_descent_stops_at_the_touchdown_and_gives_up_below_the_ground() {
         let (hold, stand) = (hold(), stand_pose());
-        let mut p = Placement::new(Leg::FrontLeft, Balance::Policy, &hold, &standing(0.0, &stand), &stand);
+        let mut p = Placement::new(Leg::FrontLeft, &hold, &swaying(0.0, &stand), &stand);
         let mut t = MOVE_TIME;
         let mut lowest = f64::INFINITY;
         while let Some(angles) = p.step(t, 0.0, LEVEL, 0.02) {
@@ -356,7 +356,7 @@ mod tests {
         let ground = stand_foot_z(&stand);
         assert!((lowest - (ground - MAX_DEPTH)).abs() < 1e-3, "lowest {lowest:.3}, ground {ground:.3}");
 
-        let mut p = Placement::new(Leg::FrontLeft, Balance::Policy, &hold, &standing(0.0, &stand), &stand);
+        let mut p = Placement::new(Leg::FrontLeft, &hold, &swaying(0.0, &stand), &stand);
         assert!(p.step(MOVE_TIME + 0.1, 3.0, LEVEL, 0.02).is_some(), "a light touch is not a touchdown");
         assert_eq!(p.step(MOVE_TIME + 0.12, TOUCHDOWN_FORCE + 1.0, LEVEL, 0.02), None, "the paw is down");
         assert_eq!(p.step(MOVE_TIME + 0.14, 0.0, LEVEL, 0.02), None, "and stays done");
@@ -365,7 +365,7 @@ mod tests {
     #[test]
     fn levelled_support_legs_keep_the_hold_and_push_back_against_a_tilt() {
         let (hold, stand) = (hold(), stand_pose());
-        let p = Placement::new(Leg::FrontLeft, Balance::Level, &hold, &standing(0.0, &stand), &stand);
+        let p = Placement::new(Leg::FrontLeft, &hold, &standing(0.0, &stand), &stand);
         let still = p.support(0.5, LEVEL);
         for (a, b) in still.iter().zip(&hold) {
             assert!((a - b).abs() < 1e-9, "a level trunk keeps the hold: {still:?}");
@@ -391,7 +391,7 @@ mod tests {
     #[test]
     fn a_first_touch_loads_the_paw_and_moves_the_trunk_towards_it_before_the_take_over() {
         let (hold, stand) = (hold(), stand_pose());
-        let mut p = Placement::new(Leg::FrontLeft, Balance::Level, &hold, &standing(0.0, &stand), &stand);
+        let mut p = Placement::new(Leg::FrontLeft, &hold, &standing(0.0, &stand), &stand);
         let mut t = MOVE_TIME;
         assert!(p.step(t, 2.0, LEVEL, 0.02).is_some(), "sensor noise is no touch");
         t += 0.02;
@@ -425,19 +425,19 @@ mod tests {
     fn a_hold_that_is_not_still_is_placed_under_the_policy() {
         let (hold, stand) = (hold(), stand_pose());
         let still = standing(0.0, &stand);
-        assert_eq!(Placement::new(Leg::FrontLeft, Balance::Level, &hold, &still, &stand).balance(), Balance::Level);
+        assert_eq!(Placement::new(Leg::FrontLeft, &hold, &still, &stand).balance(), Balance::Level);
         let mut on_two = still;
         on_two.foot_force[2] = 8.0;
-        assert_eq!(Placement::new(Leg::FrontLeft, Balance::Level, &hold, &on_two, &stand).balance(), Balance::Policy);
+        assert_eq!(Placement::new(Leg::FrontLeft, &hold, &on_two, &stand).balance(), Balance::Policy);
         let mut swinging = still;
         swinging.gyro = [0.4, 0.0, 0.0];
-        assert_eq!(Placement::new(Leg::FrontLeft, Balance::Level, &hold, &swinging, &stand).balance(), Balance::Policy);
+        assert_eq!(Placement::new(Leg::FrontLeft, &hold, &swinging, &stand).balance(), Balance::Policy);
     }
 
     #[test]
     fn under_the_policy_a_light_touch_is_no_touchdown() {
         let (hold, stand) = (hold(), stand_pose());
-        let mut p = Placement::new(Leg::FrontLeft, Balance::Policy, &hold, &standing(0.0, &stand), &stand);
+        let mut p = Placement::new(Leg::FrontLeft, &hold, &swaying(0.0, &stand), &stand);
         for k in 0..5 {
             assert!(p.step(MOVE_TIME + 0.02 * k as f64, 8.0, LEVEL, 0.02).is_some(), "8 N is below the touchdown");
         }

@@ -44,14 +44,15 @@ pub struct Segment {
 /// take-over ramps targets, gains and weight support to the stand's.
 #[derive(Clone)]
 pub enum SetDown {
-    /// The raised paw of `leg` is placed ([`crate::placement`]), the other three legs held by
-    /// `balance`: levelled at the hold's foot positions, or balanced by the policy that was
-    /// running when the return began.
+    /// The raised paw of `leg` is placed ([`crate::placement`]), the other three legs levelled
+    /// at the hold's foot positions, or, from a hold that is not still, balanced by the policy
+    /// that was running when the return began.
     Place {
         /// The lifted leg.
         leg: Leg,
-        /// What holds the trunk up meanwhile.
-        balance: Balance,
+        /// How long the policy running when the return begins is run alone first, s: a gesture
+        /// still cycling then (G5's wave) comes to a still hold before the paw is placed.
+        still: f64,
     },
     /// A policy sets the paw down, closed-loop, for the segment's time (G4: its rest, which it
     /// runs in its active phase too).
@@ -111,8 +112,13 @@ pub struct GesturePlayer {
     last_q: [f64; NUM_JOINTS],
     /// Robot time at which the return began, once it has.
     return_t: Option<f64>,
-    /// The policy running when the return began (it balances a placement), and the placement.
-    placing: Option<(Arc<Mutex<Policy>>, Placement)>,
+    /// The policy running when the return began: it holds the gesture still before a
+    /// placement and balances one by policy.
+    returning: Option<Arc<Mutex<Policy>>>,
+    /// The placement, once it has begun.
+    placing: Option<Placement>,
+    /// Whether the placement is still to begin (after the set-down's `still` time).
+    placement_due: bool,
     /// The joints' limits (the placed leg's targets are clamped to them).
     limits: [[f64; 2]; NUM_JOINTS],
     finish_requested: bool,
@@ -149,7 +155,9 @@ impl GesturePlayer {
             start_q: sensors.q,
             last_q: sensors.q,
             return_t: None,
+            returning: None,
             placing: None,
+            placement_due: false,
             limits,
             finish_requested: false,
             phase: GesturePhase::Settling,
@@ -170,7 +178,9 @@ impl GesturePlayer {
     /// levelling or from the balancing policy, the placement's for `leg`, all clamped to the
     /// joints' limits; `None` once the paw is down.
     fn place(&mut self, leg: Leg, sensors: &JointSensors) -> Result<Option<[f64; NUM_JOINTS]>, String> {
-        let Some((policy, mut placement)) = self.placing.take() else { return Ok(None) };
+        let (Some(policy), Some(mut placement)) = (self.returning.clone(), self.placing.take()) else {
+            return Ok(None);
+        };
         let Some(angles) = placement.step(sensors.t, sensors.foot_force[leg.index()], sensors.quat, self.period) else {
             return Ok(None);
         };
@@ -185,7 +195,7 @@ impl GesturePlayer {
             let i = 3 * leg.index() + k;
             q[i] = angle.clamp(self.limits[i][0], self.limits[i][1]);
         }
-        self.placing = Some((policy, placement));
+        self.placing = Some(placement);
         self.last_q = q;
         Ok(Some(q))
     }
@@ -211,22 +221,29 @@ impl GestureController for GesturePlayer {
         let slack = 0.5 * self.period;
         if self.return_t.is_none() && (self.finish_requested || elapsed + slack >= self.timing.settle + self.active) {
             self.return_t = Some(sensors.t);
-            if let Some(SetDown::Place { leg, balance }) = self.program.set_down {
-                let active = (elapsed - self.timing.settle).max(0.0);
-                let policy = self.program.segment_at(active).policy.clone();
-                let placement = Placement::new(leg, balance, &self.last_q, sensors, &self.stand);
-                self.placing = Some((policy, placement));
-            }
+            let active = (elapsed - self.timing.settle).max(0.0);
+            self.returning = Some(self.program.segment_at(active).policy.clone());
+            self.placement_due = matches!(self.program.set_down, Some(SetDown::Place { .. }));
         }
         let q = match self.return_t {
             Some(t0) => {
                 self.phase = GesturePhase::Returning;
                 match self.program.set_down.clone() {
-                    Some(SetDown::Place { leg, .. }) => match self.place(leg, sensors)? {
-                        Some(q) => q,
-                        // The paw is down: the stand controller takes over from these targets.
-                        None => return Ok(None),
-                    },
+                    Some(SetDown::Place { still, .. }) if sensors.t - t0 + slack < still => {
+                        let policy = self.returning.clone().expect("the return has its policy");
+                        self.last_q = self.act(&policy, sensors)?;
+                        self.last_q
+                    }
+                    Some(SetDown::Place { leg, .. }) => {
+                        if std::mem::take(&mut self.placement_due) {
+                            self.placing = Some(Placement::new(leg, &self.last_q, sensors, &self.stand));
+                        }
+                        match self.place(leg, sensors)? {
+                            Some(q) => q,
+                            // The paw is down: the stand controller takes over from these targets.
+                            None => return Ok(None),
+                        }
+                    }
                     Some(SetDown::Policy(segment)) if sensors.t - t0 + slack < segment.seconds => {
                         self.last_q = self.act(&segment.policy, sensors)?;
                         self.last_q

@@ -247,6 +247,8 @@ pub struct EvalReport {
     pub episode_duration: f64,
     /// Episodes whose return was smooth ([`ReturnMetrics::smooth`]), of those that returned.
     pub smooth_returns: usize,
+    /// Which returns were not: their episodes' numbers, from 0 (for `--trace-episode`).
+    pub rough_returns: Vec<usize>,
     /// Episodes that came back (did not fall).
     pub returns: usize,
     /// The worst return over all episodes: each figure's largest.
@@ -530,6 +532,12 @@ pub fn evaluate(
         fallen_episodes,
         episode_duration: mean(|e| e.duration),
         smooth_returns: returns.iter().filter(|r| r.smooth()).count(),
+        rough_returns: episodes
+            .iter()
+            .enumerate()
+            .filter(|(_, e)| e.ret.is_some_and(|r| !r.smooth()))
+            .map(|(i, _)| i)
+            .collect(),
         returns: returns.len(),
         return_worst: returns.iter().copied().reduce(ReturnMetrics::max),
         return_mean: ReturnMetrics::mean(&returns),

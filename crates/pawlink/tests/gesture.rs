@@ -3,7 +3,6 @@
 
 use std::sync::Arc;
 
-use pawlink_policies::placement::Balance;
 use pawlink_policies::player::SetDown;
 use pawlink_policies::{PolicyLibrary, RobotSpec};
 use pawlink_robot::{Activity, Gesture, GesturePhase, GestureTiming, Leg, RobotCommand, RobotSnapshot};
@@ -239,26 +238,37 @@ fn every_return_sets_the_paw_down_first() {
                 let name = rest.policy.lock().unwrap().manifest().name.clone();
                 assert_eq!((name.as_str(), rest.seconds), ("rest", pawlink_policies::library::SET_DOWN_TIME));
             }
-            (Gesture::G3, SetDown::Place { leg, balance }) => {
-                assert_eq!((*leg, *balance), (Leg::FrontRight, Balance::Level))
+            // The pointers hold still when their return begins: their paw is placed at once.
+            (Gesture::G3, SetDown::Place { leg, still }) => assert_eq!((*leg, *still), (Leg::FrontRight, 0.0)),
+            (Gesture::G1 | Gesture::G2, SetDown::Place { leg, still }) => {
+                assert_eq!((*leg, *still), (Leg::FrontLeft, 0.0))
             }
-            (Gesture::G1 | Gesture::G2, SetDown::Place { leg, balance }) => {
-                assert_eq!((*leg, *balance), (Leg::FrontLeft, Balance::Level))
-            }
-            (Gesture::G5, SetDown::Place { leg, balance }) => {
-                assert_eq!((*leg, *balance), (Leg::FrontLeft, Balance::Policy))
+            // The wave first comes to a still hold.
+            (Gesture::G5, SetDown::Place { leg, still }) => {
+                assert_eq!((*leg, *still), (Leg::FrontLeft, pawlink_policies::library::WAVE_STILL))
             }
             _ => panic!("{gesture}: not the set-down expected"),
         }
     }
 }
 
+/// A standing robot that has run `gesture` for `active` s after its settle: its return begins.
+fn at_the_end_of(gesture: Gesture, active: f64) -> SimulatedGo1 {
+    let timing = GestureTiming { settle: 0.5, active: Some(active), ret: 1.0 };
+    let mut robot = standing_robot(timing);
+    robot.apply(RobotCommand::Gesture(gesture));
+    run_for(&mut robot, timing.settle + active, |_| {});
+    robot
+}
+
+fn assert_back_on_four_feet(s: &RobotSnapshot) {
+    assert!(s.gesture.is_none() && s.activity == Activity::Holding, "back in the stand");
+    assert!(s.foot_force.iter().all(|&f| f > 10.0), "four feet loaded: {:?}", s.foot_force);
+}
+
 #[test]
 fn g1_returns_by_placing_the_paw_under_balance_then_handing_back_to_the_stand() {
-    let timing = GestureTiming { settle: 0.5, active: Some(3.0), ret: 1.0 };
-    let mut robot = standing_robot(timing);
-    robot.apply(RobotCommand::Gesture(Gesture::G1));
-    run_for(&mut robot, timing.settle + 3.0, |_| {});
+    let mut robot = at_the_end_of(Gesture::G1, 3.0);
     let hold = robot.snapshot();
     assert!(lifted(&hold), "the paw is up when the return begins");
     let mut returning = Vec::new();
@@ -295,9 +305,28 @@ fn g1_returns_by_placing_the_paw_under_balance_then_handing_back_to_the_stand() 
             );
         }
     }
-    let s = robot.snapshot();
-    assert!(s.gesture.is_none() && s.activity == Activity::Holding, "back in the stand");
-    assert!(s.foot_force.iter().all(|&f| f > 10.0), "four feet loaded: {:?}", s.foot_force);
+    assert_back_on_four_feet(&robot.snapshot());
+}
+
+#[test]
+fn g5_ends_its_wave_held_by_the_policy_it_was_in_then_places_the_paw() {
+    // 2.2 s of waving (0.4 s of lift, 0.4 s of reach, in turn) ends 0.2 s into a reach.
+    let mut robot = at_the_end_of(Gesture::G5, 2.2);
+    let still = pawlink_policies::library::WAVE_STILL;
+    let hand_back = pawlink_robot::behaviour::TAKE_OVER_TIME;
+    let mut returning = Vec::new();
+    run_for(&mut robot, still + pawlink_policies::placement::LONGEST + hand_back + 0.5, |s| {
+        assert!(s.fault.is_none(), "{:?}", s.fault);
+        if let Some(g) = s.gesture.as_ref().filter(|g| g.phase == GesturePhase::Returning) {
+            returning.push((g.policy.clone(), s.foot_force));
+        }
+    });
+    assert!(returning.iter().all(|(p, _)| p == "g2"), "the reach the wave was in holds it: no switch to the lift");
+    let seconds = returning.len() as f64 * pawlink_robot::mjcf::TIMESTEP;
+    assert!(seconds >= still, "the paw is placed after the wave has come still: the return took {seconds:.2} s");
+    let (_, last) = returning.last().unwrap();
+    assert!(last[FL] > pawlink_policies::placement::FIRST_TOUCH, "the paw is loaded: {last:?}");
+    assert_back_on_four_feet(&robot.snapshot());
 }
 
 #[test]
