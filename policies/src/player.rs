@@ -1,9 +1,9 @@
 //! Policies wrapped into a gesture: settle (blend from the pose the robot was in into the first
 //! policy's targets), active (the policies of the gesture's program in turn, cycling, with the
 //! learned balance always in the loop), return (the program's set-down — the raised paw placed
-//! under the active policy's balance, or a set-down policy — after which the gesture hands back
-//! to the stand controller; else a blend from the last targets to the stand), each phase timed
-//! in robot time.
+//! with the support legs levelled, after the running policy has held a cycling gesture still, or
+//! a set-down policy — after which the gesture hands back to the stand controller; else a blend
+//! from the last targets to the stand), each phase timed in robot time.
 
 use std::sync::{Arc, Mutex};
 
