@@ -110,11 +110,9 @@ pub struct GesturePlayer {
     start_t: f64,
     start_q: [f64; NUM_JOINTS],
     last_q: [f64; NUM_JOINTS],
-    /// Robot time at which the return began, once it has.
-    return_t: Option<f64>,
-    /// The policy running when the return began: it holds the gesture still before a
-    /// placement and balances one by policy.
-    returning: Option<Arc<Mutex<Policy>>>,
+    /// Once the return has begun: the robot time it began at, and the policy running then (it
+    /// holds the gesture still before a placement and balances one by policy).
+    returning: Option<(f64, Arc<Mutex<Policy>>)>,
     /// The placement, once it has begun.
     placing: Option<Placement>,
     /// Whether the placement is still to begin (after the set-down's `still` time).
@@ -154,7 +152,6 @@ impl GesturePlayer {
             start_t: sensors.t,
             start_q: sensors.q,
             last_q: sensors.q,
-            return_t: None,
             returning: None,
             placing: None,
             placement_due: false,
@@ -175,18 +172,21 @@ impl GesturePlayer {
     }
 
     /// One period of the placement of `leg`'s paw: the other legs' targets from the placement's
-    /// levelling or from the balancing policy, the placement's for `leg`, all clamped to the
+    /// levelling or from the balancing `policy`, the placement's for `leg`, all clamped to the
     /// joints' limits; `None` once the paw is down.
-    fn place(&mut self, leg: Leg, sensors: &JointSensors) -> Result<Option<[f64; NUM_JOINTS]>, String> {
-        let (Some(policy), Some(mut placement)) = (self.returning.clone(), self.placing.take()) else {
-            return Ok(None);
-        };
+    fn place(
+        &mut self,
+        leg: Leg,
+        policy: &Mutex<Policy>,
+        sensors: &JointSensors,
+    ) -> Result<Option<[f64; NUM_JOINTS]>, String> {
+        let Some(mut placement) = self.placing.take() else { return Ok(None) };
         let Some(angles) = placement.step(sensors.t, sensors.foot_force[leg.index()], sensors.quat, self.period) else {
             return Ok(None);
         };
         let mut q = match placement.balance() {
             Balance::Level => placement.support(sensors.t, sensors.quat),
-            Balance::Policy => self.act(&policy, sensors)?,
+            Balance::Policy => self.act(policy, sensors)?,
         };
         for (i, target) in q.iter_mut().enumerate() {
             *target = target.clamp(self.limits[i][0], self.limits[i][1]);
@@ -219,18 +219,16 @@ impl GestureController for GesturePlayer {
         let elapsed = sensors.t - self.start_t;
         // Half a period of slack so that a phase of N periods lasts exactly N calls.
         let slack = 0.5 * self.period;
-        if self.return_t.is_none() && (self.finish_requested || elapsed + slack >= self.timing.settle + self.active) {
-            self.return_t = Some(sensors.t);
+        if self.returning.is_none() && (self.finish_requested || elapsed + slack >= self.timing.settle + self.active) {
             let active = (elapsed - self.timing.settle).max(0.0);
-            self.returning = Some(self.program.segment_at(active).policy.clone());
+            self.returning = Some((sensors.t, self.program.segment_at(active).policy.clone()));
             self.placement_due = matches!(self.program.set_down, Some(SetDown::Place { .. }));
         }
-        let q = match self.return_t {
-            Some(t0) => {
+        let q = match self.returning.clone() {
+            Some((t0, policy)) => {
                 self.phase = GesturePhase::Returning;
                 match self.program.set_down.clone() {
                     Some(SetDown::Place { still, .. }) if sensors.t - t0 + slack < still => {
-                        let policy = self.returning.clone().expect("the return has its policy");
                         self.last_q = self.act(&policy, sensors)?;
                         self.last_q
                     }
@@ -238,7 +236,7 @@ impl GestureController for GesturePlayer {
                         if std::mem::take(&mut self.placement_due) {
                             self.placing = Some(Placement::new(leg, &self.last_q, sensors, &self.stand));
                         }
-                        match self.place(leg, sensors)? {
+                        match self.place(leg, &policy, sensors)? {
                             Some(q) => q,
                             // The paw is down: the stand controller takes over from these targets.
                             None => return Ok(None),

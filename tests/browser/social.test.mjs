@@ -154,7 +154,8 @@ test('G2–G5 from the page: each lifts its paw (G2/G3 reach their target), show
       if (gesture === 'G3') assert.ok(judged[0].gesture.foot_target_body[1] < 0, 'G3 points to the right');
     }
     await page.keyboard.press(' ');
-    // G5's return holds the wave still for 1 s before the paw is placed: up to 9 s of robot time.
+    // G5's return holds the wave still for 0.6 s (WAVE_STILL) before the paw is placed: up to 9 s
+    // of robot time.
     const after = await stream.collect(`STOP during ${gesture}`, 9, (s) => s.mode === 'standing' && s.gesture === null && fourFeetDown(s));
     assert.ok(fourFeetDown(after.at(-1)) && after.at(-1).mode === 'standing', `${gesture}: four feet down after STOP`);
     assert.ok(after.every((s) => Math.abs(s.base.rpy[0]) < 0.5 && Math.abs(s.base.rpy[1]) < 0.5), `${gesture}: no tipping`);
